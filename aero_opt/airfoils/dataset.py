@@ -1,0 +1,75 @@
+"""Seeded training/test sets of the paper (Sec. III.D, IV.A).
+
+T = 1000 training and 100 test random NACA 4/5-digit profiles, each sampled
+with 600 surface points, and a fixed list of 50 non-NACA UIUC test airfoils
+(AG, RG and Eppler series and others).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from aero_opt.airfoils.naca import naca
+from aero_opt.airfoils.sampling import resample
+
+UIUC_TEST_AIRFOILS: tuple[str, ...] = (
+    # AG series (Drela)
+    "ag03", "ag04", "ag08", "ag09", "ag10", "ag11", "ag12", "ag13", "ag14", "ag16",
+    "ag17", "ag18", "ag19", "ag23", "ag24", "ag25", "ag26", "ag27", "ag34", "ag35",
+    # RG series
+    "rg12", "rg12a", "rg14", "rg1410", "rg149", "rg1495", "rg15", "rg8",
+    # Eppler low-Reynolds-number series
+    "e168", "e174", "e180", "e186", "e193", "e205", "e210", "e214", "e221", "e231",
+    "e325", "e331", "e374", "e387", "e395", "e423", "e472", "e540", "e562", "e591",
+    # others used in the paper's validation (Sec. IV.C.2)
+    "clarky", "sd6060",
+)  # fmt: skip
+
+
+def random_naca_designations(count: int, seed: int) -> list[str]:
+    """``count`` distinct random NACA designations, about half 4- and half 5-digit.
+
+    4-digit: camber 0-9 %, position 1-9 tenths (0 when uncambered), thickness
+    6-24 %. 5-digit: design-lift digit 1-4, camber position 1-5 (2-5 for
+    reflex), standard or reflex, thickness 6-24 %.
+    """
+    rng = np.random.default_rng(seed)
+    seen: set[str] = set()
+    out: list[str] = []
+    while len(out) < count:
+        t = int(rng.integers(6, 25))
+        if rng.random() < 0.5:
+            m = int(rng.integers(0, 10))
+            p = 0 if m == 0 else int(rng.integers(1, 10))
+            d = f"{m}{p}{t:02d}"
+        else:
+            q = int(rng.integers(0, 2))
+            P = int(rng.integers(1 + q, 6))
+            L = int(rng.integers(1, 5))
+            d = f"{L}{P}{q}{t:02d}"
+        if d not in seen:
+            seen.add(d)
+            out.append(d)
+    return out
+
+
+@dataclass(frozen=True)
+class AirfoilSet:
+    """Named surface samples: ``points[i]`` is an ``(n, 2)`` outline of ``names[i]``."""
+
+    names: tuple[str, ...]
+    points: np.ndarray  # (count, n, 2)
+
+
+def naca_set(designations: list[str], n_points: int = 600) -> AirfoilSet:
+    """Sample each designation with ``n_points`` cosine-spaced points by arc length."""
+    pts = np.stack([resample(naca(d, n_points=801), n_points).coords for d in designations])
+    return AirfoilSet(names=tuple(f"naca:{d}" for d in designations), points=pts)
+
+
+def paper_split(seed: int = 0, n_train: int = 1000, n_test: int = 100) -> tuple[list[str], list[str]]:
+    """Disjoint training and test NACA designations from one seed."""
+    designations = random_naca_designations(n_train + n_test, seed)
+    return designations[:n_train], designations[n_train:]

@@ -1,0 +1,60 @@
+"""One airfoil spec string everywhere: ``naca:2412``, ``uiuc:clarky`` or a path."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from aero_opt.airfoils import uiuc
+from aero_opt.airfoils.airfoil import Airfoil
+from aero_opt.airfoils.naca import naca
+from aero_opt.airfoils.readers import read_dat, read_point_cloud
+from aero_opt.errors import GeometryError
+
+POINT_CLOUD_SUFFIXES = (".xyz", ".csv")
+
+
+def load_airfoil(spec: str, n_points: int = 601) -> Airfoil:
+    """Load an ordered airfoil outline from a spec, normalised to unit chord.
+
+    Args:
+        spec: ``naca:XXXX``/``naca:XXXXX``, ``uiuc:NAME`` or a ``.dat`` path.
+        n_points: Points of the analytic NACA outline (ignored for files).
+
+    Returns:
+        The outline with LE at (0, 0) and TE at (1, 0), checked for self-crossing.
+    """
+    kind, _, value = spec.partition(":")
+    if kind == "naca" and value:
+        return naca(value, n_points=n_points)
+    if kind == "uiuc" and value:
+        return uiuc.load(value).normalized().validated()
+    path = Path(spec)
+    if path.suffix.lower() in POINT_CLOUD_SUFFIXES:
+        raise GeometryError(f"{spec}: a point cloud has no outline order; use load_points() for it")
+    if not path.exists():
+        raise GeometryError(f"{spec}: not a file, and not a spec of the form naca:XXXX or uiuc:NAME")
+    return read_dat(path).normalized().validated()
+
+
+def load_points(spec: str) -> np.ndarray:
+    """Load any spec as a surface point set: ``(n, 2)``, normalised to unit chord.
+
+    Point clouds (``.xyz``/``.csv``) carry no order: they are normalised with
+    the trailing edge at the largest-x point and the leading edge at the point
+    farthest from it.
+    """
+    path = Path(spec)
+    if path.suffix.lower() not in POINT_CLOUD_SUFFIXES:
+        return load_airfoil(spec).coords.copy()
+    pts = read_point_cloud(path)
+    te = pts[int(np.argmax(pts[:, 0]))]
+    le = pts[int(np.argmax(np.linalg.norm(pts - te, axis=1)))]
+    chord_vec = te - le
+    chord = float(np.linalg.norm(chord_vec))
+    if chord <= 1e-12:
+        raise GeometryError(f"{spec}: zero chord")
+    c, s = chord_vec / chord
+    rot = np.array([[c, s], [-s, c]])
+    return (pts - le) @ rot.T / chord

@@ -1,0 +1,48 @@
+"""Locate OpenFOAM (Debian's v1912 package) and run its utilities.
+
+Debian's ``etc/bashrc`` is broken; setting ``WM_PROJECT_DIR`` is enough for the
+binaries in ``/usr/bin`` to find their ``etc`` files.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+from aero_opt.errors import CFDError
+
+DEFAULT_PROJECT_DIR = "/usr/share/openfoam"
+
+
+def openfoam_available() -> bool:
+    """True when ``checkMesh`` is on PATH and its project folder exists."""
+    return shutil.which("checkMesh") is not None and Path(openfoam_env()["WM_PROJECT_DIR"]).is_dir()
+
+
+def openfoam_env() -> dict[str, str]:
+    """The process environment with ``WM_PROJECT_DIR`` set for OpenFOAM."""
+    env = dict(os.environ)
+    env.setdefault("WM_PROJECT_DIR", DEFAULT_PROJECT_DIR)
+    return env
+
+
+def run_openfoam(args: list[str], case: Path, timeout: float = 3600.0) -> str:
+    """Run an OpenFOAM utility in ``case`` and return its standard output.
+
+    Raises:
+        CFDError: if OpenFOAM is missing, times out, or exits non-zero.
+    """
+    if shutil.which(args[0]) is None:
+        raise CFDError(f"OpenFOAM tool '{args[0]}' not found on PATH (install Debian's 'openfoam' package)")
+    try:
+        proc = subprocess.run(
+            [*args, "-case", str(case)], capture_output=True, text=True, env=openfoam_env(), timeout=timeout, check=False
+        )
+    except subprocess.TimeoutExpired:
+        raise CFDError(f"{args[0]} on {case} timed out after {timeout:.0f} s") from None
+    if proc.returncode != 0:
+        tail = (proc.stdout + proc.stderr).strip().splitlines()[-8:]
+        raise CFDError(f"{args[0]} failed on {case} (exit {proc.returncode}): " + " | ".join(tail))
+    return proc.stdout

@@ -1,0 +1,27 @@
+"""One exception hierarchy for aero-opt.
+
+Every error a user can cause derives from :class:`AeroOptError`; the CLI turns
+any of them into one clear line and exit code 2.
+"""
+
+from __future__ import annotations
+
+
+class AeroOptError(Exception):
+    """Base class of every aero-opt error."""
+
+
+class ConfigError(AeroOptError):
+    """A configuration value (CLI option, YAML field) is missing or invalid."""
+
+
+class GeometryError(AeroOptError):
+    """An airfoil outline or point cloud is malformed or not an airfoil."""
+
+
+class MeshError(AeroOptError):
+    """A mesh is malformed, inconsistent, or cannot be built or written."""
+
+
+class CFDError(AeroOptError):
+    """An external CFD tool (OpenFOAM) is missing or failed."""
