@@ -1,0 +1,161 @@
+"""Structured quadrilateral C-mesh around NACA 0012 (like the paper's TM-A).
+
+The inner boundary is the wake cut (lower branch), the airfoil (trailing edge,
+lower surface, leading edge, upper surface, trailing edge) and the wake cut
+(upper branch); the outer boundary is a half circle about the trailing edge
+joined to straight lines and the outflow plane. Grid lines leave the wall
+orthogonally (cubic Hermite curves) and are clustered geometrically from a
+first cell height fit for low-Re RANS (y+ of order 1 at Re = 1e5).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from aero_opt.airfoils import naca, resample
+from aero_opt.airfoils.sampling import OutlineSpline
+from aero_opt.mesh.model import Mesh
+from aero_opt.mesh.templates.grading import geometric, graded
+
+
+@dataclass(frozen=True)
+class CMeshSpec:
+    """Size and grading of a C-mesh (lengths in chords)."""
+
+    n_surface: int = 260  # airfoil surface vertices (closed loop)
+    n_wake: int = 55  # wake-cut vertices behind the trailing edge
+    n_normal: int = 78  # vertex rows from the wall to the farfield
+    first_cell: float = 1.0e-4  # wall-normal height of the first cell
+    radius: float = 20.0  # farfield half-circle radius about the trailing edge
+    wake_length: float = 20.0  # trailing edge to outflow plane
+    le_spacing: float = 1.5e-3  # target surface spacing at the leading edge
+    te_spacing: float = 2.0e-3  # target surface spacing at the trailing edge
+    surface_growth: float = 0.08  # surface spacing growth per unit arc length, relative
+    max_wake_aspect: float = 150.0  # cap on streamwise/normal spacing of first wake cells
+    te_blend: float = 0.05  # arc length over which wall normals turn to the wake-cut vertical
+    wall_tangent: float = 0.4  # Hermite tangent at the wall, relative to the line's chord
+    move_rows: int = 32  # rows of the deformation area
+    move_wake: float = 2.0  # deformation area length behind the trailing edge
+    airfoil: str = "0012"
+
+
+def _surface_loop(spec: CMeshSpec) -> np.ndarray:
+    """Closed airfoil loop, Selig order, ``(n_surface, 2)``, first point the trailing edge."""
+    foil = resample(naca(spec.airfoil, n_points=4001), 4001, "cosine")
+    spline = OutlineSpline(foil)
+    total = spline.length
+    s_le = spline.arc_length_of(spline.leading_edge_parameter())
+    g = spec.surface_growth
+
+    def h(s: np.ndarray) -> np.ndarray:
+        to_te = np.minimum(s, total - s)
+        return np.minimum(spec.le_spacing + g * np.abs(s - s_le), spec.te_spacing + g * to_te)
+
+    n_up = int(round(spec.n_surface * s_le / total))
+    s_upper = graded(s_le, n_up + 1, h)
+    s_lower = s_le + graded(total - s_le, spec.n_surface - n_up + 1, lambda s: h(s + s_le))
+    s = np.concatenate([s_upper, s_lower[1:-1]])
+    loop = spline.at_arc_length(s)
+    loop[0] = (1.0, 0.0)
+    return loop
+
+
+def _normals(points: np.ndarray) -> np.ndarray:
+    """Unit normals to the left of an open polyline's direction, central differences ``(n, 2)``."""
+    t = np.gradient(points, axis=0)
+    t /= np.linalg.norm(t, axis=1, keepdims=True)
+    return np.column_stack([-t[:, 1], t[:, 0]])
+
+
+def build_cmesh(spec: CMeshSpec, name: str) -> Mesh:
+    """Generate the C-mesh for ``spec``."""
+    loop = _surface_loop(spec)
+    ns, nw, nj = spec.n_surface, spec.n_wake, spec.n_normal
+    # C order along the inner boundary: TE, lower surface, LE, upper surface, TE.
+    foil_c = np.vstack([loop[:1], loop[1:][::-1], loop[:1]])
+    ds_te = 0.5 * (np.linalg.norm(foil_c[1] - foil_c[0]) + np.linalg.norm(foil_c[-2] - foil_c[-1]))
+    wx = 1.0 + _wake_distribution(spec.wake_length, nw, ds_te)
+    wake = np.column_stack([wx[1:], np.zeros(nw)])
+    inner = np.vstack([wake[::-1], foil_c, wake])
+    ni = len(inner)
+    i_te1, i_te2 = nw, nw + ns
+
+    normals = np.empty_like(inner)
+    normals[:i_te1] = (0.0, -1.0)
+    normals[i_te2 + 1 :] = (0.0, 1.0)
+    # The airfoil runs clockwise in C order, so the left normal points into the fluid.
+    foil_n = _normals(foil_c)
+    # Near the trailing edge the wall normals lean downstream and would cross the
+    # wake lines; turn them smoothly towards the vertical of the wake cut.
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(foil_c, axis=0), axis=1))])
+    to_te = np.minimum(arc, arc[-1] - arc)
+    w = np.exp(-((to_te / spec.te_blend) ** 2))[:, None]
+    vertical = np.where(np.arange(ns + 1)[:, None] < (ns + 1) / 2, [[0.0, -1.0]], [[0.0, 1.0]])
+    foil_n = (1 - w) * foil_n + w * vertical
+    foil_n /= np.linalg.norm(foil_n, axis=1, keepdims=True)
+    normals[i_te1 : i_te2 + 1] = foil_n
+
+    # Outer boundary: straight lines under/over the wake, half circle about (1, 0).
+    outer = np.empty_like(inner)
+    sigma = arc / arc[-1]
+    # Farfield wake spacing starts at the half circle's spacing next to its end.
+    ds_circle = np.pi * spec.radius * 0.5 * (sigma[1] + 1 - sigma[-2])
+    ox = 1.0 + geometric(spec.wake_length, nw + 1, ds_circle)[1:]
+    outer[:i_te1] = np.column_stack([ox[::-1], np.full(nw, -spec.radius)])
+    outer[i_te2 + 1 :] = np.column_stack([ox, np.full(nw, spec.radius)])
+    phi = -0.5 * np.pi - np.pi * sigma
+    outer[i_te1 : i_te2 + 1] = np.column_stack([1.0 + spec.radius * np.cos(phi), spec.radius * np.sin(phi)])
+
+    # First cell height: wall value, growing in the wake so that aspect ratios stay bounded.
+    ds_stream = np.linalg.norm(np.gradient(inner, axis=0), axis=1)
+    first = np.maximum(spec.first_cell, ds_stream / spec.max_wake_aspect)
+    first[i_te1 : i_te2 + 1] = spec.first_cell
+
+    grid = np.empty((nj, ni, 2))
+    tau = np.linspace(0.0, 1.0, 801)[:, None]
+    h00, h10, h01, h11 = 2 * tau**3 - 3 * tau**2 + 1, tau**3 - 2 * tau**2 + tau, -2 * tau**3 + 3 * tau**2, tau**3 - tau**2
+    for i in range(ni):
+        p, q, n = inner[i], outer[i], normals[i]
+        chord = np.linalg.norm(q - p)
+        curve = h00 * p + h10 * (spec.wall_tangent * chord * n) + h01 * q + h11 * (q - p)
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(curve, axis=0), axis=1))])
+        sj = geometric(s[-1], nj, first[i])
+        grid[:, i, 0] = np.interp(sj, s, curve[:, 0])
+        grid[:, i, 1] = np.interp(sj, s, curve[:, 1])
+    grid[0] = inner
+    return _assemble(grid, spec, name, i_te1, i_te2)
+
+
+def _wake_distribution(length: float, n: int, first: float) -> np.ndarray:
+    return geometric(length, n + 1, first)
+
+
+def _assemble(grid: np.ndarray, spec: CMeshSpec, name: str, i_te1: int, i_te2: int) -> Mesh:
+    nj, ni, _ = grid.shape
+    gid = np.arange(nj * ni).reshape(nj, ni)
+    # Merge the upper wake branch and second TE copy onto the lower branch at the wall row.
+    gid[0, i_te2:] = gid[0, : i_te1 + 1][::-1]
+    used = np.unique(gid)
+    remap = np.full(nj * ni, -1)
+    remap[used] = np.arange(len(used))
+    vid = remap[gid]
+    vertices = grid.reshape(-1, 2)[used]
+
+    a, b = vid[:-1, :-1], vid[:-1, 1:]
+    c, d = vid[1:, 1:], vid[1:, :-1]
+    quads = np.stack([a, b, c, d], axis=-1).reshape(-1, 4)
+
+
+
+    # Selig order: TE, upper surface, LE, lower surface.
+    surface = np.concatenate([[vid[0, i_te1]], vid[0, i_te1 + 1 : i_te2][::-1]])
+    farfield = np.unique(np.concatenate([vid[-1], vid[:, 0], vid[:, -1]]))
+    movable = np.zeros(len(vertices), bool)
+    rows = np.arange(nj)[:, None] < spec.move_rows
+    in_x = grid[..., 0] <= 1.0 + spec.move_wake
+    movable[vid[rows & in_x]] = True
+    movable[farfield] = False
+    meta = {"generator": "cmesh", **asdict(spec)}
+    return Mesh(vertices, quads.ravel(), np.arange(0, 4 * len(quads) + 1, 4), surface, farfield, movable, name, meta)
