@@ -14,10 +14,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from aero_opt.airfoils import naca, resample
-from aero_opt.airfoils.sampling import OutlineSpline
 from aero_opt.mesh.model import Mesh
-from aero_opt.mesh.templates.grading import geometric, graded
+from aero_opt.mesh.templates.grading import geometric
+from aero_opt.mesh.templates.surface import surface_loop
 
 
 @dataclass(frozen=True)
@@ -41,27 +40,6 @@ class CMeshSpec:
     airfoil: str = "0012"
 
 
-def _surface_loop(spec: CMeshSpec) -> np.ndarray:
-    """Closed airfoil loop, Selig order, ``(n_surface, 2)``, first point the trailing edge."""
-    foil = resample(naca(spec.airfoil, n_points=4001), 4001, "cosine")
-    spline = OutlineSpline(foil)
-    total = spline.length
-    s_le = spline.arc_length_of(spline.leading_edge_parameter())
-    g = spec.surface_growth
-
-    def h(s: np.ndarray) -> np.ndarray:
-        to_te = np.minimum(s, total - s)
-        return np.minimum(spec.le_spacing + g * np.abs(s - s_le), spec.te_spacing + g * to_te)
-
-    n_up = int(round(spec.n_surface * s_le / total))
-    s_upper = graded(s_le, n_up + 1, h)
-    s_lower = s_le + graded(total - s_le, spec.n_surface - n_up + 1, lambda s: h(s + s_le))
-    s = np.concatenate([s_upper, s_lower[1:-1]])
-    loop = spline.at_arc_length(s)
-    loop[0] = (1.0, 0.0)
-    return loop
-
-
 def _normals(points: np.ndarray) -> np.ndarray:
     """Unit normals to the left of an open polyline's direction, central differences ``(n, 2)``."""
     t = np.gradient(points, axis=0)
@@ -71,7 +49,7 @@ def _normals(points: np.ndarray) -> np.ndarray:
 
 def build_cmesh(spec: CMeshSpec, name: str) -> Mesh:
     """Generate the C-mesh for ``spec``."""
-    loop = _surface_loop(spec)
+    loop = surface_loop(spec.n_surface, spec.le_spacing, spec.te_spacing, spec.surface_growth, spec.airfoil)
     ns, nw, nj = spec.n_surface, spec.n_wake, spec.n_normal
     # C order along the inner boundary: TE, lower surface, LE, upper surface, TE.
     foil_c = np.vstack([loop[:1], loop[1:][::-1], loop[:1]])

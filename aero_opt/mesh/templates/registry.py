@@ -1,0 +1,69 @@
+"""Template meshes by the names used on the command line and in YAML files."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from aero_opt.errors import ConfigError
+from aero_opt.mesh.model import Mesh
+from aero_opt.mesh.templates.cmesh import CMeshSpec, build_cmesh
+from aero_opt.mesh.templates.hybrid import HybridSpec, build_hybrid
+from aero_opt.mesh.templates.triangular import TriSpec, build_triangular
+
+TemplateBuilder = Callable[[], Mesh]
+_TEMPLATES: dict[str, tuple[TemplateBuilder, str]] = {}
+
+
+def register_template(name: str, description: str) -> Callable[[TemplateBuilder], TemplateBuilder]:
+    """Decorator registering a zero-argument template builder under ``name``."""
+
+    def wrap(fn: TemplateBuilder) -> TemplateBuilder:
+        if name in _TEMPLATES:
+            raise ConfigError(f"template '{name}' is already registered")
+        _TEMPLATES[name] = (fn, description)
+        return fn
+
+    return wrap
+
+
+def template_names() -> tuple[str, ...]:
+    return tuple(_TEMPLATES)
+
+
+def describe_templates() -> dict[str, str]:
+    return {k: d for k, (_, d) in _TEMPLATES.items()}
+
+
+def build_template(name: str) -> Mesh:
+    """Build the template mesh registered as ``name``."""
+    if name not in _TEMPLATES:
+        raise ConfigError(f"unknown template '{name}'; choose one of: {', '.join(_TEMPLATES)}")
+    return _TEMPLATES[name][0]()
+
+
+@register_template("default", "structured C-mesh around NACA 0012 sized for CPU work (about 29k vertices)")
+def _default() -> Mesh:
+    return build_cmesh(CMeshSpec(), "default")
+
+
+@register_template("tm-a", "structured C-mesh around NACA 0012 at the paper's TM-A size (about 116k vertices)")
+def _tm_a() -> Mesh:
+    spec = CMeshSpec(n_surface=700, n_wake=160, n_normal=114, le_spacing=5e-4, te_spacing=8e-4,
+                     surface_growth=0.04, move_rows=50)  # fmt: skip
+    return build_cmesh(spec, "tm-a")
+
+
+@register_template("tri-coarse", "gmsh triangles around NACA 0012 like TM-D1 (about 350 vertices)")
+def _tri_coarse() -> Mesh:
+    return build_triangular(TriSpec(), "tri-coarse")
+
+
+@register_template("tri-fine", "gmsh triangles around NACA 0012 like TM-D2 (about 1,600 vertices)")
+def _tri_fine() -> Mesh:
+    spec = TriSpec(n_surface=150, le_spacing=0.004, te_spacing=0.008, surface_growth=0.15, outer_size=0.42)
+    return build_triangular(spec, "tri-fine")
+
+
+@register_template("hybrid", "quad wall layers plus gmsh triangles around NACA 0012 like TM-B")
+def _hybrid() -> Mesh:
+    return build_hybrid(HybridSpec(), "hybrid")
