@@ -32,7 +32,7 @@ def load_airfoil(spec: str, n_points: int = 601) -> Airfoil:
         return uiuc.load(value).normalized().validated()
     path = Path(spec)
     if path.suffix.lower() in POINT_CLOUD_SUFFIXES:
-        raise GeometryError(f"{spec}: a point cloud has no outline order; use load_points() for it")
+        return order_point_cloud(load_points(spec), name=path.stem).validated()
     if not path.exists():
         raise GeometryError(f"{spec}: not a file, and not a spec of the form naca:XXXX or uiuc:NAME")
     return read_dat(path).normalized().validated()
@@ -58,3 +58,33 @@ def load_points(spec: str) -> np.ndarray:
     c, s = chord_vec / chord
     rot = np.array([[c, s], [-s, c]])
     return (pts - le) @ rot.T / chord
+
+
+def order_point_cloud(points: np.ndarray, name: str = "point cloud", bins: int = 40) -> Airfoil:
+    """Order a normalised, unordered surface point cloud into a Selig outline.
+
+    Points above an estimated mean camber line (mid-way between the highest
+    and lowest point in each of ``bins`` chordwise bins) form the upper
+    surface, sorted from the trailing edge forward; the rest form the lower
+    surface, sorted from the leading edge back. The outline is closed at the
+    trailing edge.
+    """
+    x, y = points[:, 0], points[:, 1]
+    edges = np.linspace(x.min(), x.max(), bins + 1)
+    which = np.clip(np.digitize(x, edges) - 1, 0, bins - 1)
+    mid = np.full(bins, np.nan)
+    for b in range(bins):
+        sel = which == b
+        if sel.any():
+            mid[b] = 0.5 * (y[sel].max() + y[sel].min())
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    ok = np.isfinite(mid)
+    camber = np.interp(x, centres[ok], mid[ok])
+    le = int(np.argmin(x))
+    te = int(np.argmax(x))
+    upper = (y >= camber) & (np.arange(len(x)) != le) & (np.arange(len(x)) != te)
+    lower = (y < camber) & (np.arange(len(x)) != le) & (np.arange(len(x)) != te)
+    up = np.flatnonzero(upper)[np.argsort(-x[upper])]
+    lo = np.flatnonzero(lower)[np.argsort(x[lower])]
+    order = np.concatenate([[te], up, [le], lo, [te]])
+    return Airfoil(name=name, coords=points[order])
