@@ -32,7 +32,12 @@ def load_airfoil(spec: str, n_points: int = 601) -> Airfoil:
         return uiuc.load(value).normalized().validated()
     path = Path(spec)
     if path.suffix.lower() in POINT_CLOUD_SUFFIXES:
-        return order_point_cloud(load_points(spec), name=path.stem).validated()
+        foil = order_point_cloud(load_points(spec), name=path.stem)
+        try:
+            return foil.validated()
+        except GeometryError as exc:
+            raise GeometryError(f"{spec}: could not order this point cloud into one outline ({exc}); "
+                                "sample it more densely or give an ordered .dat file") from None
     if not path.exists():
         raise GeometryError(f"{spec}: not a file, and not a spec of the form naca:XXXX or uiuc:NAME")
     return read_dat(path).normalized().validated()
@@ -60,7 +65,7 @@ def load_points(spec: str) -> np.ndarray:
     return (pts - le) @ rot.T / chord
 
 
-def order_point_cloud(points: np.ndarray, name: str = "point cloud", bins: int = 40) -> Airfoil:
+def order_point_cloud(points: np.ndarray, name: str = "point cloud", bins: int = 20) -> Airfoil:
     """Order a normalised, unordered surface point cloud into a Selig outline.
 
     Points above an estimated mean camber line (mid-way between the highest
@@ -79,7 +84,10 @@ def order_point_cloud(points: np.ndarray, name: str = "point cloud", bins: int =
             mid[b] = 0.5 * (y[sel].max() + y[sel].min())
     centres = 0.5 * (edges[1:] + edges[:-1])
     ok = np.isfinite(mid)
-    camber = np.interp(x, centres[ok], mid[ok])
+    # The camber line passes through the leading and trailing edges.
+    xs = np.concatenate([[x.min()], centres[ok][1:-1], [x.max()]])
+    ys = np.concatenate([[y[np.argmin(x)]], mid[ok][1:-1], [y[np.argmax(x)]]])
+    camber = np.interp(x, xs, ys)
     le = int(np.argmin(x))
     te = int(np.argmax(x))
     upper = (y >= camber) & (np.arange(len(x)) != le) & (np.arange(len(x)) != te)
