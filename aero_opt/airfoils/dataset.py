@@ -11,8 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tqdm.auto import tqdm
+
 from aero_opt.airfoils.naca import naca
 from aero_opt.airfoils.sampling import resample
+from aero_opt.airfoils.spec import load_airfoil
 
 UIUC_TEST_AIRFOILS: tuple[str, ...] = (
     # AG series (Drela)
@@ -63,10 +66,18 @@ class AirfoilSet:
     points: np.ndarray  # (count, n, 2)
 
 
-def naca_set(designations: list[str], n_points: int = 600) -> AirfoilSet:
+def naca_set(designations: list[str], n_points: int = 600, progress: bool = False) -> AirfoilSet:
     """Sample each designation with ``n_points`` cosine-spaced points by arc length."""
-    pts = np.stack([resample(naca(d, n_points=801), n_points).coords for d in designations])
+    items = tqdm(designations, desc="NACA profiles", unit="airfoil", disable=not progress)
+    pts = np.stack([resample(naca(d, n_points=801), n_points).coords for d in items])
     return AirfoilSet(names=tuple(f"naca:{d}" for d in designations), points=pts)
+
+
+def uiuc_set(names: tuple[str, ...] = UIUC_TEST_AIRFOILS, n_points: int = 600, progress: bool = False) -> AirfoilSet:
+    """Sample UIUC airfoils (normalised) with ``n_points`` cosine-spaced points by arc length."""
+    items = tqdm(names, desc="UIUC airfoils", unit="airfoil", disable=not progress)
+    pts = np.stack([resample(load_airfoil(f"uiuc:{n}"), n_points).coords for n in items])
+    return AirfoilSet(names=tuple(f"uiuc:{n}" for n in names), points=pts)
 
 
 def paper_split(seed: int = 0, n_train: int = 1000, n_test: int = 100) -> tuple[list[str], list[str]]:

@@ -3,7 +3,7 @@ import pytest
 
 from aero_opt.airfoils import (
     UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_split, random_naca_designations, random_points, random_subset,
-    resample,
+    naca_set, resample, uiuc_set,
 )  # fmt: skip
 from aero_opt.airfoils import uiuc
 from aero_opt.errors import GeometryError
@@ -69,3 +69,13 @@ def test_paper_split_seeded_and_disjoint():
     assert {len(d) for d in train} == {4, 5}
     for d in random_naca_designations(200, seed=1):
         naca(d, 101).validated()
+
+
+def test_sets_shapes_and_reproducible():
+    train, test = paper_split(seed=0, n_train=20, n_test=5)
+    a = naca_set(test, n_points=600)
+    assert a.points.shape == (5, 600, 2) and a.names[0] == f"naca:{test[0]}"
+    assert np.array_equal(a.points, naca_set(test, n_points=600).points)
+    u = uiuc_set(("clarky", "ag24"), n_points=100)
+    assert u.points.shape == (2, 100, 2)
+    assert np.allclose(0.5 * (u.points[:, 0] + u.points[:, -1]), (1.0, 0.0), atol=1e-9)  # TE midpoint
