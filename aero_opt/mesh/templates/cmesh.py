@@ -33,8 +33,8 @@ class CMeshSpec:
     te_spacing: float = 2.0e-3  # target surface spacing at the trailing edge
     surface_growth: float = 0.08  # surface spacing growth per unit arc length, relative
     max_wake_aspect: float = 150.0  # cap on streamwise/normal spacing of first wake cells
-    te_blend: float = 0.05  # arc length over which wall normals turn to the wake-cut vertical
-    wall_tangent: float = 0.4  # Hermite tangent at the wall, relative to the line's chord
+    te_blend: float = 0.1  # arc length over which wall normals turn to the wake-cut vertical
+    wall_tangent: float = 0.25  # Hermite tangent at the wall, relative to the line's chord
     move_rows: int = 32  # rows of the deformation area
     move_wake: float = 2.0  # deformation area length behind the trailing edge
     airfoil: str = "0012"
