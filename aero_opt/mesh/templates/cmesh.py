@@ -35,8 +35,8 @@ class CMeshSpec:
     max_wake_aspect: float = 150.0  # cap on streamwise/normal spacing of first wake cells
     te_blend: float = 0.1  # arc length over which wall normals turn to the wake-cut vertical
     wall_tangent: float = 0.25  # Hermite tangent at the wall, relative to the line's chord
-    move_rows: int = 32  # rows of the deformation area
-    move_wake: float = 2.0  # deformation area length behind the trailing edge
+    move_distance: float = 0.25  # deformation area: grid-line distance from the wall
+    move_wake: float = 0.5  # deformation area length behind the trailing edge
     airfoil: str = "0012"
 
 
@@ -131,9 +131,9 @@ def _assemble(grid: np.ndarray, spec: CMeshSpec, name: str, i_te1: int, i_te2: i
     surface = np.concatenate([[vid[0, i_te1]], vid[0, i_te1 + 1 : i_te2][::-1]])
     farfield = np.unique(np.concatenate([vid[-1], vid[:, 0], vid[:, -1]]))
     movable = np.zeros(len(vertices), bool)
-    rows = np.arange(nj)[:, None] < spec.move_rows
+    near = np.linalg.norm(grid - grid[:1], axis=-1) <= spec.move_distance
     in_x = grid[..., 0] <= 1.0 + spec.move_wake
-    movable[vid[rows & in_x]] = True
+    movable[vid[near & in_x]] = True
     movable[farfield] = False
     meta = {"generator": "cmesh", **asdict(spec)}
     return Mesh(vertices, quads.ravel(), np.arange(0, 4 * len(quads) + 1, 4), surface, farfield, movable, name, meta)

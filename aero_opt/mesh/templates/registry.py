@@ -49,7 +49,7 @@ def _default() -> Mesh:
 @register_template("tm-a", "structured C-mesh around NACA 0012 at the paper's TM-A size (about 116k vertices)")
 def _tm_a() -> Mesh:
     spec = CMeshSpec(n_surface=700, n_wake=160, n_normal=114, le_spacing=5e-4, te_spacing=8e-4,
-                     surface_growth=0.04, move_rows=50)  # fmt: skip
+                     surface_growth=0.04)  # fmt: skip
     return build_cmesh(spec, "tm-a")
 
 
