@@ -129,10 +129,7 @@ class Mesh:
 
     def signed_areas(self) -> np.ndarray:
         """``(C,)`` shoelace area of each cell (positive for counter-clockwise)."""
-        he, cell_of = self.half_edges
-        a, b = self.vertices[he[:, 0]], self.vertices[he[:, 1]]
-        cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-        return 0.5 * np.bincount(cell_of, weights=cross, minlength=self.n_cells)
+        return signed_cell_areas(self.vertices, self.cell_vertices, self.cell_offsets)
 
     def with_vertices(self, vertices: np.ndarray, name: str | None = None) -> "Mesh":
         """Same topology with new vertex positions ``(N, 2)``."""
@@ -190,6 +187,16 @@ def load_mesh(path: str | Path) -> Mesh:
     return Mesh(**arrays, name=header.get("name", path.stem), meta=header.get("meta", {}))
 
 
+def signed_cell_areas(vertices: np.ndarray, cell_vertices: np.ndarray, cell_offsets: np.ndarray) -> np.ndarray:
+    """Shoelace area ``(C,)`` of each cell given as concatenated vertex loops."""
+    sizes = np.diff(cell_offsets)
+    nxt = np.arange(1, len(cell_vertices) + 1)
+    nxt[cell_offsets[1:] - 1] = cell_offsets[:-1]
+    a, b = vertices[cell_vertices], vertices[cell_vertices[nxt]]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return 0.5 * np.bincount(np.repeat(np.arange(len(sizes)), sizes), weights=cross, minlength=len(sizes))
+
+
 def mesh_from_cells(vertices: np.ndarray, cells: list[np.ndarray] | np.ndarray, **kwargs) -> Mesh:
     """Build a :class:`Mesh` from a list of vertex loops, orienting each counter-clockwise."""
     cells = [np.asarray(c, dtype=np.int64) for c in cells]
@@ -197,9 +204,7 @@ def mesh_from_cells(vertices: np.ndarray, cells: list[np.ndarray] | np.ndarray, 
     flat = np.concatenate(cells)
     offsets = np.concatenate([[0], np.cumsum(sizes)])
     vertices = np.asarray(vertices, dtype=float)
-    tmp = Mesh(vertices, flat, offsets, kwargs.get("surface", np.arange(3)), np.zeros(0, np.int64),
-               np.zeros(len(vertices), bool))  # fmt: skip
-    flip = tmp.signed_areas() < 0
+    flip = signed_cell_areas(vertices, flat, offsets) < 0
     if flip.any():
         cells = [c[::-1] if f else c for c, f in zip(cells, flip)]
         flat = np.concatenate(cells)

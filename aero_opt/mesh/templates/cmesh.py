@@ -54,7 +54,7 @@ def build_cmesh(spec: CMeshSpec, name: str) -> Mesh:
     # C order along the inner boundary: TE, lower surface, LE, upper surface, TE.
     foil_c = np.vstack([loop[:1], loop[1:][::-1], loop[:1]])
     ds_te = 0.5 * (np.linalg.norm(foil_c[1] - foil_c[0]) + np.linalg.norm(foil_c[-2] - foil_c[-1]))
-    wx = 1.0 + _wake_distribution(spec.wake_length, nw, ds_te)
+    wx = 1.0 + geometric(spec.wake_length, nw + 1, ds_te)
     wake = np.column_stack([wx[1:], np.zeros(nw)])
     inner = np.vstack([wake[::-1], foil_c, wake])
     ni = len(inner)
@@ -104,10 +104,6 @@ def build_cmesh(spec: CMeshSpec, name: str) -> Mesh:
         grid[:, i, 1] = np.interp(sj, s, curve[:, 1])
     grid[0] = inner
     return _assemble(grid, spec, name, i_te1, i_te2)
-
-
-def _wake_distribution(length: float, n: int, first: float) -> np.ndarray:
-    return geometric(length, n + 1, first)
 
 
 def _assemble(grid: np.ndarray, spec: CMeshSpec, name: str, i_te1: int, i_te2: int) -> Mesh:
