@@ -112,6 +112,92 @@ def _cmd_check_mesh(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+def _cfd_settings(args: argparse.Namespace) -> tuple[dict, dict]:
+    cond = {"alpha": args.alpha}
+    if args.case == "euler":
+        cond["mach"] = args.mach
+    else:
+        cond["reynolds"] = args.reynolds
+    ctrl = {k: v for k, v in (("max_iter", args.max_iter), ("wall_time", args.wall_time), ("n_proc", args.np))
+            if v is not None}  # fmt: skip
+    return cond, ctrl
+
+
+def _cmd_cfd(args: argparse.Namespace) -> int:
+    from dataclasses import asdict
+
+    from tqdm.auto import tqdm
+
+    from aero_opt.cfd.conditions import SolverControls, make_conditions
+    from aero_opt.cfd.executor import load_job_mesh
+    from aero_opt.cfd.outputs import plot_cp, write_flow_vtu, write_history_csv
+    from aero_opt.cfd.runner import run_cfd
+    from aero_opt.io_utils import atomic_write_text
+
+    source = args.mesh
+    if Path(source).is_dir():
+        source = str(Path(source) / "mesh.npz")
+    elif not source.startswith("template:") and not source.endswith(".npz"):
+        raise ConfigError(f"{args.mesh}: expected template:NAME, a mesh.npz file or a folder holding one "
+                          "(encoding an airfoil spec into a mesh needs the latent representation)")  # fmt: skip
+    mesh = load_job_mesh(source)
+    cond, ctrl = _cfd_settings(args)
+    conditions = make_conditions(args.case, **cond)
+    controls = SolverControls(**{**asdict(conditions.default_controls()), **ctrl})
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    bar = tqdm(total=controls.max_iter, desc=f"{args.case} ({mesh.name})", unit="it")
+
+    def progress(it: int, cd: float) -> None:
+        bar.n = it
+        bar.set_postfix(Cd=f"{cd:.5f}")
+        bar.refresh()
+
+    try:
+        result = run_cfd(mesh, conditions, controls, case_dir=out / "case", keep_case="always", progress=progress)
+    finally:
+        bar.close()
+    atomic_write_text(out / "result.json", result.to_json() + "\n")
+    if result.history:
+        write_history_csv(result, out / "forces.csv")
+    if result.ok:
+        plot_cp(mesh, result, out / "cp.png")
+        from aero_opt.cfd.conditions import R_AIR
+
+        write_flow_vtu(mesh, out / "case", out / "flow.vtu", r_gas=R_AIR if args.case == "euler" else None)
+        if not args.keep_case:
+            import shutil
+
+            shutil.rmtree(out / "case", ignore_errors=True)
+    print(f"{args.case} on {mesh.name}: {result.status.value} ({result.reason}) after {result.iterations} iterations, "
+          f"{result.wall_time:.1f} s")  # fmt: skip
+    print(f"Cd = {result.cd:.6f}  Cl = {result.cl:.6f}  Cm = {result.cm:.6f}")
+    print(f"wrote {out / 'result.json'}" + ("" if result.ok else f"; case kept in {out / 'case'}"))
+    return 0 if result.ok else 1
+
+
+def _cmd_cfd_batch(args: argparse.Namespace) -> int:
+    from aero_opt.cfd.executor import read_job_list, run_batch
+    from aero_opt.cfd.store import ResultStore
+
+    cond, ctrl = _cfd_settings(args)
+    jobs = read_job_list(args.list, args.case, cond, ctrl)
+    with ResultStore(args.db) as store:
+        counts = run_batch(jobs, store, workers=args.workers, scheduler=args.scheduler)
+    print(f"{len(jobs)} jobs: {counts['done']} done, {counts['failed']} failed, {counts['skipped']} already in {args.db}")
+    return 0
+
+
+def _add_cfd_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--case", choices=("euler", "rans"), default="euler")
+    p.add_argument("--mach", type=float, default=0.85, help="euler: freestream Mach number (default 0.85)")
+    p.add_argument("--reynolds", type=float, default=1e5, help="rans: Reynolds number (default 1e5)")
+    p.add_argument("--alpha", type=float, default=0.0, help="angle of attack in degrees (default 0)")
+    p.add_argument("--max-iter", type=int, default=None, help="iteration cap (default per case)")
+    p.add_argument("--wall-time", type=float, default=None, help="seconds before a run is stopped as failed")
+    p.add_argument("--np", type=int, default=None, help="MPI processes per run (default 1)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     from aero_opt import __version__
 
@@ -143,6 +229,21 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--json", action="store_true", help="print JSON")
     c.add_argument("--openfoam", action="store_true", help="also run the real checkMesh")
     c.set_defaults(func=_cmd_check_mesh)
+
+    f = sub.add_parser("cfd", help="run OpenFOAM (euler: rhoCentralFoam, rans: simpleFoam) on a mesh")
+    f.add_argument("mesh", help="template:NAME, a mesh.npz file, or a folder holding mesh.npz")
+    _add_cfd_options(f)
+    f.add_argument("--out", required=True, help="output folder (result.json, forces.csv, cp.png, flow.vtu)")
+    f.add_argument("--keep-case", action="store_true", help="keep the OpenFOAM case folder after a successful run")
+    f.set_defaults(func=_cmd_cfd)
+
+    b = sub.add_parser("cfd-batch", help="run a list of CFD jobs into an SQLite store (restartable)")
+    b.add_argument("list", help="text file, one job per line: MESH [id=NAME] [alpha=..] [mach=..] [max_iter=..]")
+    _add_cfd_options(b)
+    b.add_argument("--workers", type=int, default=1, help="local worker processes (default 1)")
+    b.add_argument("--scheduler", default=None, help="dask.distributed scheduler address to run on instead")
+    b.add_argument("--db", required=True, help="SQLite result store (created; finished jobs are skipped)")
+    b.set_defaults(func=_cmd_cfd_batch)
     return p
 
 

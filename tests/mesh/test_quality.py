@@ -68,7 +68,7 @@ def test_matches_checkmesh_on_distorted_meshes(openfoam, case):
     assert report.mesh_ok == (case == "smooth")
 
 
-@pytest.mark.parametrize("name", ["default", "tri-coarse", "tri-fine", "hybrid"])
+@pytest.mark.parametrize("name", ["default", "coarse", "tri-coarse", "tri-fine", "hybrid"])
 def test_templates_pass_checkmesh_and_metrics_match(openfoam, templates, name):
     mesh = templates[name]
     report = run_checkmesh(mesh)

@@ -7,7 +7,7 @@ from aero_opt.mesh.templates.grading import geometric, growth_ratio
 
 
 def test_registry_names_and_errors():
-    assert template_names() == ("default", "tm-a", "tri-coarse", "tri-fine", "hybrid")
+    assert template_names() == ("default", "tm-a", "coarse", "tri-coarse", "tri-fine", "hybrid")
     with pytest.raises(ConfigError, match="unknown template 'defualt'; choose one of: default, tm-a"):
         build_template("defualt")
     with pytest.raises(ConfigError, match="already registered"):
@@ -41,7 +41,7 @@ def test_triangular_and_hybrid_sizes(templates):
     assert _farfield_distance(templates["hybrid"]) >= 15.0
 
 
-@pytest.mark.parametrize("name", ["default", "tm-a", "tri-coarse", "tri-fine", "hybrid"])
+@pytest.mark.parametrize("name", ["default", "tm-a", "coarse", "tri-coarse", "tri-fine", "hybrid"])
 def test_surface_is_naca0012_with_single_trailing_edge(templates, name):
     m = templates[name]
     surf = m.surface_points()

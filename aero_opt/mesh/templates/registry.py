@@ -53,6 +53,14 @@ def _tm_a() -> Mesh:
     return build_cmesh(spec, "tm-a")
 
 
+@register_template("coarse", "coarse C-mesh around NACA 0012 for quick inviscid CFD (about 9,700 cells)")
+def _coarse() -> Mesh:
+    # Like the 220 x 45 Euler mesh of the shared OpenFOAM notes: first cell 2e-3 c, farfield 20 c.
+    spec = CMeshSpec(n_surface=160, n_wake=30, n_normal=45, first_cell=2e-3, le_spacing=4e-3, te_spacing=6e-3,
+                     surface_growth=0.15)  # fmt: skip
+    return build_cmesh(spec, "coarse")
+
+
 @register_template("tri-coarse", "gmsh triangles around NACA 0012 like TM-D1 (about 350 vertices)")
 def _tri_coarse() -> Mesh:
     return build_triangular(TriSpec(), "tri-coarse")

@@ -1,0 +1,99 @@
+"""Read what OpenFOAM writes: ASCII volume fields, forceCoeffs histories, log residuals."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+from aero_opt.errors import CFDError
+
+
+def time_dirs(case: Path) -> list[tuple[float, Path]]:
+    """Numeric time folders of a case, sorted by time."""
+    out = []
+    for p in case.iterdir():
+        if p.is_dir():
+            try:
+                out.append((float(p.name), p))
+            except ValueError:
+                continue
+    return sorted(out)
+
+
+def read_internal_field(path: Path, n_cells: int) -> np.ndarray:
+    """``internalField`` of an ASCII volScalarField ``(C,)`` or volVectorField ``(C, 3)``."""
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise CFDError(f"{path}: cannot read field ({exc.strerror})") from None
+    m = re.search(r"internalField\s+uniform\s+(\([^)]*\)|[-+0-9.eE]+)\s*;", text)
+    if m:
+        val = m.group(1)
+        if val.startswith("("):
+            vec = np.array(val.strip("()").split(), dtype=float)
+            return np.tile(vec, (n_cells, 1))
+        return np.full(n_cells, float(val))
+    m = re.search(r"internalField\s+nonuniform\s+List<(scalar|vector)>\s*(\d+)\s*\(", text)
+    if not m:
+        raise CFDError(f"{path}: no ASCII internalField found")
+    kind, count = m.group(1), int(m.group(2))
+    body = text[m.end():]
+    end = body.index("\n)")
+    raw = body[:end]
+    if kind == "vector":
+        raw = raw.replace("(", " ").replace(")", " ")
+    vals = np.array(raw.split(), dtype=float)
+    vals = vals.reshape(count, 3) if kind == "vector" else vals
+    if count != n_cells:
+        raise CFDError(f"{path}: field has {count} values but the mesh has {n_cells} cells")
+    return vals
+
+
+def read_force_coefficients(case: Path) -> dict[str, np.ndarray]:
+    """Concatenated ``forceCoeffs`` history: arrays keyed ``Time``, ``Cd``, ``Cl``, ``Cm``, ..."""
+    files = sorted((case / "postProcessing" / "forceCoeffs").glob("*/coefficient*.dat"),
+                   key=lambda p: float(p.parent.name))  # fmt: skip
+    files += sorted((case / "postProcessing" / "forceCoeffs").glob("*/forceCoeffs*.dat"),
+                    key=lambda p: float(p.parent.name))  # fmt: skip
+    names: list[str] | None = None
+    rows: list[list[float]] = []
+    for f in files:
+        for line in f.read_text().splitlines():
+            if line.startswith("#"):
+                parts = line[1:].split()
+                if parts and parts[0] == "Time":
+                    names = parts
+                continue
+            vals = line.split()
+            if names and len(vals) == len(names):
+                try:
+                    rows.append([float(v) for v in vals])
+                except ValueError:
+                    continue  # a half-written last line
+    if not names or not rows:
+        return {}
+    arr = np.array(rows)
+    return {n: arr[:, k] for k, n in enumerate(names)}
+
+
+_RES = re.compile(r"Solving for (\w+), Initial residual = ([-+0-9.eE]+|nan)")
+
+
+def read_residuals(log: str) -> dict[str, list[float]]:
+    """First initial residual of each solved field per iteration, from a solver log."""
+    out: dict[str, list[float]] = {}
+    for block in re.split(r"(?m)^Time = ", log)[1:]:
+        seen: set[str] = set()
+        for name, val in _RES.findall(block):
+            if name not in seen:
+                out.setdefault(name, []).append(float(val))
+                seen.add(name)
+    return out
+
+
+def openfoam_build(log: str) -> str:
+    """The OpenFOAM build string from a log header (e.g. ``OPENFOAM=1912``)."""
+    m = re.search(r"Build\s*:\s*(.+)", log)
+    return m.group(1).strip() if m else "unknown"

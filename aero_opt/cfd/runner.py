@@ -1,0 +1,209 @@
+"""Run one OpenFOAM case to a settled Cd and collect the result.
+
+The run is watched from Python: the forceCoeffs history is read while the
+solver runs; when Cd has settled over the controls' window the case's
+``controlDict`` is switched to ``stopAt writeNow`` (OpenFOAM re-reads it), so
+the stop rule is the force history, not a fixed end time. NaN, a solver error,
+a mesh that fails checkMesh or the wall-time limit give a ``failed`` result,
+never an exception.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import signal
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+
+from aero_opt.cfd.case import write_case
+from aero_opt.cfd.conditions import Conditions, SolverControls
+from aero_opt.cfd.environment import openfoam_available, openfoam_env, run_openfoam
+from aero_opt.cfd.foam_files import openfoam_build, read_force_coefficients, read_internal_field, read_residuals, time_dirs
+from aero_opt.cfd.result import CFDResult, CFDStatus
+from aero_opt.errors import CFDError
+from aero_opt.mesh.model import Mesh
+from aero_opt.mesh.polymesh import extrude
+
+SOLVERS = {"euler": "rhoCentralFoam", "rans": "simpleFoam"}
+KeepCase = Literal["always", "on_failure", "never"]
+_POLL_S = 1.0
+
+
+def cd_settled(cd: np.ndarray, controls: SolverControls) -> bool:
+    """True when Cd's range over the last ``window`` iterations is below ``cd_tol`` times its mean."""
+    if len(cd) < max(controls.min_iter, controls.window):
+        return False
+    tail = cd[-controls.window :]
+    mean = abs(float(np.mean(tail)))
+    return bool(np.ptp(tail) <= controls.cd_tol * max(mean, 1e-6))
+
+
+def surface_values(mesh: Mesh, cell_values: np.ndarray) -> np.ndarray:
+    """Map a cell field to the airfoil surface vertices ``(S,)`` via the wall faces' owner cells.
+
+    With zero-gradient pressure at the wall the owner-cell value is the wall-face
+    value; each vertex takes the mean of its two wall faces.
+    """
+    poly = extrude(mesh)
+    wall = poly.patches[0]
+    faces = poly.face_points[: 4 * (wall.start + wall.size)].reshape(-1, 4)[wall.start :]
+    owners = poly.owner[wall.start : wall.start + wall.size]
+    vals = cell_values[owners]
+    acc = np.zeros(mesh.n_vertices)
+    cnt = np.zeros(mesh.n_vertices)
+    for col in (0, 1):
+        np.add.at(acc, faces[:, col], vals)
+        np.add.at(cnt, faces[:, col], 1)
+    return acc[mesh.surface] / np.maximum(cnt[mesh.surface], 1)
+
+
+def _set_stop_now(case: Path) -> None:
+    cd = case / "system" / "controlDict"
+    text = re.sub(r"stopAt\s+\w+\s*;", "stopAt          writeNow;", cd.read_text(), count=1)
+    cd.write_text(text)
+
+
+def _kill(proc: subprocess.Popen) -> None:
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    proc.wait()
+
+
+def _tail(path: Path, lines: int = 25) -> str:
+    try:
+        return "\n".join(path.read_text(errors="replace").splitlines()[-lines:])
+    except OSError:
+        return ""
+
+
+def run_cfd(mesh: Mesh, conditions: Conditions, controls: SolverControls | None = None,
+            case_dir: str | Path | None = None, keep_case: KeepCase = "on_failure",
+            check_mesh: bool = True, progress=None) -> CFDResult:  # fmt: skip
+    """Run the ``conditions.case`` solver on ``mesh``.
+
+    Args:
+        mesh: The 2D mesh (template or decoded).
+        conditions: :class:`EulerConditions` or :class:`RansConditions`.
+        controls: Stop rule and resources (defaults per case).
+        case_dir: Folder for the OpenFOAM case (a temporary one when ``None``).
+        keep_case: Keep the case folder ``always``, only ``on_failure`` (default) or ``never``.
+        check_mesh: Run checkMesh first and fail on a bad mesh.
+        progress: Optional callable ``(iterations, cd)`` called while the solver runs.
+
+    Returns:
+        A :class:`CFDResult`; ``status`` is ``failed`` with ``reason`` and ``log_tail`` on failure.
+    """
+    if not openfoam_available():
+        raise CFDError("OpenFOAM is not installed: run 'apt-get install -y openfoam' (Debian's v1912 package)")
+    controls = controls or conditions.default_controls()
+    case = Path(case_dir) if case_dir is not None else Path(tempfile.mkdtemp(prefix=f"aero-opt-{conditions.case}-"))
+    if case.exists() and any(case.iterdir()):
+        shutil.rmtree(case)
+    t0 = time.perf_counter()
+    result = CFDResult(status=CFDStatus.FAILED, case=conditions.case, conditions=conditions.to_dict(),
+                       n_proc=controls.n_proc, case_dir=str(case))  # fmt: skip
+    try:
+        _run(mesh, conditions, controls, case, result, check_mesh, progress)
+    except CFDError as exc:
+        result.status, result.reason = CFDStatus.FAILED, str(exc)
+    result.wall_time = time.perf_counter() - t0
+    keep = keep_case == "always" or (keep_case == "on_failure" and not result.ok)
+    if not keep:
+        shutil.rmtree(case, ignore_errors=True)
+        result.case_dir = None
+    return result
+
+
+def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Path, result: CFDResult,
+         check_mesh: bool, progress) -> None:  # fmt: skip
+    write_case(mesh, conditions, controls, case)
+    if check_mesh:
+        from aero_opt.mesh.checkmesh import parse_checkmesh
+
+        report = parse_checkmesh(run_openfoam(["checkMesh"], case))
+        if not report.mesh_ok:
+            result.reason = (f"mesh fails checkMesh ({report.failed_checks} failed checks: E1={report.E1} "
+                             f"E2={report.E2} E3={report.E3} E4={report.E4})")  # fmt: skip
+            result.log_tail = "\n".join(report.text.splitlines()[-25:])
+            return
+    solver = SOLVERS[conditions.case]
+    cmd = [solver, "-case", str(case)]
+    if controls.n_proc > 1:
+        run_openfoam(["decomposePar", "-force"], case)
+        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(controls.n_proc), solver,
+               "-parallel", "-case", str(case)]  # fmt: skip
+    log_path = case / "log.solver"
+    start = time.perf_counter()
+    with open(log_path, "w") as log:
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=openfoam_env(), start_new_session=True)
+    stopped_by_us = False
+    failure = ""
+    try:
+        while proc.poll() is None:
+            time.sleep(_POLL_S)
+            hist = read_force_coefficients(case)
+            cd = hist.get("Cd", np.zeros(0))
+            if progress is not None and len(cd):
+                progress(len(cd), float(cd[-1]))
+            if len(cd) and not np.all(np.isfinite(cd[-min(len(cd), 50):])):
+                failure = f"Cd became NaN/inf at iteration {len(cd)}"
+                _kill(proc)
+                break
+            if time.perf_counter() - start > controls.wall_time:
+                failure = f"wall-time limit of {controls.wall_time:g} s reached at iteration {len(cd)}"
+                _kill(proc)
+                break
+            if not stopped_by_us and cd_settled(cd, controls):
+                _set_stop_now(case)
+                stopped_by_us = True
+                stop_at = time.perf_counter()
+            if stopped_by_us and time.perf_counter() - stop_at > 120:
+                _kill(proc)  # did not pick up writeNow; the last written fields are used
+                break
+    finally:
+        if proc.poll() is None:
+            _kill(proc)
+    log_text = log_path.read_text(errors="replace")
+    result.openfoam = openfoam_build(log_text)
+    result.log_tail = _tail(log_path)
+    result.residuals = read_residuals(log_text)
+    hist = read_force_coefficients(case)
+    result.history = {k: v.tolist() for k, v in hist.items()}
+    cd = hist.get("Cd", np.zeros(0))
+    result.iterations = int(len(cd))
+    if failure:
+        result.reason = failure
+        return
+    crashed = "FOAM FATAL" in log_text or "sigFpe::sigHandler" in log_text or "Floating point exception (core" in log_text
+    if proc.returncode not in (0, None) or crashed:
+        result.reason = f"{solver} failed (exit code {proc.returncode})"
+        return
+    if not len(cd) or not np.isfinite(cd[-1]):
+        result.reason = f"{solver} produced no finite force coefficients"
+        return
+    if controls.n_proc > 1:
+        run_openfoam(["reconstructPar", "-latestTime"], case)
+    times = [t for t in time_dirs(case) if t[0] > 0]
+    if not times:
+        result.reason = f"{solver} wrote no solution"
+        return
+    p = read_internal_field(times[-1][1] / "p", mesh.n_cells)
+    result.p_surface = surface_values(mesh, p)
+    p_inf = getattr(conditions, "p_inf", 0.0)
+    result.cp = (result.p_surface - p_inf) / conditions.dynamic_pressure
+    cm = hist.get("CmPitch", hist.get("Cm", np.full(len(cd), np.nan)))
+    result.cd, result.cl, result.cm = float(cd[-1]), float(hist["Cl"][-1]), float(cm[-1])
+    residual_stop = "SIMPLE solution converged" in log_text
+    result.status = CFDStatus.CONVERGED if (stopped_by_us or residual_stop or cd_settled(cd, controls)) else CFDStatus.MAX_ITER
+    result.reason = {True: "Cd settled", False: "iteration cap reached"}[result.status == CFDStatus.CONVERGED]
+    if residual_stop:
+        result.reason = "residual control met"
