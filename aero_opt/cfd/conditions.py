@@ -88,7 +88,7 @@ class EulerConditions:
     def default_controls() -> SolverControls:
         # Measured (shared notes): Cd oscillates with a period of 8-9k iterations and is within
         # 1 % of its final value after about 25k iterations.
-        return SolverControls(max_iter=40_000, min_iter=12_000, window=9_000, cd_tol=0.01)
+        return SolverControls(max_iter=60_000, min_iter=12_000, window=9_000, cd_tol=0.01)
 
     def to_dict(self) -> dict:
         return asdict(self)

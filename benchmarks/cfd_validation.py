@@ -1,0 +1,127 @@
+"""OpenFOAM validation: Euler (ADODG case 1) with mesh refinement, RANS vs NeuralFoil, parallel throughput.
+
+Run: .venv/bin/python benchmarks/cfd_validation.py [--only euler|rans|parallel] [--skip-tm-a]
+Finished runs are cached in runs/bench-cfd.sqlite, so an interrupted run resumes.
+Writes benchmarks/results/cfd_validation.{md,json}.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from aero_opt.airfoils import naca
+from aero_opt.cfd.conditions import EulerConditions, RansConditions, SolverControls
+from aero_opt.cfd.references import neuralfoil_polar
+from aero_opt.cfd.result import CFDResult
+from aero_opt.cfd.runner import run_cfd
+from aero_opt.cfd.store import ResultStore
+from aero_opt.mesh.templates import build_template
+
+ROOT = Path(__file__).resolve().parents[1]
+CD_REF_EULER = 0.047  # ADODG case 1, fine-mesh inviscid reference quoted in the project notes
+
+
+def cached(store: ResultStore, key: str, fn) -> CFDResult:
+    r = store.get(key)
+    if r is None:
+        print(f"running {key} ...", flush=True)
+        r = fn()
+        store.put(key, r)
+    print(f"{key}: {r.status.value} Cd={r.cd:.5f} Cl={r.cl:.5f} it={r.iterations} {r.wall_time:.0f}s", flush=True)
+    return r
+
+
+def euler_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
+    rows = []
+    for name, n_proc in (("coarse", 1), ("default", 1), ("tm-a", 2)):
+        if name == "tm-a" and skip_tm_a:
+            continue
+        mesh = build_template(name)
+        ctl = SolverControls(**{**EulerConditions.default_controls().__dict__, "n_proc": n_proc, "wall_time": 5400.0})
+        r = cached(store, f"euler-{name}", lambda: run_cfd(mesh, EulerConditions(), ctl, keep_case="never"))
+        rows.append({"mesh": name, "cells": mesh.n_cells, "n_proc": n_proc, "status": r.status.value,
+                     "iterations": r.iterations, "wall_s": round(r.wall_time, 1), "Cd": r.cd, "Cl": r.cl,
+                     "Cd_ref": CD_REF_EULER, "Cd_err_%": 100 * (r.cd - CD_REF_EULER) / CD_REF_EULER})  # fmt: skip
+    return rows
+
+
+def rans_rows(store: ResultStore) -> list[dict]:
+    mesh = build_template("default")
+    ref = neuralfoil_polar(naca("0012", 201).coords, 1e5, [0.0, 4.0, 8.0])
+    rows = []
+    for alpha in (0.0, 4.0, 8.0):
+        cond = RansConditions(alpha=alpha)
+        r = cached(store, f"rans-default-a{alpha:g}", lambda: run_cfd(mesh, cond, keep_case="never"))
+        nf = ref[alpha]
+        rows.append({"alpha": alpha, "status": r.status.value, "iterations": r.iterations, "wall_s": round(r.wall_time, 1),
+                     "Cd": r.cd, "Cl": r.cl, "Cd_neuralfoil": nf["cd"], "Cl_neuralfoil": nf["cl"],
+                     "nf_confidence": nf["confidence"]})  # fmt: skip
+    return rows
+
+
+def parallel_rows() -> list[dict]:
+    mesh = build_template("coarse")
+    iters = 4000
+    base = dict(max_iter=iters, min_iter=iters, window=10, cd_tol=1e-12)
+    t0 = time.perf_counter()
+    run_cfd(mesh, EulerConditions(), SolverControls(**base, n_proc=2), keep_case="never")
+    t_par = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    with ThreadPoolExecutor(2) as pool:
+        list(pool.map(lambda _: run_cfd(mesh, EulerConditions(), SolverControls(**base), keep_case="never"), range(2)))
+    t_side = time.perf_counter() - t0
+    return [{"mode": "1 run, mpirun -np 2", "runs": 1, "wall_s": round(t_par, 1), "s_per_run": round(t_par, 1)},
+            {"mode": "2 serial runs side by side", "runs": 2, "wall_s": round(t_side, 1), "s_per_run": round(t_side / 2, 1)}]
+
+
+def table(rows: list[dict]) -> str:
+    if not rows:
+        return "(not run)\n"
+    cols = list(rows[0])
+    fmt = lambda v: f"{v:.5g}" if isinstance(v, float) else str(v)  # noqa: E731
+    out = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    out += ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for r in rows]
+    return "\n".join(out) + "\n"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--only", choices=("euler", "rans", "parallel"))
+    ap.add_argument("--skip-tm-a", action="store_true")
+    args = ap.parse_args()
+    out = ROOT / "benchmarks" / "results"
+    out.mkdir(parents=True, exist_ok=True)
+    previous = json.loads((out / "cfd_validation.json").read_text()) if (out / "cfd_validation.json").exists() else {}
+    data = {k: previous.get(k, []) for k in ("euler", "rans", "parallel")}
+    with ResultStore(ROOT / "runs" / "bench-cfd.sqlite") as store:
+        if args.only in (None, "euler"):
+            data["euler"] = euler_rows(store, args.skip_tm_a)
+        if args.only in (None, "rans"):
+            data["rans"] = rans_rows(store)
+    if args.only in (None, "parallel"):
+        data["parallel"] = parallel_rows()
+    machine = f"{platform.machine()}, 2 cores, OpenFOAM v1912 (Debian), Python {platform.python_version()}"
+    data["machine"] = machine
+    md = (f"# OpenFOAM validation\n\nCommand: `.venv/bin/python benchmarks/cfd_validation.py`; machine: {machine}.\n\n"
+          "## Euler, NACA 0012, Mach 0.85, alpha 0 (ADODG case 1), rhoCentralFoam with local time stepping\n\n"
+          "Stop rule: Cd range over the last 9,000 iterations below 1 % of its mean. Reference Cd 0.047 (fine meshes).\n\n"
+          + table(data["euler"])
+          + "\n## RANS k-omega SST, NACA 0012, Re 1e5, simpleFoam on `default`, vs NeuralFoil (xxxlarge)\n\n"
+          "OpenFOAM is fully turbulent; NeuralFoil is trained on XFoil (free transition, Ncrit 9), so laminar runs "
+          "and separation bubbles at Re 1e5 explain part of the difference.\n\n"
+          + table(data["rans"])
+          + "\n## Parallel: coarse mesh, 4,000 Euler iterations\n\n" + table(data["parallel"]))  # fmt: skip
+    (out / "cfd_validation.md").write_text(md)
+    (out / "cfd_validation.json").write_text(json.dumps(data, indent=2) + "\n")
+    print(md)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,115 @@
+"""Real OpenFOAM runs: Euler on the coarse template, forced failures, a killed batch, dask."""
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from aero_opt.cfd.conditions import EulerConditions, RansConditions, SolverControls
+from aero_opt.cfd.executor import CFDJob, run_batch
+from aero_opt.cfd.result import CFDStatus
+from aero_opt.cfd.runner import run_cfd
+from aero_opt.cfd.store import ResultStore
+
+pytestmark = pytest.mark.usefixtures("openfoam")
+
+# ADODG case 1 (NACA 0012, Mach 0.85, alpha 0, inviscid): Cd about 0.047 on fine meshes; the shared
+# notes measured 0.0499 on a 9,900-cell C-mesh like `coarse`. The band allows for this mesh's
+# discretisation error and the 1 % stop rule.
+CD_REF = 0.047
+CD_BAND = (0.040, 0.060)
+
+
+@pytest.mark.slow
+def test_euler_coarse_converges_to_reference_band(templates, tmp_path):
+    mesh = templates["coarse"]
+    r = run_cfd(mesh, EulerConditions(), case_dir=tmp_path / "case", keep_case="never")
+    assert r.status == CFDStatus.CONVERGED, (r.reason, r.log_tail)
+    assert CD_BAND[0] < r.cd < CD_BAND[1], r.cd
+    assert abs(r.cl) < 5e-3  # symmetric section at alpha 0
+    assert r.cp.shape == (len(mesh.surface),)
+    # Stagnation at the leading edge: Cp = ((1 + 0.2 M^2)^3.5 - 1) / (0.7 M^2) = 1.19 at Mach 0.85.
+    le = int(np.argmin(mesh.surface_points()[:, 0]))
+    assert r.cp[le] == pytest.approx(1.19, abs=0.08)
+    assert "1912" in r.openfoam
+    assert not (tmp_path / "case").exists()
+
+
+def test_wall_time_limit_is_a_failed_result(templates, tmp_path):
+    ctl = SolverControls(max_iter=100_000, min_iter=100, window=100, cd_tol=1e-9, wall_time=2.0)
+    r = run_cfd(templates["coarse"], EulerConditions(), ctl, case_dir=tmp_path / "case")
+    assert r.status == CFDStatus.FAILED and "wall-time limit" in r.reason
+    assert (tmp_path / "case" / "log.solver").exists()  # kept for inspection
+    with ResultStore(tmp_path / "s.sqlite") as store:
+        store.put("timeout", r)
+        assert store.get("timeout").status == CFDStatus.FAILED
+
+
+def test_broken_mesh_is_a_failed_result(templates, tmp_path):
+    mesh = templates["tri-coarse"]
+    v = mesh.vertices.copy()
+    inner = np.flatnonzero(mesh.movable)[10:40]
+    v[inner] = v[inner][::-1]  # scramble: folded cells
+    r = run_cfd(mesh.with_vertices(v), EulerConditions(), case_dir=tmp_path / "case")
+    assert r.status == CFDStatus.FAILED and "checkMesh" in r.reason
+
+
+def test_rans_short_run(templates, tmp_path):
+    ctl = SolverControls(max_iter=60, min_iter=50, window=10, cd_tol=1e-9)
+    r = run_cfd(templates["coarse"], RansConditions(alpha=4.0), ctl, case_dir=tmp_path / "c", keep_case="never")
+    assert r.status == CFDStatus.MAX_ITER and r.iterations == 60 and np.isfinite(r.cd)
+    assert "Ux" in r.residuals and len(r.residuals["Ux"]) == 60
+
+
+def _jobs(n):
+    return [CFDJob("template:tri-coarse", "euler", {"alpha": 0.1 * k}, {"max_iter": 300, "min_iter": 300,
+            "window": 10, "cd_tol": 1e-12}, key=f"job{k:02d}") for k in range(n)]  # fmt: skip
+
+
+def test_batch_survives_kill_9(tmp_path):
+    jobs = tmp_path / "jobs.txt"
+    jobs.write_text("".join(f"template:tri-coarse alpha={0.1 * k:.1f} max_iter=300 id=job{k:02d}\n" for k in range(20)))
+    db = tmp_path / "cfd.sqlite"
+    cmd = [sys.executable, "-m", "aero_opt.cli.main", "cfd-batch", str(jobs), "--case", "euler", "--workers", "2", "--db", str(db)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.time() + 300
+    n_before = 0
+    while time.time() < deadline:
+        time.sleep(0.5)
+        if db.exists():
+            try:
+                with sqlite3.connect(db) as con:
+                    n_before = con.execute("SELECT COUNT(*) FROM results").fetchone()[0]
+            except sqlite3.OperationalError:
+                continue
+            if n_before >= 5:
+                break
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert 5 <= n_before < 20, n_before
+    with sqlite3.connect(db) as con:
+        before = dict(con.execute("SELECT key, finished_at FROM results").fetchall())
+    assert subprocess.run(cmd, capture_output=True, text=True, timeout=600).returncode == 0
+    with sqlite3.connect(db) as con:
+        after = dict(con.execute("SELECT key, finished_at FROM results").fetchall())
+        statuses = {s for (s,) in con.execute("SELECT status FROM results")}
+    assert len(after) == 20
+    assert all(after[k] == t for k, t in before.items())  # finished results untouched
+    assert statuses <= {"converged", "max_iter"}
+
+
+def test_dask_local_cluster(tmp_path):
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with Client(cluster) as client, ResultStore(tmp_path / "d.sqlite") as store:
+            counts = run_batch(_jobs(4), store, scheduler=client, progress=False)
+            assert counts == {"done": 4, "failed": 0, "skipped": 0}
+            assert run_batch(_jobs(4), store, scheduler=client, progress=False)["skipped"] == 4
+            assert json.loads(store.get("job01").to_json())["conditions"]["alpha"] == pytest.approx(0.1)
