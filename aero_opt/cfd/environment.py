@@ -16,16 +16,29 @@ from aero_opt.errors import CFDError
 DEFAULT_PROJECT_DIR = "/usr/share/openfoam"
 
 
-def openfoam_available() -> bool:
-    """True when ``checkMesh`` is on PATH and its project folder exists."""
-    return shutil.which("checkMesh") is not None and Path(openfoam_env()["WM_PROJECT_DIR"]).is_dir()
+def _extra_bin_dirs(project_dir: str) -> list[str]:
+    """OpenFOAM binary folders outside PATH (a source build or an unpacked package)."""
+    return [str(p) for p in sorted(Path(project_dir).glob("platforms/*/bin")) if p.is_dir()]
 
 
 def openfoam_env() -> dict[str, str]:
-    """The process environment with ``WM_PROJECT_DIR`` set for OpenFOAM."""
+    """The process environment with ``WM_PROJECT_DIR`` set and OpenFOAM's binaries on PATH."""
     env = dict(os.environ)
     env.setdefault("WM_PROJECT_DIR", DEFAULT_PROJECT_DIR)
+    extra = _extra_bin_dirs(env["WM_PROJECT_DIR"])
+    if extra:
+        env["PATH"] = os.pathsep.join([*extra, env.get("PATH", "")])
     return env
+
+
+def which(tool: str) -> str | None:
+    """Path of an OpenFOAM tool, searching PATH and the project's platform folders."""
+    return shutil.which(tool, path=openfoam_env()["PATH"])
+
+
+def openfoam_available() -> bool:
+    """True when ``checkMesh`` can be found and the project folder exists."""
+    return which("checkMesh") is not None and Path(openfoam_env()["WM_PROJECT_DIR"]).is_dir()
 
 
 def run_openfoam(args: list[str], case: Path, timeout: float = 3600.0) -> str:
@@ -34,8 +47,8 @@ def run_openfoam(args: list[str], case: Path, timeout: float = 3600.0) -> str:
     Raises:
         CFDError: if OpenFOAM is missing, times out, or exits non-zero.
     """
-    if shutil.which(args[0]) is None:
-        raise CFDError(f"OpenFOAM tool '{args[0]}' not found on PATH (install Debian's 'openfoam' package)")
+    if which(args[0]) is None:
+        raise CFDError(f"OpenFOAM tool '{args[0]}' not found (install it: apt-get install -y openfoam)")
     try:
         proc = subprocess.run(
             [*args, "-case", str(case)], capture_output=True, text=True, env=openfoam_env(), timeout=timeout, check=False

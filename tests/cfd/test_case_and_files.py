@@ -110,3 +110,12 @@ def test_job_list(tmp_path):
     p.write_text("template:coarse alpha=x\n")
     with pytest.raises(ConfigError, match=r"jobs.txt:1: expected a number for alpha"):
         read_job_list(p, "euler", {}, {})
+
+
+def test_missing_openfoam_gives_install_hint(monkeypatch, templates):
+    from aero_opt.cfd.runner import run_cfd
+
+    monkeypatch.setenv("PATH", "/nonexistent")
+    monkeypatch.setenv("WM_PROJECT_DIR", "/nonexistent")
+    with pytest.raises(CFDError, match="apt-get install -y openfoam"):
+        run_cfd(templates["tri-coarse"], EulerConditions())

@@ -113,3 +113,17 @@ def test_dask_local_cluster(tmp_path):
             assert counts == {"done": 4, "failed": 0, "skipped": 0}
             assert run_batch(_jobs(4), store, scheduler=client, progress=False)["skipped"] == 4
             assert json.loads(store.get("job01").to_json())["conditions"]["alpha"] == pytest.approx(0.1)
+
+
+def test_cli_cfd_writes_outputs(tmp_path, capsys):
+    from aero_opt.cli.main import main
+
+    out = tmp_path / "run"
+    assert main(["cfd", "template:tri-coarse", "--case", "euler", "--max-iter", "300", "--out", str(out)]) == 0
+    for name in ("result.json", "forces.csv", "cp.png", "flow.vtu"):
+        assert (out / name).stat().st_size > 0, name
+    assert not (out / "case").exists()
+    res = json.loads((out / "result.json").read_text())
+    assert res["status"] == "max_iter" and res["iterations"] == 300 and len(res["cp"]) == 60
+    assert "Cd = " in capsys.readouterr().out
+    assert main(["cfd", "naca:0012", "--out", str(out)]) == 2
