@@ -188,6 +188,70 @@ def _cmd_cfd_batch(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_train(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from aero_opt.representation.training import TrainConfig, train
+
+    cfg = TrainConfig.from_yaml(args.config)
+    if args.device:
+        cfg = replace(cfg, device=args.device)
+    if args.epochs:
+        cfg = replace(cfg, epochs=args.epochs)
+    model = train(cfg, args.out)
+    print(f"wrote {model}")
+    return 0
+
+
+def default_model_path() -> Path:
+    return Path(__file__).resolve().parents[1] / "representation" / "weights" / "default.pt"
+
+
+def _cmd_encode(args: argparse.Namespace) -> int:
+    import numpy as np
+    from tqdm.auto import tqdm
+
+    from aero_opt.airfoils import load_points, random_subset, resample, load_airfoil
+    from aero_opt.airfoils.spec import POINT_CLOUD_SUFFIXES
+    from aero_opt.io_utils import atomic_write
+    from aero_opt.mesh.io import export_all
+    from aero_opt.mesh.quality import mesh_quality
+    from aero_opt.representation.autodecoder import AutoDecoder, EncodeSettings
+
+    model_path = Path(args.model) if args.model else default_model_path()
+    if not model_path.exists():
+        raise ConfigError(f"{model_path}: no trained model; train one with 'aero-opt train CONFIG.yaml --out DIR'")
+    model = AutoDecoder.load(model_path, template=args.template, device=args.device)
+    if Path(args.spec).suffix.lower() in POINT_CLOUD_SUFFIXES:
+        pts = load_points(args.spec)
+        if args.points and args.points < len(pts):
+            pts = random_subset(pts, args.points, seed=0)
+    else:
+        pts = resample(load_airfoil(args.spec), args.points or 100).coords[:-1]
+    settings = EncodeSettings(steps=args.steps, init=args.init, post=args.post)
+    bar = tqdm(total=settings.steps, desc="encoding", unit="step")
+
+    def progress(step: int, loss: float) -> None:
+        bar.update(1)
+        if step % 20 == 0:
+            bar.set_postfix(loss=f"{loss:.4g}")
+
+    try:
+        enc = model.encode(pts, settings, progress=progress)
+    finally:
+        bar.close()
+    out = Path(args.out)
+    export_all(enc.mesh, out)
+    atomic_write(out / "latent.npy", lambda tmp: np.save(open(tmp, "wb"), enc.z.numpy()))
+    q = mesh_quality(enc.mesh).to_dict()
+    (out / "quality.json").write_text(json.dumps(q, indent=2) + "\n")
+    np.savetxt(out / "targets.xyz", pts)
+    print(f"encoded {args.spec} ({len(pts)} points) on '{model.template.name}' in {enc.seconds:.1f} s, loss {enc.loss:.4g}")
+    print(f"quality: {_quality_line(q)}")
+    print(f"wrote {out}")
+    return 0
+
+
 def _add_cfd_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--case", choices=("euler", "rans"), default="euler")
     p.add_argument("--mach", type=float, default=0.85, help="euler: freestream Mach number (default 0.85)")
@@ -244,6 +308,25 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--scheduler", default=None, help="dask.distributed scheduler address to run on instead")
     b.add_argument("--db", required=True, help="SQLite result store (created; finished jobs are skipped)")
     b.set_defaults(func=_cmd_cfd_batch)
+
+    tr = sub.add_parser("train", help="train the mesh auto-decoder from a config (resumes from OUT/latest.pt)")
+    tr.add_argument("config", help="YAML config, e.g. aero_opt/representation/configs/default.yaml")
+    tr.add_argument("--out", required=True, help="output folder (checkpoints, history, model.pt)")
+    tr.add_argument("--device", choices=("auto", "cpu", "cuda"), default=None)
+    tr.add_argument("--epochs", type=int, default=None, help="override the config's epochs")
+    tr.set_defaults(func=_cmd_train)
+
+    en = sub.add_parser("encode", help="encode an airfoil or point cloud into a latent code and a full mesh")
+    en.add_argument("spec", help="naca:XXXX, uiuc:NAME, a .dat file or an unordered .xyz/.csv point cloud")
+    en.add_argument("--points", type=int, default=None, help="target points (default 100; clouds: all)")
+    en.add_argument("--template", default=None, help="decode on another template (default: the model's)")
+    en.add_argument("--model", default=None, help="model.pt (default: the shipped model)")
+    en.add_argument("--steps", type=int, default=800, help="Adam steps on z (paper: 800)")
+    en.add_argument("--init", choices=("noise", "mean", "nearest"), default="nearest")
+    en.add_argument("--post", choices=("am", "exact", "none"), default="am", help="mesh post-processing")
+    en.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
+    en.add_argument("--out", required=True, help="output folder")
+    en.set_defaults(func=_cmd_encode)
     return p
 
 

@@ -1,0 +1,194 @@
+"""The auto-decoder mesh representation: template, network, K, AM layer and encoding."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from aero_opt.errors import ConfigError, GeometryError
+from aero_opt.mesh.model import Mesh
+from aero_opt.mesh.templates import build_template
+from aero_opt.representation.active_model import ActiveModelLayer, ExactEnergySolve
+from aero_opt.representation.interface import Encoding, MeshRepresentation
+from aero_opt.representation.kmatrix import build_k_matrix
+from aero_opt.representation.losses import LossWeights, distance_loss, z_loss
+from aero_opt.representation.network import AutoDecoderNet, mean_adjacency
+from aero_opt.representation.subgraph import k_hop
+
+CHECKPOINT_FORMAT = "aero-opt-autodecoder"
+
+
+def resolve_device(device: str = "auto") -> torch.device:
+    """``auto`` picks CUDA when present, else CPU."""
+    if device == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if device not in ("cpu", "cuda") and not device.startswith("cuda:"):
+        raise ConfigError(f"expected --device auto, cpu or cuda (got {device!r})")
+    if device.startswith("cuda") and not torch.cuda.is_available():
+        raise ConfigError(f"--device {device} asked for but no CUDA device is available")
+    return torch.device(device)
+
+
+@dataclass
+class EncodeSettings:
+    """Inference of Eq. 3: steps and learning rate of Adam on z (paper: 800 at 5e-4)."""
+
+    steps: int = 800
+    lr: float = 5e-4
+    init: str = "mean"  # "noise" (paper), "mean" (mean training code), "nearest" (best training code)
+    seed: int = 0
+    am_iterations: int = 240
+    post: str = "am"  # "am", "exact" or "none"
+    weights: LossWeights = field(default_factory=LossWeights)
+
+
+class _Graph:
+    """Template tensors for the network on a vertex subset."""
+
+    def __init__(self, mesh: Mesh, nodes: np.ndarray, device: torch.device) -> None:
+        self.nodes = torch.as_tensor(nodes, device=device)
+        local = np.full(mesh.n_vertices, -1)
+        local[nodes] = np.arange(len(nodes))
+        e = mesh.edges
+        keep = (local[e[:, 0]] >= 0) & (local[e[:, 1]] >= 0)
+        le = torch.as_tensor(local[e[keep]], device=device)
+        self.adj = mean_adjacency(le, len(nodes)).to(device)
+        self.coords = torch.tensor(mesh.vertices[nodes], dtype=torch.float32, device=device)
+        self.mask = torch.as_tensor(mesh.movable[nodes], device=device)
+        self.local = local
+
+
+class AutoDecoder(MeshRepresentation):
+    """g_Theta(z; M^) of the paper with its template mesh.
+
+    Args:
+        template: The template mesh (may differ from the training template, paper Eq. 19).
+        net: The trained network.
+        codes: ``(T, d)`` training latent codes (for the mean/nearest initialisation).
+        hops: Graph-convolution depth, for neighbourhood subgraphs.
+    """
+
+    def __init__(self, template: Mesh, net: AutoDecoderNet, codes: torch.Tensor | None = None,
+                 device: str | torch.device = "cpu") -> None:  # fmt: skip
+        self.device = resolve_device(device) if isinstance(device, str) else device
+        self.template = template
+        self.net = net.to(self.device).eval()
+        for p in self.net.parameters():
+            p.requires_grad_(False)
+        self.latent_dim = net.latent_dim
+        self.codes = codes.to(self.device) if codes is not None else None
+        self.hops = len(net.convs)
+        movable = np.flatnonzero(template.movable)
+        self._full = _Graph(template, k_hop(template, movable, self.hops), self.device)
+        self._surf = _Graph(template, k_hop(template, template.surface, self.hops), self.device)
+        self._surf_idx = torch.as_tensor(self._surf.local[template.surface], device=self.device)
+        self._k = None
+        self._post: dict[str, torch.nn.Module] = {}
+
+    # ----------------------------------------------------------------- decode
+    def _displacement(self, z: torch.Tensor, graph: _Graph) -> torch.Tensor:
+        return self.net(z, graph.coords, graph.adj, graph.mask)
+
+    def decode(self, z: torch.Tensor, post: str = "none") -> torch.Tensor:
+        """Vertex positions ``(N, 2)``/``(B, N, 2)``; ``post`` = ``none``, ``am`` or ``exact``."""
+        single = z.dim() == 1
+        zb = z.reshape(-1, self.latent_dim).to(self.device, torch.float32)
+        base = torch.tensor(self.template.vertices, dtype=torch.float32, device=self.device)
+        v = base.expand(zb.shape[0], -1, -1).clone()
+        d = self._displacement(zb, self._full)
+        v = v.index_add(1, self._full.nodes, d)
+        if post != "none":
+            v = self.post_layer(post)(v)
+        return v[0] if single else v
+
+    def post_layer(self, kind: str, am_iterations: int = 240) -> torch.nn.Module:
+        key = f"{kind}-{am_iterations}"
+        if key not in self._post:
+            if self._k is None:
+                self._k = build_k_matrix(self.template)
+            if kind == "am":
+                self._post[key] = ActiveModelLayer(self.template, self._k, iterations=am_iterations).to(self.device)
+            elif kind == "exact":
+                self._post[key] = ExactEnergySolve(self.template, self._k).to(self.device)
+            else:
+                raise ConfigError(f"unknown post-processing '{kind}'; choose one of: none, am, exact")
+        return self._post[key]
+
+    def surface_fast(self, z: torch.Tensor) -> torch.Tensor:
+        """Surface vertices ``(B, S, 2)`` computed on the surface's neighbourhood subgraph only."""
+        zb = z.reshape(-1, self.latent_dim)
+        d = self._displacement(zb, self._surf)
+        base = self._surf.coords.unsqueeze(0) + d
+        return base.index_select(1, self._surf_idx)
+
+    # ----------------------------------------------------------------- encode
+    def initial_code(self, targets: torch.Tensor, settings: EncodeSettings) -> torch.Tensor:
+        g = torch.Generator(device="cpu").manual_seed(settings.seed)
+        if settings.init == "noise" or self.codes is None:
+            return (0.01 * torch.randn(self.latent_dim, generator=g)).to(self.device)
+        if settings.init == "mean":
+            return self.codes.mean(0).clone()
+        if settings.init == "nearest":
+            with torch.no_grad():
+                best, best_loss = None, float("inf")
+                for chunk in torch.split(self.codes, 50):
+                    loss = distance_loss(self.surface_fast(chunk), targets.expand(len(chunk), -1, -1))
+                    k = int(torch.argmin(loss))
+                    if float(loss[k]) < best_loss:
+                        best, best_loss = chunk[k].clone(), float(loss[k])
+            return best
+        raise ConfigError(f"unknown encode init '{settings.init}'; choose one of: noise, mean, nearest")
+
+    def encode(self, points: np.ndarray, settings: EncodeSettings | None = None, progress=None) -> Encoding:
+        """Eq. 3 with the decoder frozen: Adam on z for the surface distance, then the AM layer."""
+        settings = settings or EncodeSettings()
+        pts = np.asarray(points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 10:
+            raise GeometryError(f"expected at least 10 surface points as an (n, 2) array (got shape {pts.shape})")
+        if not np.isfinite(pts).all():
+            raise GeometryError("the point cloud contains NaN or inf")
+        if np.ptp(pts[:, 0]) < 0.5 or np.ptp(pts[:, 0]) > 2.0:
+            raise GeometryError(f"the points span {np.ptp(pts[:, 0]):.3g} chords in x; expected a unit-chord airfoil")
+        t0 = time.perf_counter()
+        targets = torch.as_tensor(pts, dtype=torch.float32, device=self.device).unsqueeze(0)
+        z = self.initial_code(targets, settings).clone().requires_grad_(True)
+        opt = torch.optim.Adam([z], lr=settings.lr)
+        w = settings.weights
+        loss = torch.tensor(0.0)
+        for step in range(settings.steps):
+            opt.zero_grad()
+            loss = w.dist * distance_loss(self.surface_fast(z), targets).mean() + w.z * z_loss(z.unsqueeze(0)).mean()
+            loss.backward()
+            opt.step()
+            if progress is not None:
+                progress(step, float(loss))
+        zf = z.detach()
+        with torch.no_grad():
+            v = self.decode(zf, post="none").unsqueeze(0)
+            if settings.post != "none":
+                v = self.post_layer(settings.post, settings.am_iterations)(v)
+        mesh = self.template.with_vertices(v[0].double().cpu().numpy(), name=f"{self.template.name}-decoded")
+        return Encoding(z=zf.cpu(), mesh=mesh, loss=float(loss), seconds=time.perf_counter() - t0)
+
+    # ------------------------------------------------------------- checkpoint
+    @classmethod
+    def load(cls, path: str | Path, template: str | Mesh | None = None, device: str = "auto") -> "AutoDecoder":
+        """Load a trained model; ``template`` overrides the training template (paper Eq. 19)."""
+        path = Path(path)
+        try:
+            ck = torch.load(path, map_location="cpu", weights_only=False)
+        except FileNotFoundError:
+            raise ConfigError(f"{path}: no such model file") from None
+        except Exception as exc:  # noqa: BLE001 - torch raises many types for a bad file
+            raise ConfigError(f"{path}: not a readable model checkpoint ({exc})") from None
+        if not isinstance(ck, dict) or ck.get("format") != CHECKPOINT_FORMAT:
+            raise ConfigError(f"{path}: not an aero-opt auto-decoder checkpoint")
+        arch = ck["arch"]
+        net = AutoDecoderNet(**arch)
+        net.load_state_dict(ck["net"])
+        mesh = template if isinstance(template, Mesh) else build_template(template or ck["template"])
+        return cls(mesh, net, ck.get("codes"), device=device)

@@ -1,0 +1,63 @@
+"""The ``MeshRepresentation`` interface that optimisers and surrogates see."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from aero_opt.mesh.model import Mesh
+
+
+@dataclass
+class Encoding:
+    """The result of encoding a point cloud.
+
+    Attributes:
+        z: ``(d,)`` latent code.
+        mesh: The decoded mesh.
+        loss: Final value of the encoding loss.
+        seconds: Wall time of the encoding.
+    """
+
+    z: torch.Tensor
+    mesh: Mesh
+    loss: float
+    seconds: float
+
+
+class MeshRepresentation(ABC):
+    """Maps a latent code to a complete CFD mesh (paper Eq. 1).
+
+    Implementations provide :meth:`decode` and :meth:`encode`; :meth:`surface`
+    follows from :meth:`decode`.
+    """
+
+    latent_dim: int
+    template: Mesh
+
+    @abstractmethod
+    def decode(self, z: torch.Tensor) -> torch.Tensor:
+        """All vertex positions, differentiable in ``z``.
+
+        Shapes:
+            z: ``(d,)`` or ``(B, d)``. Returns ``(N, 2)`` or ``(B, N, 2)``.
+        """
+
+    @abstractmethod
+    def encode(self, points: np.ndarray) -> Encoding:
+        """Fit a latent code to an unordered surface point cloud ``(P, 2)`` (paper Eq. 3)."""
+
+    def surface(self, z: torch.Tensor) -> torch.Tensor:
+        """Airfoil surface vertices in loop order: ``(S, 2)`` or ``(B, S, 2)``."""
+        v = self.decode(z)
+        idx = torch.as_tensor(self.template.surface, device=v.device)
+        return v.index_select(-2, idx)
+
+    def decode_mesh(self, z: torch.Tensor) -> Mesh:
+        """The decoded :class:`Mesh` (no gradient)."""
+        with torch.no_grad():
+            v = self.decode(z.reshape(-1)).detach().cpu().double().numpy()
+        return self.template.with_vertices(v, name=f"{self.template.name}-decoded")

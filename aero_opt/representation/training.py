@@ -1,0 +1,171 @@
+"""Auto-decoding training (paper Eq. 2) with checkpoints every epoch and resume."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+import yaml
+from tqdm.auto import tqdm
+
+from aero_opt.airfoils import naca_set, paper_split
+from aero_opt.errors import ConfigError
+from aero_opt.io_utils import atomic_write
+from aero_opt.mesh.templates import build_template
+from aero_opt.representation.autodecoder import CHECKPOINT_FORMAT, _Graph, resolve_device
+from aero_opt.representation.kmatrix import build_k_matrix
+from aero_opt.representation.losses import LossWeights, dec_loss, distance_loss, reg_loss, z_loss
+from aero_opt.representation.network import AutoDecoderNet
+from aero_opt.representation.subgraph import k_hop
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Training settings (paper Sec. III.D defaults); read from YAML by :meth:`from_yaml`."""
+
+    template: str = "default"
+    latent_dim: int = 256
+    hidden: int = 64
+    layers: int = 4
+    n_train: int = 1000
+    n_test: int = 100
+    n_points: int = 600
+    epochs: int = 20
+    batch_size: int = 5
+    lr_net: float = 5e-4
+    lr_codes: float = 1e-3
+    code_init_std: float = 0.01
+    w_dist: float = 3e3
+    w_reg: float = 1e3
+    w_dec: float = 1e-3
+    w_z: float = 1e-4
+    use_reg: bool = True  # False trains without L_reg (models #1/#2 of Table 2)
+    seed: int = 0
+    device: str = "auto"
+    threads: int = 0  # torch intra-op threads; 0 keeps torch's default
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> "TrainConfig":
+        path = Path(path)
+        try:
+            raw = yaml.safe_load(path.read_text()) or {}
+        except FileNotFoundError:
+            raise ConfigError(f"{path}: no such config file") from None
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"{path}: not valid YAML ({exc})") from None
+        if not isinstance(raw, dict):
+            raise ConfigError(f"{path}: expected a mapping of settings")
+        return cls.from_dict(raw, source=str(path))
+
+    @classmethod
+    def from_dict(cls, raw: dict, source: str = "config") -> "TrainConfig":
+        fields = {f.name: f for f in dataclasses.fields(cls)}
+        unknown = sorted(set(raw) - set(fields))
+        if unknown:
+            raise ConfigError(f"{source}: unknown key(s) {unknown}; expected some of {sorted(fields)}")
+        for key, val in raw.items():
+            default = fields[key].default
+            if isinstance(default, bool):
+                if not isinstance(val, bool):
+                    raise ConfigError(f"{source}: expected true/false for {key} (got {val!r})")
+            elif isinstance(default, int):
+                if not isinstance(val, int) or isinstance(val, bool) or (val <= 0 and key not in ("seed", "threads")):
+                    raise ConfigError(f"{source}: expected a positive integer for {key} (got {val!r})")
+            elif isinstance(default, float):
+                if not isinstance(val, (int, float)) or isinstance(val, bool) or val < 0:
+                    raise ConfigError(f"{source}: expected a non-negative number for {key} (got {val!r})")
+            elif isinstance(default, str) and not isinstance(val, str):
+                raise ConfigError(f"{source}: expected a string for {key} (got {val!r})")
+        return cls(**{k: (float(v) if isinstance(fields[k].default, float) else v) for k, v in raw.items()})
+
+    @property
+    def weights(self) -> LossWeights:
+        return LossWeights(self.w_dist, self.w_reg if self.use_reg else 0.0, self.w_dec, self.w_z)
+
+
+def _resume_key(cfg: dict) -> dict:
+    """Settings that must match to resume (epochs may grow; device and threads may change)."""
+    return {k: v for k, v in cfg.items() if k not in ("epochs", "device", "threads")}
+
+
+def _save(path: Path, obj: dict) -> None:
+    atomic_write(path, lambda tmp: torch.save(obj, tmp))
+
+
+def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
+    """Train (or resume) into ``out``; returns the path of the final ``model.pt``.
+
+    ``out`` receives ``latest.pt`` after every epoch, ``history.jsonl`` (one
+    line of mean losses per epoch) and, at the end, ``model.pt`` and ``config.yaml``.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    device = resolve_device(cfg.device)
+    torch.manual_seed(cfg.seed)
+    template = build_template(cfg.template)
+    names, _ = paper_split(cfg.seed, cfg.n_train, cfg.n_test)
+    targets = torch.as_tensor(naca_set(names, cfg.n_points, progress=progress).points, dtype=torch.float32, device=device)
+    net = AutoDecoderNet(cfg.latent_dim, cfg.hidden, cfg.layers).to(device)
+    codes = torch.nn.Embedding(len(names), cfg.latent_dim).to(device)
+    torch.nn.init.normal_(codes.weight, std=cfg.code_init_std)
+    opt = torch.optim.Adam([{"params": net.parameters(), "lr": cfg.lr_net}, {"params": codes.parameters(), "lr": cfg.lr_codes}])
+    start = 0
+    latest = out / "latest.pt"
+    if latest.exists():
+        ck = torch.load(latest, map_location=device, weights_only=False)
+        if _resume_key(ck.get("config", {})) != _resume_key(dataclasses.asdict(cfg)):
+            raise ConfigError(f"{latest}: was written with another config; use a new output folder")
+        net.load_state_dict(ck["net"])
+        codes.load_state_dict(ck["codes"])
+        opt.load_state_dict(ck["optim"])
+        start = ck["epoch"]
+        torch.set_rng_state(ck["torch_rng"])
+    graph = _Graph(template, k_hop(template, np.flatnonzero(template.movable), cfg.layers), device)
+    K = build_k_matrix(template).to_torch(torch.float32, device)
+    base = torch.tensor(template.vertices, dtype=torch.float32, device=device)
+    surf = torch.as_tensor(template.surface, device=device)
+    w = cfg.weights
+    rng = np.random.default_rng(cfg.seed)
+    for _ in range(start):
+        rng.permutation(len(names))  # keep the epoch order identical after a resume
+    n_batches = int(np.ceil(len(names) / cfg.batch_size))
+    for epoch in range(start, cfg.epochs):
+        t0 = time.perf_counter()
+        perm = rng.permutation(len(names))
+        sums = {"total": 0.0, "dist": 0.0, "reg": 0.0, "dec": 0.0, "z": 0.0}
+        bar = tqdm(range(n_batches), desc=f"epoch {epoch + 1}/{cfg.epochs}", unit="batch", disable=not progress)
+        for b in bar:
+            idx = torch.as_tensor(perm[b * cfg.batch_size : (b + 1) * cfg.batch_size], device=device)
+            z = codes(idx)
+            d = net(z, graph.coords, graph.adj, graph.mask)
+            v = base.expand(len(idx), -1, -1).index_add(1, graph.nodes, d)
+            parts = {"dist": distance_loss(v[:, surf], targets[idx]).mean(), "dec": dec_loss(d).mean() * d.shape[1] / base.shape[0],
+                     "z": z_loss(z).mean()}  # fmt: skip
+            parts["reg"] = reg_loss(K, v).mean() if w.reg else torch.zeros((), device=device)
+            loss = w.dist * parts["dist"] + w.reg * parts["reg"] + w.dec * parts["dec"] + w.z * parts["z"]
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            sums["total"] += float(loss.detach())
+            for k, val in parts.items():
+                sums[k] += float(val.detach())
+            bar.set_postfix(loss=f"{float(loss):.4g}", dist=f"{float(parts['dist']):.3g}")
+        bar.close()
+        record = {"epoch": epoch + 1, "seconds": time.perf_counter() - t0, **{k: s / n_batches for k, s in sums.items()}}
+        with open(out / "history.jsonl", "a") as fh:
+            fh.write(json.dumps(record) + "\n")
+        _save(latest, {"config": dataclasses.asdict(cfg), "net": net.state_dict(), "codes": codes.state_dict(),
+                       "optim": opt.state_dict(), "epoch": epoch + 1, "torch_rng": torch.get_rng_state()})  # fmt: skip
+    model = out / "model.pt"
+    _save(model, {"format": CHECKPOINT_FORMAT, "arch": {"latent_dim": cfg.latent_dim, "hidden": cfg.hidden,
+                  "layers": cfg.layers}, "net": net.state_dict(), "codes": codes.weight.detach().cpu(),
+                  "template": cfg.template, "config": dataclasses.asdict(cfg), "train_names": list(names)})  # fmt: skip
+    (out / "config.yaml").write_text(yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False))
+    return model

@@ -1,0 +1,112 @@
+"""Network, auto-decoder interface, encoding and training on tiny settings."""
+
+import numpy as np
+import pytest
+import torch
+
+from aero_opt.airfoils import naca, resample
+from aero_opt.errors import ConfigError, GeometryError
+from aero_opt.representation import AutoDecoder, EncodeSettings, MeshRepresentation, TrainConfig, train
+from aero_opt.representation.network import AutoDecoderNet
+
+TINY = dict(template="tri-coarse", latent_dim=8, hidden=8, layers=4, n_train=10, n_test=2, n_points=100,
+            epochs=1, batch_size=5, threads=1)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("train")
+    model = train(TrainConfig(**TINY), out, progress=False)
+    return out, model
+
+
+def test_training_writes_checkpoints_and_resumes(trained):
+    out, model = trained
+    assert model.exists() and (out / "latest.pt").exists() and (out / "config.yaml").exists()
+    assert len((out / "history.jsonl").read_text().splitlines()) == 1
+    with pytest.raises(ConfigError, match="another config"):
+        train(TrainConfig(**{**TINY, "hidden": 16}), out, progress=False)
+
+
+def test_resume_continues_epochs(tmp_path):
+    cfg = TrainConfig(**TINY)
+    train(cfg, tmp_path, progress=False)
+    train(TrainConfig(**{**TINY, "epochs": 2}), tmp_path, progress=False)  # extends the same run
+    lines = (tmp_path / "history.jsonl").read_text().splitlines()
+    assert [eval(l.replace("true", "True").replace("false", "False"))["epoch"] for l in lines] == [1, 2]  # noqa: E741
+
+
+def test_config_validation(tmp_path):
+    p = tmp_path / "c.yaml"
+    p.write_text("epochs: 20\nlearning_rate: 0.1\n")
+    with pytest.raises(ConfigError, match=r"unknown key\(s\) \['learning_rate'\]"):
+        TrainConfig.from_yaml(p)
+    p.write_text("epochs: -3\n")
+    with pytest.raises(ConfigError, match="positive integer for epochs"):
+        TrainConfig.from_yaml(p)
+    from pathlib import Path
+
+    shipped = Path(__file__).parents[2] / "aero_opt" / "representation" / "configs" / "default.yaml"
+    assert TrainConfig.from_yaml(shipped).template == "default"
+
+
+def test_network_masks_frozen_vertices(templates):
+    mesh = templates["coarse"]
+    net = AutoDecoderNet(8, 8, 4)
+    torch.nn.init.normal_(net.out.weight)
+    ad = AutoDecoder(mesh, net)
+    assert isinstance(ad, MeshRepresentation)
+    v = ad.decode(torch.randn(3, 8))
+    assert v.shape == (3, mesh.n_vertices, 2)
+    fixed = ~torch.as_tensor(mesh.movable)
+    assert torch.allclose(v[:, fixed], torch.tensor(mesh.vertices, dtype=torch.float32)[fixed])
+    # The surface subgraph gives exactly the full-graph surface.
+    z = torch.randn(2, 8)
+    assert torch.allclose(ad.surface_fast(z), ad.surface(z), atol=1e-5)
+
+
+def test_decode_gradient_matches_finite_differences(templates):
+    torch.manual_seed(0)
+    net = AutoDecoderNet(4, 8, 4).double()
+    torch.nn.init.normal_(net.out.weight, std=0.1)
+    ad = AutoDecoder(templates["tri-coarse"], net.float())
+    ad.net.double()
+    ad._surf.coords = ad._surf.coords.double()
+    ad._surf.adj = ad._surf.adj.double()
+    z = torch.randn(4, dtype=torch.float64, requires_grad=True)
+    f = lambda zz: ad.surface_fast(zz).pow(2).sum()  # noqa: E731
+    (g,) = torch.autograd.grad(f(z), z)
+    h = 1e-6
+    for d in range(4):
+        e = torch.zeros(4, dtype=torch.float64)
+        e[d] = h
+        fd = (f(z + e) - f(z - e)).item() / (2 * h)
+        assert g[d].item() == pytest.approx(fd, rel=1e-5, abs=1e-9)
+
+
+def test_encode_on_trained_model_and_other_template(trained, templates):
+    _, model = trained
+    ad = AutoDecoder.load(model, device="cpu")
+    pts = resample(naca("2412", 201), 100).coords[:-1]
+    enc = ad.encode(pts, EncodeSettings(steps=15, init="nearest", post="exact"))
+    assert enc.z.shape == (8,) and enc.mesh.n_vertices == ad.template.n_vertices
+    assert np.array_equal(enc.mesh.cell_vertices, ad.template.cell_vertices)
+    other = AutoDecoder.load(model, template="hybrid", device="cpu")  # paper Eq. 19
+    enc2 = other.encode(pts, EncodeSettings(steps=5, post="none"))
+    assert enc2.mesh.n_vertices == templates["hybrid"].n_vertices
+    with pytest.raises(GeometryError, match="at least 10"):
+        ad.encode(pts[:5])
+    bad = pts.copy()
+    bad[3, 0] = np.nan
+    with pytest.raises(GeometryError, match="NaN"):
+        ad.encode(bad)
+    with pytest.raises(GeometryError, match="unit-chord"):
+        ad.encode(pts * 10)
+
+
+def test_load_rejects_bad_files(tmp_path):
+    (tmp_path / "m.pt").write_bytes(b"garbage")
+    with pytest.raises(ConfigError, match="m.pt"):
+        AutoDecoder.load(tmp_path / "m.pt")
+    with pytest.raises(ConfigError, match="no such model"):
+        AutoDecoder.load(tmp_path / "none.pt")
