@@ -1,0 +1,114 @@
+"""Reconstruction accuracy (paper IV.A, Fig. 7) of the shipped auto-decoder, with a floor and a CST baseline.
+
+Run: .venv/bin/python benchmarks/reconstruction.py [--n 50] [--model PATH]
+Writes benchmarks/results/reconstruction.{md,json}.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from aero_opt.airfoils import UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_split, resample
+from aero_opt.airfoils.cst import cst_eval, cst_fit
+from aero_opt.representation import AutoDecoder, EncodeSettings
+from aero_opt.representation.losses import chamfer_distance
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def outline_distance(points: np.ndarray, outline: np.ndarray) -> np.ndarray:
+    """Distance of each point ``(k, 2)`` to a closed dense polyline ``(m, 2)``."""
+    a, b = outline, np.roll(outline, -1, axis=0)
+    ab = b - a
+    ap = points[:, None, :] - a[None]
+    t = np.clip((ap * ab[None]).sum(-1) / np.maximum((ab**2).sum(-1), 1e-30)[None], 0, 1)
+    closest = a[None] + t[..., None] * ab[None]
+    return np.sqrt(((points[:, None] - closest) ** 2).sum(-1)).min(1)
+
+
+def chamfer(a: np.ndarray, b: np.ndarray) -> float:
+    return float(chamfer_distance(torch.as_tensor(a)[None], torch.as_tensor(b)[None])[0])
+
+
+def cst_surface(ordered: np.ndarray, x_upper: np.ndarray, x_lower: np.ndarray) -> np.ndarray:
+    """CST 8+8 least-squares fit to Selig-ordered target points, evaluated at the template's x stations."""
+    le = int(np.argmin(ordered[:, 0]))
+    wu, wl, te = cst_fit(ordered[: le + 1], ordered[le:])
+    up = np.column_stack([x_upper, cst_eval(wu, x_upper, te)])
+    lo = np.column_stack([x_lower, cst_eval(wl, x_lower, -te)])
+    return np.vstack([up, lo])
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--n", type=int, default=50, help="airfoils per family")
+    ap.add_argument("--model", default=str(ROOT / "aero_opt/representation/weights/default.pt"))
+    ap.add_argument("--steps", type=int, default=800)
+    args = ap.parse_args()
+    torch.set_num_threads(1)
+    model = AutoDecoder.load(args.model, device="cpu")
+    n_surf = len(model.template.surface)
+    surf_t = model.template.surface_points()
+    x_up = surf_t[: int(np.argmin(surf_t[:, 0])) + 1, 0]
+    x_lo = surf_t[int(np.argmin(surf_t[:, 0])) :, 0]
+    _, test = paper_split(seed=0)
+    families = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]]}
+    rows, per_airfoil = [], []
+    for fam, specs in families.items():
+        for n_pts in (100, 50):
+            stats = {k: [] for k in ("cd", "floor", "cst", "max_err", "mean_err", "cst_max_err", "seconds")}
+            for spec in tqdm(specs, desc=f"{fam} {n_pts} pts"):
+                foil = naca(spec[5:], 801) if spec.startswith("naca:") else load_airfoil(spec)
+                ref = resample(foil, 601).coords[:-1]
+                dense = resample(foil, 4001).coords[:-1]
+                ordered = resample(foil, n_pts + 1).coords
+                targets = ordered[:-1][np.random.default_rng(1).permutation(n_pts)]  # an unordered cloud
+                enc = model.encode(targets, EncodeSettings(steps=args.steps, init="nearest", post="none"))
+                vs = enc.mesh.surface_points()
+                floor = resample(foil, n_surf + 1).coords[:-1]
+                cst = cst_surface(ordered, x_up, x_lo)
+                err = outline_distance(vs, dense)
+                stats["cd"].append(chamfer(vs, ref))
+                stats["floor"].append(chamfer(floor, ref))
+                stats["cst"].append(chamfer(cst, ref))
+                stats["max_err"].append(float(err.max()))
+                stats["mean_err"].append(float(err.mean()))
+                stats["cst_max_err"].append(float(outline_distance(cst, dense).max()))
+                stats["seconds"].append(enc.seconds)
+                per_airfoil.append({"family": fam, "points": n_pts, "spec": spec, "chamfer": stats["cd"][-1],
+                                    "max_err": stats["max_err"][-1], "seconds": enc.seconds})  # fmt: skip
+            rows.append({"airfoils": fam, "target points": n_pts, "n": len(specs),
+                         "mean CD": np.mean(stats["cd"]), "max CD": np.max(stats["cd"]),
+                         "floor CD (exact shape at template count)": np.mean(stats["floor"]),
+                         "CST 8+8 CD": np.mean(stats["cst"]),
+                         "mean of max dist (c)": np.mean(stats["max_err"]), "mean dist (c)": np.mean(stats["mean_err"]),
+                         "CST mean of max dist (c)": np.mean(stats["cst_max_err"]),
+                         "median encode s": statistics.median(stats["seconds"])})  # fmt: skip
+    cols = list(rows[0])
+    fmt = lambda v: f"{v:.3g}" if isinstance(v, float) else str(v)  # noqa: E731
+    table = "\n".join(["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+                      + ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for r in rows])  # fmt: skip
+    machine = f"{platform.machine()}, 2 cores (1 torch thread), Python {platform.python_version()}"
+    md = (f"# Reconstruction (paper IV.A)\n\nCommand: `.venv/bin/python benchmarks/reconstruction.py --n {args.n}`; "
+          f"model {Path(args.model).name}; {args.steps} Adam steps from the nearest training code; machine: {machine}.\n\n"
+          "Paper (TM-A, V100): mean CD 8.9e-6 / 9.3e-6 (NACA, 100/50 pts), 8.3e-6 / 8.7e-6 (non-NACA); 30.1 s per airfoil.\n\n"
+          + table + "\n")  # fmt: skip
+    out = ROOT / "benchmarks" / "results"
+    (out / "reconstruction.md").write_text(md)
+    (out / "reconstruction.json").write_text(json.dumps({"machine": machine, "rows": rows, "airfoils": per_airfoil}, indent=2) + "\n")
+    print(md)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
