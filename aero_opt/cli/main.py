@@ -252,6 +252,21 @@ def _cmd_encode(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_explore(args: argparse.Namespace) -> int:
+    from aero_opt.representation.autodecoder import AutoDecoder
+    from aero_opt.representation.explore import plot_exploration
+
+    model_path = Path(args.model) if args.model else default_model_path()
+    model = AutoDecoder.load(model_path, device="cpu")
+    n = 0 if model.codes is None else len(model.codes)
+    for k in (args.first, args.second):
+        if not 0 <= k < n:
+            raise ConfigError(f"expected a training-code index in [0, {n}) (got {k})")
+    for p in plot_exploration(model, args.out, args.first, args.second):
+        print(f"wrote {p}")
+    return 0
+
+
 def _add_cfd_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--case", choices=("euler", "rans"), default="euler")
     p.add_argument("--mach", type=float, default=0.85, help="euler: freestream Mach number (default 0.85)")
@@ -327,6 +342,13 @@ def build_parser() -> argparse.ArgumentParser:
     en.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
     en.add_argument("--out", required=True, help="output folder")
     en.set_defaults(func=_cmd_encode)
+
+    ex = sub.add_parser("explore", help="plot latent interpolation and the top-3 principal directions")
+    ex.add_argument("--model", default=None, help="model.pt (default: the shipped model)")
+    ex.add_argument("--first", type=int, default=0, help="training code to interpolate from")
+    ex.add_argument("--second", type=int, default=1, help="training code to interpolate to")
+    ex.add_argument("--out", required=True)
+    ex.set_defaults(func=_cmd_explore)
     return p
 
 

@@ -110,3 +110,30 @@ def test_load_rejects_bad_files(tmp_path):
         AutoDecoder.load(tmp_path / "m.pt")
     with pytest.raises(ConfigError, match="no such model"):
         AutoDecoder.load(tmp_path / "none.pt")
+
+
+def test_explore_plots(trained, tmp_path):
+    from aero_opt.cli.main import main
+
+    _, model = trained
+    assert main(["explore", "--model", str(model), "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "interpolation.png").stat().st_size > 0
+    assert (tmp_path / "principal_directions.png").stat().st_size > 0
+    assert main(["explore", "--model", str(model), "--first", "99", "--out", str(tmp_path)]) == 2
+
+
+def test_encode_cli_writes_all_files(trained, tmp_path):
+    import json
+
+    from aero_opt.cli.main import main
+
+    _, model = trained
+    out = tmp_path / "enc"
+    assert main(["encode", "naca:2412", "--points", "50", "--model", str(model), "--steps", "10", "--post", "exact",
+                 "--out", str(out)]) == 0  # fmt: skip
+    for name in ("mesh.npz", "mesh.vtu", "mesh.su2", "mesh.msh", "surface.dat", "latent.npy", "quality.json",
+                 "mesh.png", "constant/polyMesh/faces"):  # fmt: skip
+        assert (out / name).exists(), name
+    assert np.load(out / "latent.npy").shape == (8,)
+    assert set(json.loads((out / "quality.json").read_text())) >= {"E1", "Q4"}
+    assert main(["encode", "naca:2412", "--model", str(tmp_path / "none.pt"), "--out", str(out)]) == 2
