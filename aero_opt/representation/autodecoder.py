@@ -73,7 +73,7 @@ class AutoDecoder(MeshRepresentation):
     """
 
     def __init__(self, template: Mesh, net: AutoDecoderNet, codes: torch.Tensor | None = None,
-                 device: str | torch.device = "cpu") -> None:  # fmt: skip
+                 device: str | torch.device = "cpu", code_surfaces: torch.Tensor | None = None) -> None:  # fmt: skip
         self.device = resolve_device(device) if isinstance(device, str) else device
         self.template = template
         self.net = net.to(self.device).eval()
@@ -88,6 +88,7 @@ class AutoDecoder(MeshRepresentation):
         self._surf_idx = torch.as_tensor(self._surf.local[template.surface], device=self.device)
         self._k = None
         self._post: dict[str, torch.nn.Module] = {}
+        self._code_surfaces = code_surfaces.to(self.device) if code_surfaces is not None else None
 
     # ----------------------------------------------------------------- decode
     def _displacement(self, z: torch.Tensor, graph: _Graph) -> torch.Tensor:
@@ -125,6 +126,13 @@ class AutoDecoder(MeshRepresentation):
         base = self._surf.coords.unsqueeze(0) + d
         return base.index_select(1, self._surf_idx)
 
+    def code_surfaces(self) -> torch.Tensor:
+        """Decoded surfaces ``(T, S, 2)`` of the training codes (stored in the checkpoint, else computed once)."""
+        if self._code_surfaces is None or self._code_surfaces.shape[1] != len(self.template.surface):
+            with torch.no_grad():
+                self._code_surfaces = torch.cat([self.surface_fast(c) for c in torch.split(self.codes, 50)])
+        return self._code_surfaces
+
     # ----------------------------------------------------------------- encode
     def initial_code(self, targets: torch.Tensor, settings: EncodeSettings) -> torch.Tensor:
         g = torch.Generator(device="cpu").manual_seed(settings.seed)
@@ -133,14 +141,10 @@ class AutoDecoder(MeshRepresentation):
         if settings.init == "mean":
             return self.codes.mean(0).clone()
         if settings.init == "nearest":
+            surfaces = self.code_surfaces()
             with torch.no_grad():
-                best, best_loss = None, float("inf")
-                for chunk in torch.split(self.codes, 50):
-                    loss = distance_loss(self.surface_fast(chunk), targets.expand(len(chunk), -1, -1))
-                    k = int(torch.argmin(loss))
-                    if float(loss[k]) < best_loss:
-                        best, best_loss = chunk[k].clone(), float(loss[k])
-            return best
+                loss = torch.cat([distance_loss(c, targets.expand(len(c), -1, -1)) for c in torch.split(surfaces, 100)])
+            return self.codes[int(torch.argmin(loss))].clone()
         raise ConfigError(f"unknown encode init '{settings.init}'; choose one of: noise, mean, nearest")
 
     def encode(self, points: np.ndarray, settings: EncodeSettings | None = None, progress=None) -> Encoding:
@@ -191,4 +195,17 @@ class AutoDecoder(MeshRepresentation):
         net = AutoDecoderNet(**arch)
         net.load_state_dict(ck["net"])
         mesh = template if isinstance(template, Mesh) else build_template(template or ck["template"])
-        return cls(mesh, net, ck.get("codes"), device=device)
+        same = mesh.name == ck["template"]
+        return cls(mesh, net, ck.get("codes"), device=device, code_surfaces=ck.get("code_surfaces") if same else None)
+
+
+def attach_code_surfaces(path: str | Path) -> None:
+    """Store the decoded training-code surfaces in a checkpoint (fast nearest-code initialisation)."""
+    from aero_opt.io_utils import atomic_write
+
+    path = Path(path)
+    ck = torch.load(path, map_location="cpu", weights_only=False)
+    model = AutoDecoder.load(path, device="cpu")
+    model._code_surfaces = None
+    ck["code_surfaces"] = model.code_surfaces().cpu()
+    atomic_write(path, lambda tmp: torch.save(ck, tmp))

@@ -17,7 +17,7 @@ from aero_opt.airfoils import naca_set, paper_split
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
 from aero_opt.mesh.templates import build_template
-from aero_opt.representation.autodecoder import CHECKPOINT_FORMAT, _Graph, resolve_device
+from aero_opt.representation.autodecoder import CHECKPOINT_FORMAT, _Graph, attach_code_surfaces, resolve_device
 from aero_opt.representation.kmatrix import build_k_matrix
 from aero_opt.representation.losses import LossWeights, dec_loss, distance_loss, reg_loss, z_loss
 from aero_opt.representation.network import AutoDecoderNet
@@ -167,5 +167,6 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
     _save(model, {"format": CHECKPOINT_FORMAT, "arch": {"latent_dim": cfg.latent_dim, "hidden": cfg.hidden,
                   "layers": cfg.layers}, "net": net.state_dict(), "codes": codes.weight.detach().cpu(),
                   "template": cfg.template, "config": dataclasses.asdict(cfg), "train_names": list(names)})  # fmt: skip
+    attach_code_surfaces(model)
     (out / "config.yaml").write_text(yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False))
     return model
