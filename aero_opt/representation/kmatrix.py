@@ -60,13 +60,14 @@ class RegularisationMatrix:
         return float(r @ r)
 
     def to_torch(self, dtype=None, device=None):
-        """K as a torch sparse COO tensor."""
+        """K as a torch sparse CSR tensor."""
         import torch
 
         coo = self.K.tocoo()
         idx = torch.as_tensor(np.vstack([coo.row, coo.col]), dtype=torch.long)
-        return torch.sparse_coo_tensor(idx, torch.as_tensor(coo.data), coo.shape, dtype=dtype or torch.float64,
-                                       device=device).coalesce()  # fmt: skip
+        t = torch.sparse_coo_tensor(idx, torch.as_tensor(coo.data), coo.shape, dtype=dtype or torch.float64,
+                                    device=device, check_invariants=False)  # fmt: skip
+        return t.coalesce().to_sparse_csr()
 
 
 def neighbour_lists(mesh: Mesh) -> list[np.ndarray]:

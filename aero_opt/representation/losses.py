@@ -50,7 +50,7 @@ def distance_loss(surface: Tensor, targets: Tensor) -> Tensor:
 def reg_loss(K: Tensor, vertices: Tensor) -> Tensor:
     """Eq. 13: ``||K v||^2`` per sample. vertices ``(B, N, 2)``, K sparse ``(R, 2N)``; returns ``(B,)``."""
     flat = vertices.reshape(vertices.shape[0], -1).T  # (2N, B)
-    r = torch.sparse.mm(K, flat)
+    r = K @ flat
     return (r**2).sum(0)
 
 

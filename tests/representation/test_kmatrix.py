@@ -49,7 +49,7 @@ def test_autograd_matches_finite_differences(mesh_and_k):
     K = k.to_torch()
     rng = np.random.default_rng(0)
     v0 = torch.tensor(mesh.vertices + rng.normal(scale=1e-3, size=mesh.vertices.shape), requires_grad=True)
-    e = (torch.sparse.mm(K, v0.reshape(-1, 1)) ** 2).sum()
+    e = ((K @ v0.reshape(-1, 1)) ** 2).sum()
     (g,) = torch.autograd.grad(e, v0)
     i = int(com_vertices(mesh)[3])
     h = 1e-6
