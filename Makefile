@@ -15,9 +15,11 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
-# Main job on the shipped defaults: build the default template mesh, write every export and its picture.
+# Main job on the shipped defaults: build the default template mesh (every export and its picture), then
+# encode the Clark Y from 100 surface points with the shipped auto-decoder into a full CFD mesh.
 run: $(STAMP)
 	$(VENV)/bin/aero-opt template default --out $(OUT)
+	$(VENV)/bin/aero-opt encode uiuc:clarky --points 100 --out runs/encode-clarky
 
 # The whole suite, slow tests included (what CI runs).
 test: $(STAMP)
