@@ -1,0 +1,36 @@
+"""The shipped auto-decoder: issue 3's acceptance run (encode the Clark Y, real checkMesh says Mesh OK)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from aero_opt.cli.main import default_model_path, main
+from aero_opt.mesh.checkmesh import run_checkmesh
+
+pytestmark = pytest.mark.skipif(not default_model_path().exists(), reason="no shipped weights in this checkout")
+
+
+def test_shipped_weights_come_with_their_config():
+    import torch
+
+    ck = torch.load(default_model_path(), map_location="cpu", weights_only=False)
+    assert ck["template"] == "default" and ck["config"]["epochs"] == 20
+    assert ck["codes"].shape == (1000, 256) and ck["code_surfaces"].shape[0] == 1000
+
+
+@pytest.mark.slow
+def test_encode_clarky_gives_a_checkmesh_ok_mesh(openfoam, tmp_path):
+    out = tmp_path / "d"
+    assert main(["encode", "uiuc:clarky", "--points", "100", "--out", str(out)]) == 0
+    report = run_checkmesh(out)
+    assert report.mesh_ok, report.text[-1500:]
+    q = json.loads((out / "quality.json").read_text())
+    assert q["E1"] == q["E2"] == q["E3"] == q["E4"] == 0
+    # The decoded surface follows the Clark Y: every vertex within 5e-3 c of the targets' outline.
+    from aero_opt.airfoils import load_airfoil, resample
+
+    dense = resample(load_airfoil("uiuc:clarky"), 4001).coords
+    surf = np.loadtxt(out / "surface.dat", skiprows=1)
+    d = np.min(np.linalg.norm(surf[:, None] - dense[None], axis=2), axis=1)
+    assert d.max() < 5e-3
