@@ -100,7 +100,7 @@ def main() -> int:
                       + ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for r in rows])  # fmt: skip
     machine = f"{platform.machine()}, 2 cores (1 torch thread), Python {platform.python_version()}"
     md = (f"# Reconstruction (paper IV.A)\n\nCommand: `.venv/bin/python benchmarks/reconstruction.py --n {args.n}`; "
-          f"model {Path(args.model).name}; {args.steps} Adam steps from the nearest training code; machine: {machine}.\n\n"
+          f"model {Path(args.model).name}; {args.steps} Adam steps (lr {EncodeSettings().lr:g}) from the nearest training code; machine: {machine}.\n\n"
           "Paper (TM-A, V100): mean CD 8.9e-6 / 9.3e-6 (NACA, 100/50 pts), 8.3e-6 / 8.7e-6 (non-NACA); 30.1 s per airfoil.\n\n"
           + table + "\n")  # fmt: skip
     out = ROOT / "benchmarks" / "results"

@@ -228,7 +228,7 @@ def _cmd_encode(args: argparse.Namespace) -> int:
             pts = random_subset(pts, args.points, seed=0)
     else:
         pts = resample(load_airfoil(args.spec), args.points or 100).coords[:-1]
-    settings = EncodeSettings(steps=args.steps, init=args.init, post=args.post)
+    settings = EncodeSettings(steps=args.steps, lr=args.lr, init=args.init, post=args.post)
     bar = tqdm(total=settings.steps, desc="encoding", unit="step")
 
     def progress(step: int, loss: float) -> None:
@@ -337,6 +337,7 @@ def build_parser() -> argparse.ArgumentParser:
     en.add_argument("--template", default=None, help="decode on another template (default: the model's)")
     en.add_argument("--model", default=None, help="model.pt (default: the shipped model)")
     en.add_argument("--steps", type=int, default=800, help="Adam steps on z (paper: 800)")
+    en.add_argument("--lr", type=float, default=3e-2, help="Adam learning rate on z (paper: 5e-4; see EncodeSettings)")
     en.add_argument("--init", choices=("noise", "mean", "nearest"), default="nearest")
     en.add_argument("--post", choices=("am", "exact", "none"), default="am", help="mesh post-processing")
     en.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")

@@ -35,10 +35,15 @@ def resolve_device(device: str = "auto") -> torch.device:
 
 @dataclass
 class EncodeSettings:
-    """Inference of Eq. 3: steps and learning rate of Adam on z (paper: 800 at 5e-4)."""
+    """Inference of Eq. 3: Adam on z.
+
+    800 steps as in the paper, but lr 3e-2 (paper 5e-4): with the shipped model the mean of the max
+    surface error over 6 UIUC airfoils (100 points) was 16.7e-3 c at 5e-4, 6.5e-3 at 3e-3, 2.6e-3 at 1e-2,
+    1.8e-3 at 3e-2 and 2.3e-3 at 1e-1 (measured 2026-12-13).
+    """
 
     steps: int = 800
-    lr: float = 5e-4
+    lr: float = 3e-2
     init: str = "mean"  # "noise" (paper), "mean" (mean training code), "nearest" (best training code)
     seed: int = 0
     am_iterations: int = 240
