@@ -97,7 +97,9 @@ def main() -> int:
     table = "\n".join(["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
                       + ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for r in rows])  # fmt: skip
     machine = f"{platform.machine()}, 2 cores, Python {platform.python_version()}"
-    md = (f"# Decoded-mesh quality (paper IV.C.1, Table 2)\n\nCommand: `.venv/bin/python benchmarks/mesh_quality.py --n {args.n}`; "
+    noreg = f" --no-reg-model {args.no_reg_model}" if args.no_reg_model else ""
+    md = (f"# Decoded-mesh quality (paper IV.C.1, Table 2)\n\nCommand: `.venv/bin/python benchmarks/mesh_quality.py --n {args.n}{noreg}`"
+          " (the no-L_reg model: `aero-opt train aero_opt/representation/configs/no-reg.yaml --out runs/train-noreg --epochs 10`); "
           f"template `{template.name}`; {args.n} NACA test + {args.n} UIUC airfoils at 100 points; machine: {machine}.\n\n"
           + table + f"\n\nReal checkMesh on the AM-layer meshes: {checkmesh_ok} of {checkmesh_total} say \"Mesh OK\".\n")  # fmt: skip
     out = ROOT / "benchmarks" / "results"
