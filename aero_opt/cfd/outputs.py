@@ -51,18 +51,13 @@ def plot_cp(mesh: Mesh, result: CFDResult, path: Path, title: str = "") -> Path:
 
 def write_flow_vtu(mesh: Mesh, case: Path, path: Path, gamma: float = 1.4, r_gas: float | None = None) -> Path:
     """The latest solution's cell fields on the 2D mesh as ``.vtu`` (ParaView opens it)."""
-    import pyvista as pv
-
-    from aero_opt.mesh.io.formats import _VTK_TYPES
+    from aero_opt.mesh.io.formats import to_pyvista
 
     times = [t for t in time_dirs(case) if t[0] > 0]
     if not times:
         raise FileNotFoundError(f"{case}: no solution time folder")
     folder = times[-1][1]
-    sizes = mesh.cell_sizes
-    cells = np.insert(mesh.cell_vertices, mesh.cell_offsets[:-1], sizes)
-    types = np.array([_VTK_TYPES.get(int(s), 7) for s in sizes], dtype=np.uint8)
-    grid = pv.UnstructuredGrid(cells, types, np.column_stack([mesh.vertices, np.zeros(mesh.n_vertices)]))
+    grid = to_pyvista(mesh)
     for f in sorted(folder.iterdir()):
         if f.is_file() and not f.name.startswith("."):
             try:

@@ -51,10 +51,7 @@ def surface_values(mesh: Mesh, cell_values: np.ndarray) -> np.ndarray:
     With zero-gradient pressure at the wall the owner-cell value is the wall-face
     value; each vertex takes the mean of its two wall faces.
     """
-    poly = extrude(mesh)
-    wall = poly.patches[0]
-    faces = poly.face_points[: 4 * (wall.start + wall.size)].reshape(-1, 4)[wall.start :]
-    owners = poly.owner[wall.start : wall.start + wall.size]
+    faces, owners = extrude(mesh).side_faces("airfoil")
     vals = cell_values[owners]
     acc = np.zeros(mesh.n_vertices)
     cnt = np.zeros(mesh.n_vertices)

@@ -58,6 +58,17 @@ class PolyMesh:
     def faces(self) -> list[np.ndarray]:
         return np.split(self.face_points, self.face_offsets[1:-1])
 
+    def side_faces(self, patch: str) -> tuple[np.ndarray, np.ndarray]:
+        """Quad faces ``(n, 4)`` of an extruded-edge patch (``airfoil``, ``farfield``) and their owner cells ``(n,)``.
+
+        Points 0 and 1 of each face are the 2D edge, oriented as in its owner cell.
+        """
+        p = next((q for q in self.patches if q.name == patch), None)
+        if p is None or p.type == "empty":
+            raise MeshError(f"no side patch '{patch}'; choose one of: airfoil, farfield")
+        faces = self.face_points[4 * p.start : 4 * (p.start + p.size)].reshape(-1, 4)  # side faces are quads
+        return faces, self.owner[p.start : p.start + p.size]
+
 
 def extrude(mesh: Mesh, span: float = DEFAULT_SPAN) -> PolyMesh:
     """Extrude ``mesh`` one cell thick in z.

@@ -17,15 +17,19 @@ _SU2_TYPES = {3: 5, 4: 9}
 _MSH_TYPES = {3: 2, 4: 3}
 
 
-def write_vtu(mesh: Mesh, path: str | Path) -> Path:
-    """Write an unstructured-grid ``.vtu`` with point data ``movable``, ``surface``, ``farfield``."""
+def to_pyvista(mesh: Mesh):
+    """The mesh as a pyvista ``UnstructuredGrid`` at z = 0 (triangles, quads, polygons)."""
     import pyvista as pv
 
     sizes = mesh.cell_sizes
     cells = np.insert(mesh.cell_vertices, mesh.cell_offsets[:-1], sizes)
     types = np.array([_VTK_TYPES.get(int(s), 7) for s in sizes], dtype=np.uint8)
-    pts = np.column_stack([mesh.vertices, np.zeros(mesh.n_vertices)])
-    grid = pv.UnstructuredGrid(cells, types, pts)
+    return pv.UnstructuredGrid(cells, types, np.column_stack([mesh.vertices, np.zeros(mesh.n_vertices)]))
+
+
+def write_vtu(mesh: Mesh, path: str | Path) -> Path:
+    """Write an unstructured-grid ``.vtu`` with point data ``movable``, ``surface``, ``farfield``."""
+    grid = to_pyvista(mesh)
     flags = {"movable": mesh.movable, "surface": np.isin(np.arange(mesh.n_vertices), mesh.surface),
              "farfield": np.isin(np.arange(mesh.n_vertices), mesh.farfield)}  # fmt: skip
     for key, val in flags.items():
@@ -36,9 +40,7 @@ def write_vtu(mesh: Mesh, path: str | Path) -> Path:
 def _boundary_edges(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     """Wall ``(S, 2)`` and farfield ``(B, 2)`` boundary edges, oriented as in their cells."""
     poly = extrude(mesh)
-    wall, far = poly.patches[0], poly.patches[1]
-    side = poly.face_points[: 4 * (far.start + far.size)].reshape(-1, 4)  # side faces are quads
-    return side[wall.start : wall.start + wall.size, :2], side[far.start : far.start + far.size, :2]
+    return poly.side_faces("airfoil")[0][:, :2], poly.side_faces("farfield")[0][:, :2]
 
 
 def write_su2(mesh: Mesh, path: str | Path) -> Path:
