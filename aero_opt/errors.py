@@ -25,3 +25,11 @@ class MeshError(AeroOptError):
 
 class CFDError(AeroOptError):
     """An external CFD tool (OpenFOAM) is missing or failed."""
+
+
+class SurrogateError(AeroOptError):
+    """A surrogate was asked for something it cannot do (wrong input, conditions or capability)."""
+
+
+class OptimizationError(AeroOptError):
+    """An optimiser or a study cannot run as configured."""

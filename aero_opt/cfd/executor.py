@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -104,39 +104,42 @@ def run_batch(jobs: Iterable[CFDJob], store: ResultStore, workers: int = 1, sche
         bar.set_postfix(done=counts["done"], failed=counts["failed"], remaining=len(todo) - counts["done"] - counts["failed"])
 
     try:
-        if scheduler is not None:
-            _run_dask(todo, scheduler, record)
-        else:
-            _run_local(todo, workers, record)
+        execute([(j.key, asdict(j)) for j in todo], run_job, record, workers=workers, scheduler=scheduler)
     finally:
         bar.close()
     return counts
 
 
-def _run_local(todo: list[CFDJob], workers: int, record) -> None:
+def execute(tasks: list[tuple[str, dict]], fn: Callable[[dict], str], on_done: Callable[[str, str], None],
+            workers: int = 1, scheduler=None) -> None:  # fmt: skip
+    """Run ``fn(payload)`` for every ``(key, payload)``; ``on_done(key, text)`` in this process as each ends.
+
+    ``fn`` must be a picklable top-level function returning text (JSON) and must not raise for
+    expected failures. Local processes by default; a dask.distributed cluster when ``scheduler``
+    is an address (``tcp://host:port``) or a ``Client``.
+    """
+    if scheduler is not None:
+        from distributed import Client, as_completed
+
+        client = Client(scheduler) if isinstance(scheduler, str) else scheduler
+        try:
+            futures = {client.submit(fn, payload, key=f"aero-opt-{key}", pure=False): key for key, payload in tasks}
+            for fut in as_completed(futures):
+                on_done(futures[fut], fut.result())
+        finally:
+            if isinstance(scheduler, str):
+                client.close()
+        return
     if workers == 1:
-        for job in todo:
-            record(job.key, run_job(asdict(job)))
+        for key, payload in tasks:
+            on_done(key, fn(payload))
         return
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        pending = {pool.submit(run_job, asdict(j)): j.key for j in todo}
+        pending = {pool.submit(fn, payload): key for key, payload in tasks}
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
-                record(pending.pop(fut), fut.result())
-
-
-def _run_dask(todo: list[CFDJob], scheduler, record) -> None:
-    from distributed import Client, as_completed
-
-    client = Client(scheduler) if isinstance(scheduler, str) else scheduler
-    try:
-        futures = {client.submit(run_job, asdict(j), key=f"cfd-{j.key}", pure=False): j.key for j in todo}
-        for fut in as_completed(futures):
-            record(futures[fut], fut.result())
-    finally:
-        if isinstance(scheduler, str):
-            client.close()
+                on_done(pending.pop(fut), fut.result())
 
 
 def read_job_list(path: str | Path, case: str, conditions: dict, controls: dict) -> list[CFDJob]:

@@ -51,6 +51,22 @@ def read_internal_field(path: Path, n_cells: int) -> np.ndarray:
     return vals
 
 
+def write_internal_field(path: Path, values: np.ndarray) -> None:
+    """Replace the ``internalField`` of an ASCII field file with the cell values ``(C,)`` or ``(C, 3)``."""
+    text = path.read_text()
+    vals = np.asarray(values, dtype=float)
+    if vals.ndim == 1:
+        body = "\n".join(f"{v:.10g}" for v in vals)
+        entry = f"internalField   nonuniform List<scalar> {len(vals)}\n(\n{body}\n)\n;"
+    else:
+        body = "\n".join(f"({a:.10g} {b:.10g} {c:.10g})" for a, b, c in vals[:, :3])
+        entry = f"internalField   nonuniform List<vector> {len(vals)}\n(\n{body}\n)\n;"
+    new, n = re.subn(r"internalField\s+uniform[^;]*;", lambda _m: entry, text, count=1)
+    if n != 1:
+        raise CFDError(f"{path}: no uniform internalField to replace")
+    path.write_text(new)
+
+
 def read_force_coefficients(case: Path) -> dict[str, np.ndarray]:
     """Concatenated ``forceCoeffs`` history: arrays keyed ``Time``, ``Cd``, ``Cl``, ``Cm``, ..."""
     files = sorted((case / "postProcessing" / "forceCoeffs").glob("*/coefficient*.dat"),

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import enum
 import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
+
+_ARRAYS = ("cp", "p_surface", "history", "residuals")
 
 
 class CFDStatus(str, enum.Enum):
@@ -43,6 +45,7 @@ class CFDResult:
     p_surface: np.ndarray = field(default_factory=lambda: np.zeros(0))
     history: dict = field(default_factory=dict)
     residuals: dict = field(default_factory=dict)
+    cell_fields: dict = field(default_factory=dict, repr=False)  # final cell fields when asked for; not serialised
 
     @property
     def ok(self) -> bool:
@@ -50,10 +53,9 @@ class CFDResult:
 
     def summary(self) -> dict:
         """JSON-serialisable summary without the long arrays."""
-        d = asdict(self)
+        d = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "cell_fields"}
+        d = json.loads(json.dumps({k: v for k, v in d.items() if k not in _ARRAYS}, default=str))
         d["status"] = self.status.value
-        for key in ("cp", "p_surface", "history", "residuals"):
-            d.pop(key)
         return d
 
     def to_json(self) -> str:
@@ -63,7 +65,7 @@ class CFDResult:
         return json.dumps(d, indent=2, allow_nan=True)
 
     @classmethod
-    def from_json(cls, text: str) -> "CFDResult":
+    def from_json(cls, text: str) -> CFDResult:
         d = json.loads(text)
         d["status"] = CFDStatus(d["status"])
         d["cp"] = np.asarray(d.get("cp", []), dtype=float)

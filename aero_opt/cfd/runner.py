@@ -25,7 +25,14 @@ import numpy as np
 from aero_opt.cfd.case import write_case
 from aero_opt.cfd.conditions import Conditions, SolverControls
 from aero_opt.cfd.environment import openfoam_available, openfoam_env, run_openfoam
-from aero_opt.cfd.foam_files import openfoam_build, read_force_coefficients, read_internal_field, read_residuals, time_dirs
+from aero_opt.cfd.foam_files import (
+    openfoam_build,
+    read_force_coefficients,
+    read_internal_field,
+    read_residuals,
+    time_dirs,
+    write_internal_field,
+)
 from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.errors import CFDError
 from aero_opt.mesh.model import Mesh
@@ -84,7 +91,8 @@ def _tail(path: Path, lines: int = 25) -> str:
 
 def run_cfd(mesh: Mesh, conditions: Conditions, controls: SolverControls | None = None,
             case_dir: str | Path | None = None, keep_case: KeepCase = "on_failure",
-            check_mesh: bool = True, progress=None) -> CFDResult:  # fmt: skip
+            check_mesh: bool = True, progress=None, initial_fields: dict[str, np.ndarray] | None = None,
+            return_fields: bool = False) -> CFDResult:  # fmt: skip
     """Run the ``conditions.case`` solver on ``mesh``.
 
     Args:
@@ -95,6 +103,10 @@ def run_cfd(mesh: Mesh, conditions: Conditions, controls: SolverControls | None 
         keep_case: Keep the case folder ``always``, only ``on_failure`` (default) or ``never``.
         check_mesh: Run checkMesh first and fail on a bad mesh.
         progress: Optional callable ``(iterations, cd)`` called while the solver runs.
+        initial_fields: Optional warm start: cell fields by name (``U`` ``(C, 3)``, ``p``/``T`` ``(C,)``)
+            written as the initial condition, e.g. a converged solution on a mesh of the same topology
+            (every mesh decoded from one template shares its cell order).
+        return_fields: Read the final cell fields of every initial-condition file into ``result.cell_fields``.
 
     Returns:
         A :class:`CFDResult`; ``status`` is ``failed`` with ``reason`` and ``log_tail`` on failure.
@@ -109,7 +121,7 @@ def run_cfd(mesh: Mesh, conditions: Conditions, controls: SolverControls | None 
     result = CFDResult(status=CFDStatus.FAILED, case=conditions.case, conditions=conditions.to_dict(),
                        n_proc=controls.n_proc, case_dir=str(case))  # fmt: skip
     try:
-        _run(mesh, conditions, controls, case, result, check_mesh, progress)
+        _run(mesh, conditions, controls, case, result, check_mesh, progress, initial_fields, return_fields)
     except CFDError as exc:
         result.status, result.reason = CFDStatus.FAILED, str(exc)
     result.wall_time = time.perf_counter() - t0
@@ -121,8 +133,15 @@ def run_cfd(mesh: Mesh, conditions: Conditions, controls: SolverControls | None 
 
 
 def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Path, result: CFDResult,
-         check_mesh: bool, progress) -> None:  # fmt: skip
+         check_mesh: bool, progress, initial_fields=None, return_fields=False) -> None:  # fmt: skip
     write_case(mesh, conditions, controls, case)
+    for name, values in (initial_fields or {}).items():
+        values = np.asarray(values)
+        if not (case / "0" / name).is_file():
+            raise CFDError(f"initial field '{name}' is not a field of the {conditions.case} case")
+        if len(values) != mesh.n_cells:
+            raise CFDError(f"initial field '{name}' has {len(values)} values but the mesh has {mesh.n_cells} cells")
+        write_internal_field(case / "0" / name, values)
     if check_mesh:
         from aero_opt.mesh.checkmesh import parse_checkmesh
 
@@ -176,7 +195,7 @@ def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Pat
     hist = read_force_coefficients(case)
     result.history = {k: v.tolist() for k, v in hist.items()}
     cd = hist.get("Cd", np.zeros(0))
-    result.iterations = int(len(cd))
+    result.iterations = len(cd)
     if failure:
         result.reason = failure
         return
@@ -194,6 +213,9 @@ def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Pat
         result.reason = f"{solver} wrote no solution"
         return
     p = read_internal_field(times[-1][1] / "p", mesh.n_cells)
+    if return_fields:
+        result.cell_fields = {f.name: read_internal_field(times[-1][1] / f.name, mesh.n_cells)
+                              for f in sorted((case / "0").iterdir()) if (times[-1][1] / f.name).is_file()}  # fmt: skip
     result.p_surface = surface_values(mesh, p)
     p_inf = getattr(conditions, "p_inf", 0.0)
     result.cp = (result.p_surface - p_inf) / conditions.dynamic_pressure

@@ -204,14 +204,16 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 
 def default_model_path() -> Path:
-    return Path(__file__).resolve().parents[1] / "representation" / "weights" / "default.pt"
+    from aero_opt.representation.autodecoder import DEFAULT_MODEL
+
+    return DEFAULT_MODEL
 
 
 def _cmd_encode(args: argparse.Namespace) -> int:
     import numpy as np
     from tqdm.auto import tqdm
 
-    from aero_opt.airfoils import load_points, random_subset, resample, load_airfoil
+    from aero_opt.airfoils import load_airfoil, load_points, random_subset, resample
     from aero_opt.airfoils.spec import POINT_CLOUD_SUFFIXES
     from aero_opt.io_utils import atomic_write
     from aero_opt.mesh.io import export_all
@@ -350,6 +352,10 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--second", type=int, default=1, help="training code to interpolate to")
     ex.add_argument("--out", required=True)
     ex.set_defaults(func=_cmd_explore)
+
+    from aero_opt.cli import surrogate_cmds
+
+    surrogate_cmds.add_parsers(sub)
     return p
 
 

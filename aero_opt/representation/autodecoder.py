@@ -20,6 +20,7 @@ from aero_opt.representation.network import AutoDecoderNet, mean_adjacency
 from aero_opt.representation.subgraph import k_hop
 
 CHECKPOINT_FORMAT = "aero-opt-autodecoder"
+DEFAULT_MODEL = Path(__file__).resolve().parent / "weights" / "default.pt"  # shipped, trained on `default`
 
 
 def resolve_device(device: str = "auto") -> torch.device:
@@ -181,11 +182,11 @@ class AutoDecoder(MeshRepresentation):
             if settings.post != "none":
                 v = self.post_layer(settings.post, settings.am_iterations)(v)
         mesh = self.template.with_vertices(v[0].double().cpu().numpy(), name=f"{self.template.name}-decoded")
-        return Encoding(z=zf.cpu(), mesh=mesh, loss=float(loss), seconds=time.perf_counter() - t0)
+        return Encoding(z=zf.cpu(), mesh=mesh, loss=float(loss.detach()), seconds=time.perf_counter() - t0)
 
     # ------------------------------------------------------------- checkpoint
     @classmethod
-    def load(cls, path: str | Path, template: str | Mesh | None = None, device: str = "auto") -> "AutoDecoder":
+    def load(cls, path: str | Path, template: str | Mesh | None = None, device: str = "auto") -> AutoDecoder:
         """Load a trained model; ``template`` overrides the training template (paper Eq. 19)."""
         path = Path(path)
         try:

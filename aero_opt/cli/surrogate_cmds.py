@@ -1,0 +1,139 @@
+"""CLI commands of the surrogate layer: ``cfd-dataset``, ``train-surrogate``, ``predict``, ``surrogate-report``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from aero_opt.errors import ConfigError
+
+
+def _cmd_cfd_dataset(args: argparse.Namespace) -> int:
+    from surrogates.dataset.build import DatasetConfig, build_dataset
+    from surrogates.dataset.store import SampleStore
+
+    cfg = DatasetConfig.from_yaml(args.config)
+    db = Path(args.db or cfg.db)
+    counts = build_dataset(cfg, db=db, workers=args.workers, scheduler=args.scheduler, limit=args.limit)
+    with SampleStore(db, readonly=True) as store:
+        total = store.counts()
+    print(f"this run: {counts}; {db} now holds {total}")
+    return 0
+
+
+def _cmd_train_surrogate(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from surrogates.gcnn.training import SurrogateTrainConfig, train_surrogate
+
+    cfg = SurrogateTrainConfig.from_yaml(args.config)
+    for key in ("data", "epochs", "device", "network"):
+        if getattr(args, key, None):
+            cfg = replace(cfg, **{key: getattr(args, key)})
+    model = train_surrogate(cfg, args.out)
+    print(f"wrote {model}")
+    return 0
+
+
+def surrogate_options(args: argparse.Namespace) -> dict:
+    if args.surrogate == "gcnn":
+        return {"checkpoint": args.checkpoint} if args.checkpoint else {}
+    if args.checkpoint:
+        raise ConfigError(f"--checkpoint applies to the gcnn surrogate only (got --surrogate {args.surrogate})")
+    return {}
+
+
+def _cmd_predict(args: argparse.Namespace) -> int:
+    import time
+
+    import numpy as np
+    import torch
+
+    from aero_opt.airfoils.sampling import random_points
+    from aero_opt.airfoils.spec import load_airfoil
+    from aero_opt.io_utils import atomic_write_text
+    from aero_opt.representation.autodecoder import DEFAULT_MODEL, AutoDecoder, EncodeSettings
+    from surrogates import FlowConditions, build_surrogate
+    from surrogates.plot import plot_cp_curves
+
+    surrogate = build_surrogate(args.surrogate, **surrogate_options(args))
+    conditions = FlowConditions(mach=args.mach, alpha=args.alpha, reynolds=args.reynolds)
+    template = args.template or getattr(surrogate, "template", None) or "coarse"
+    if not isinstance(template, str):
+        template = surrogate.template_name
+    model = AutoDecoder.load(Path(args.model) if args.model else DEFAULT_MODEL, template=template, device=args.device)
+    pts = random_points(load_airfoil(args.spec), args.points, seed=0)
+    enc = model.encode(pts, EncodeSettings(init="nearest"))
+    surface = enc.mesh.vertices[enc.mesh.surface]
+    t0 = time.perf_counter()
+    if args.surrogate == "openfoam":
+        r = surrogate.predict_mesh(enc.mesh, conditions)
+        cd, cl, cp = r.cd, r.cl, np.asarray(r.cp)
+        status = r.status.value
+    else:
+        pred = surrogate.predict(torch.as_tensor(surface), conditions)
+        cd, cl, cp = float(pred.cd[0]), float(pred.cl[0]), pred.cp[0].detach().cpu().numpy()
+        status = "ok"
+    seconds = time.perf_counter() - t0
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    result = {"spec": args.spec, "surrogate": args.surrogate, "conditions": vars(conditions), "status": status,
+              "cd": cd, "cl": cl, "seconds": seconds, "encode_seconds": enc.seconds, "template": template,
+              "surface": surface.tolist(), "cp": np.asarray(cp).tolist()}  # fmt: skip
+    atomic_write_text(out / "result.json", json.dumps(result, indent=2) + "\n")
+    if len(cp) == len(surface) and np.all(np.isfinite(cp)):
+        plot_cp_curves([(args.surrogate, surface, cp)], out / "cp.png",
+                       title=f"{args.spec}, {args.surrogate}: Cd = {cd:.5f}, Cl = {cl:.4f}")  # fmt: skip
+    print(f"{args.spec} ({args.surrogate}, {status}): Cd = {cd:.6f}  Cl = {cl:.5f}  ({1e3 * seconds:.1f} ms)")
+    print(f"wrote {out / 'result.json'}")
+    return 0
+
+
+def _cmd_surrogate_report(args: argparse.Namespace) -> int:
+    from surrogates.report import accuracy_report
+
+    path = accuracy_report([Path(m) for m in args.models], args.data, Path(args.out))
+    print(f"wrote {path}")
+    return 0
+
+
+def add_parsers(sub) -> None:
+    from surrogates import surrogate_names
+
+    d = sub.add_parser("cfd-dataset", help="build or grow the surrogate's CFD dataset (restartable, one SQLite row per run)")
+    d.add_argument("config", help="YAML, e.g. surrogates/dataset/configs/default.yaml")
+    d.add_argument("--db", default=None, help="SQLite dataset (default: the config's db)")
+    d.add_argument("--workers", type=int, default=None, help="local worker processes (default: the config's)")
+    d.add_argument("--scheduler", default=None, help="dask.distributed scheduler address to run on instead")
+    d.add_argument("--limit", type=int, default=None, help="only the first N airfoils of the config")
+    d.set_defaults(func=_cmd_cfd_dataset)
+
+    t = sub.add_parser("train-surrogate", help="train the GCNN pressure surrogate (or the MLP baseline) on a CFD dataset")
+    t.add_argument("config", help="YAML, e.g. surrogates/gcnn/configs/default.yaml")
+    t.add_argument("--out", required=True, help="output folder (checkpoints, history, model.pt)")
+    t.add_argument("--data", default=None, help="override the config's dataset")
+    t.add_argument("--epochs", type=int, default=None, help="override the config's epochs")
+    t.add_argument("--network", choices=("gcnn", "mlp"), default=None)
+    t.add_argument("--device", choices=("auto", "cpu", "cuda"), default=None)
+    t.set_defaults(func=_cmd_train_surrogate)
+
+    p = sub.add_parser("predict", help="encode an airfoil and predict Cd, Cl and surface Cp with a surrogate")
+    p.add_argument("spec", help="naca:XXXX, uiuc:NAME or a .dat file")
+    p.add_argument("--surrogate", choices=surrogate_names(), default="gcnn")
+    p.add_argument("--checkpoint", default=None, help="gcnn: a trained model.pt (default: the shipped one)")
+    p.add_argument("--mach", type=float, default=0.85)
+    p.add_argument("--alpha", type=float, default=0.0)
+    p.add_argument("--reynolds", type=float, default=None, help="neuralfoil/rans: Reynolds number")
+    p.add_argument("--template", default=None, help="template to decode on (default: the surrogate's)")
+    p.add_argument("--model", default=None, help="auto-decoder model.pt (default: the shipped one)")
+    p.add_argument("--points", type=int, default=200, help="surface points sampled for the encoding")
+    p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=_cmd_predict)
+
+    r = sub.add_parser("surrogate-report", help="accuracy of trained surrogates on the held-out CFD samples")
+    r.add_argument("models", nargs="+", help="model.pt files (GCNN and baselines)")
+    r.add_argument("--data", required=True, help="the CFD dataset")
+    r.add_argument("--out", required=True, help="output folder (report .md/.json and Cp plots)")
+    r.set_defaults(func=_cmd_surrogate_report)

@@ -1,0 +1,309 @@
+"""Build the surrogate's CFD dataset: encode airfoils, decode their meshes, run OpenFOAM, store samples.
+
+Every sample runs the real solver on a mesh decoded by the auto-decoder (paper Sec. IV.D):
+airfoil spec -> seeded surface point cloud -> latent code (Eq. 3) -> decoded mesh with the AM
+layer -> OpenFOAM -> surface pressure at the decoded surface vertices. Euler runs start from the
+converged solution on the template (every decoded mesh shares its cell order), which is
+computed once per dataset and kept beside the database.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from aero_opt.config_utils import dataclass_from_mapping, read_yaml_mapping
+from aero_opt.errors import AeroOptError, CFDError, ConfigError
+from aero_opt.io_utils import atomic_write
+from surrogates.dataset.store import Sample, SampleStore
+
+
+@dataclass(frozen=True)
+class DatasetConfig:
+    """What to simulate and how (read from YAML by :meth:`from_yaml`).
+
+    Attributes:
+        naca_train: How many of the auto-decoder's NACA training profiles (paper split, seed 0).
+        uiuc: How many UIUC airfoils, a seeded draw that leaves out the 50 UIUC test airfoils.
+        specs: Extra airfoil specs (``naca:XXXX``, ``uiuc:NAME``, a ``.dat`` path).
+        model: Auto-decoder checkpoint ("" = the shipped one). template: Template to decode on.
+        points: Surface points per airfoil for the encoding.
+        case / conditions / controls: The OpenFOAM case, its conditions and solver-control overrides.
+        warm_start: Start each Euler run from the converged fields of the stored sample with the nearest
+            decoded surface (kept beside the database), or from the template's converged solution.
+    """
+
+    db: str = "data/cfd-dataset.sqlite"
+    naca_train: int = 0
+    uiuc: int = 0
+    specs: tuple[str, ...] = ()
+    model: str = ""
+    template: str = "coarse"
+    points: int = 200
+    case: str = "euler"
+    conditions: dict = field(default_factory=lambda: {"mach": 0.85, "alpha": 0.0})
+    controls: dict = field(default_factory=dict)
+    warm_start: bool = True
+    workers: int = 1
+    seed: int = 0
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> "DatasetConfig":
+        return cls.from_dict(read_yaml_mapping(path), source=str(path))
+
+    @classmethod
+    def from_dict(cls, raw: dict, source: str = "config") -> "DatasetConfig":
+        for key in ("conditions", "controls"):
+            if key in raw and not isinstance(raw[key], dict):
+                raise ConfigError(f"{source}: expected a mapping for {key} (got {raw[key]!r})")
+        specs = raw.get("specs", [])
+        if not isinstance(specs, list) or not all(isinstance(s, str) for s in specs):
+            raise ConfigError(f"{source}: expected a list of airfoil specs for specs (got {specs!r})")
+        cfg = dataclass_from_mapping(cls, {**raw, "specs": tuple(specs)}, source, allow_zero=("naca_train", "uiuc", "seed"))
+        cfg.make_conditions()
+        cfg.make_controls()
+        return cfg
+
+    def make_conditions(self):
+        from aero_opt.cfd.conditions import make_conditions
+
+        return make_conditions(self.case, **self.conditions)
+
+    def make_controls(self):
+        from aero_opt.cfd.conditions import SolverControls
+
+        base = dataclasses.asdict(self.make_conditions().default_controls())
+        unknown = sorted(set(self.controls) - set(base))
+        if unknown:
+            raise ConfigError(f"unknown solver control(s) {unknown}; expected some of {sorted(base)}")
+        return SolverControls(**{**base, **self.controls})
+
+    def model_path(self) -> Path:
+        from aero_opt.representation.autodecoder import DEFAULT_MODEL
+
+        return Path(self.model) if self.model else DEFAULT_MODEL
+
+    def airfoils(self) -> list[tuple[str, str]]:
+        """``(source, spec)`` of every airfoil, in a fixed order."""
+        from aero_opt.airfoils import uiuc as uiuc_db
+        from aero_opt.airfoils.dataset import UIUC_TEST_AIRFOILS, paper_split
+
+        groups: list[list[tuple[str, str]]] = []
+        if self.naca_train:
+            train, _ = paper_split(seed=0)
+            groups.append([("naca-train", f"naca:{d}") for d in train[: self.naca_train]])
+        if self.uiuc:
+            pool = sorted(set(uiuc_db.names()) - set(UIUC_TEST_AIRFOILS))
+            rng = np.random.default_rng(self.seed)
+            groups.append([("uiuc", f"uiuc:{n}") for n in rng.permutation(pool)[: self.uiuc]])
+        groups.append([("extra", s) for s in self.specs])
+        # interleave the sources in proportion, so that a partly built dataset has some of each
+        ranked = [((i + 0.5) / len(g), k, item) for k, g in enumerate(groups) for i, item in enumerate(g)]
+        return [item for *_, item in sorted(ranked)]
+
+
+def sample_key(spec: str, conditions: dict) -> str:
+    cond = ",".join(f"{k}={conditions[k]:g}" for k in sorted(conditions))
+    return f"{spec}|{cond}"
+
+
+_MODELS: dict[tuple[str, str], object] = {}
+
+
+def _model(path: str, template: str):
+    from aero_opt.representation.autodecoder import AutoDecoder
+
+    key = (path, template)
+    if key not in _MODELS:
+        _MODELS[key] = AutoDecoder.load(path, template=template, device="cpu")
+    return _MODELS[key]
+
+
+def run_sample(payload: dict) -> str:
+    """Encode (or take the given latent code), decode, run CFD; the :class:`Sample` as JSON. Never raises
+    for airfoil or CFD failures: they become ``failed`` samples with the reason."""
+    import torch
+
+    from aero_opt.airfoils.sampling import random_points
+    from aero_opt.airfoils.spec import load_airfoil
+    from aero_opt.cfd.conditions import SolverControls, make_conditions
+    from aero_opt.cfd.runner import run_cfd
+    from aero_opt.representation.autodecoder import EncodeSettings
+
+    torch.set_num_threads(1)
+    sample = Sample(key=payload["key"], spec=payload["spec"], source=payload["source"], status="failed",
+                    conditions=payload["conditions"], template=payload["template"])  # fmt: skip
+    try:
+        model = _model(payload["model"], payload["template"])
+        if payload.get("latent") is not None:
+            z = torch.tensor(payload["latent"], dtype=torch.float32)
+            with torch.no_grad():
+                v = model.decode(z, post="am")
+            mesh = model.template.with_vertices(v.double().numpy(), name=f"{payload['template']}-decoded")
+        else:
+            pts = random_points(load_airfoil(payload["spec"]), payload["points"], seed=payload["seed"])
+            enc = model.encode(pts, EncodeSettings(init="nearest"))
+            z, mesh = enc.z, enc.mesh
+        sample.latent = np.asarray(z, dtype=float)
+        sample.surface = mesh.vertices[mesh.surface]
+        conditions = make_conditions(payload["case"], **payload["conditions"])
+        controls = SolverControls(**payload["controls"])
+        init, sample_from = _initial_fields(payload, sample.surface)
+        result = run_cfd(mesh, conditions, controls, keep_case="on_failure", initial_fields=init,
+                         return_fields=bool(payload.get("fields_dir")))  # fmt: skip
+        if result.status.value == "converged" and payload.get("fields_dir"):
+            _save_fields(Path(payload["fields_dir"]), sample.key, result.cell_fields)
+        if sample_from:
+            result.reason += f"; started from {sample_from}"
+        sample.status, sample.reason = result.status.value, result.reason
+        sample.cd, sample.cl, sample.iterations = result.cd, result.cl, result.iterations
+        sample.wall_time, sample.openfoam = result.wall_time, result.openfoam
+        sample.cp, sample.p = np.asarray(result.cp), np.asarray(result.p_surface)
+    except AeroOptError as exc:
+        sample.reason = str(exc)
+    return json.dumps(_sample_to_dict(sample))
+
+
+def _field_file(folder: Path, key: str) -> Path:
+    return folder / f"{hashlib.sha1(key.encode()).hexdigest()[:20]}.npz"
+
+
+def _save_fields(folder: Path, key: str, fields: dict[str, np.ndarray]) -> None:
+    def write(tmp: Path) -> None:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **{k: v.astype(np.float32) for k, v in fields.items()})
+
+    atomic_write(_field_file(folder, key), write)
+
+
+def _initial_fields(payload: dict, surface: np.ndarray) -> tuple[dict | None, str]:
+    """Warm start: the converged fields of the stored sample whose decoded surface is nearest (same
+    template, so the same cells), else the template's solution, else none."""
+    folder = Path(payload["fields_dir"]) if payload.get("fields_dir") else None
+    if folder is not None and folder.is_dir() and payload.get("db"):
+        try:
+            with SampleStore(payload["db"], readonly=True) as store:
+                cands = [s for s in store.samples(status="converged") if s.template == payload["template"]
+                         and s.conditions == payload["conditions"] and len(s.surface) == len(surface)
+                         and _field_file(folder, s.key).is_file()]  # fmt: skip
+        except ConfigError:
+            cands = []
+        if cands:
+            d = [float(np.mean((c.surface - surface) ** 2)) for c in cands]
+            best = cands[int(np.argmin(d))]
+            with np.load(_field_file(folder, best.key)) as f:
+                return {k: f[k].astype(float) for k in f.files}, best.spec
+    if payload.get("warm_start"):
+        with np.load(payload["warm_start"]) as f:
+            return {k: f[k] for k in f.files}, ""
+    return None, ""
+
+
+def _sample_to_dict(s: Sample) -> dict:
+    d = dataclasses.asdict(s)
+    for k in ("surface", "cp", "p", "latent"):
+        d[k] = np.asarray(d[k]).tolist()
+    return d
+
+
+def _sample_from_dict(d: dict) -> Sample:
+    d = dict(d)
+    d["surface"] = np.asarray(d["surface"], dtype=float).reshape(-1, 2)
+    for k in ("cp", "p", "latent"):
+        d[k] = np.asarray(d[k], dtype=float)
+    return Sample(**d)
+
+
+def warm_start_fields(cfg: DatasetConfig, path: Path, progress: bool = True) -> Path | None:
+    """The template's converged solution at ``path`` (computed once); ``None`` without warm start."""
+    if not cfg.warm_start or cfg.case != "euler":
+        return None
+    if path.is_file():
+        return path
+    from aero_opt.cfd.runner import run_cfd
+    from aero_opt.mesh.templates import build_template
+
+    bar = tqdm(desc=f"warm start on template {cfg.template}", unit="it", disable=not progress)
+
+    def show(it: int, cd: float) -> None:
+        bar.update(it - bar.n)
+        bar.set_postfix(cd=f"{cd:.5f}")
+
+    try:
+        result = run_cfd(build_template(cfg.template), cfg.make_conditions(), cfg.make_controls(), progress=show,
+                         return_fields=True)  # fmt: skip
+    finally:
+        bar.close()
+    if result.status.value != "converged":
+        raise CFDError(f"the warm-start run on template '{cfg.template}' did not converge ({result.reason})")
+
+    def write(tmp: Path) -> None:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **result.cell_fields)
+
+    atomic_write(path, write)
+    return path
+
+
+def build_dataset(cfg: DatasetConfig, db: str | Path | None = None, workers: int | None = None,
+                  scheduler=None, limit: int | None = None, progress: bool = True) -> dict[str, int]:  # fmt: skip
+    """Simulate every airfoil of ``cfg`` not yet in the database; returns counts by outcome."""
+    db = Path(db or cfg.db)
+    items = cfg.airfoils()
+    if limit is not None:
+        items = items[:limit]
+    if not items:
+        raise ConfigError("the dataset config selects no airfoils (set naca_train, uiuc or specs)")
+    if not cfg.model_path().is_file():
+        raise ConfigError(f"{cfg.model_path()}: no such auto-decoder checkpoint (model)")
+    with SampleStore(db) as store:
+        warm = warm_start_fields(cfg, db.with_suffix(".warmstart.npz"), progress=progress)
+        return run_samples(store, payloads(cfg, items, warm, db), workers=workers or cfg.workers, scheduler=scheduler,
+                           progress=progress)  # fmt: skip
+
+
+def payloads(cfg: DatasetConfig, items: list[tuple[str, str]], warm: Path | None, db: Path | None = None,
+             latents: dict[str, np.ndarray] | None = None) -> list[tuple[str, dict]]:  # fmt: skip
+    controls = dataclasses.asdict(cfg.make_controls())
+    conditions = dataclasses.asdict(cfg.make_conditions())
+    conditions = {k: conditions[k] for k in cfg.conditions} or {k: conditions[k] for k in ("mach", "alpha") if k in conditions}
+    out = []
+    for source, spec in items:
+        key = sample_key(spec, conditions)
+        out.append((key, {"key": key, "spec": spec, "source": source, "model": str(cfg.model_path()),
+                          "template": cfg.template, "points": cfg.points, "seed": cfg.seed, "case": cfg.case,
+                          "conditions": conditions, "controls": controls,
+                          "warm_start": str(warm) if warm else None, "db": str(db) if db else None,
+                          "fields_dir": str(db.with_suffix(".fields")) if (db and warm) else None,
+                          "latent": None if latents is None else np.asarray(latents[spec]).tolist()}))  # fmt: skip
+    return out
+
+
+def run_samples(store: SampleStore, tasks: list[tuple[str, dict]], workers: int = 1, scheduler=None,
+                progress: bool = True, desc: str = "CFD dataset") -> dict[str, int]:  # fmt: skip
+    """Run the tasks not yet in ``store``, committing each sample as it ends; counts by outcome."""
+    from aero_opt.cfd.executor import execute
+
+    done = store.keys()
+    todo = [t for t in tasks if t[0] not in done]
+    counts = {"converged": 0, "max_iter": 0, "failed": 0, "skipped": len(tasks) - len(todo)}
+    bar = tqdm(total=len(todo), desc=desc, unit="case", disable=not progress)
+
+    def on_done(key: str, text: str) -> None:
+        s = _sample_from_dict(json.loads(text))
+        store.put(s)
+        counts[s.status] = counts.get(s.status, 0) + 1
+        bar.update(1)
+        bar.set_postfix(ok=counts["converged"], max_iter=counts["max_iter"], failed=counts["failed"])
+
+    try:
+        execute(todo, run_sample, on_done, workers=workers, scheduler=scheduler)
+    finally:
+        bar.close()
+    return counts

@@ -1,0 +1,146 @@
+"""Crash-safe SQLite store of CFD samples for surrogate training, one row per sample key.
+
+A sample is what one CFD run on one decoded mesh gives: the surface vertices in
+decoded-mesh order, the surface pressure there, Cd and Cl, the flow conditions and
+convergence info, the airfoil spec and latent code, the solver build and wall time.
+Failed runs are stored too (status ``failed`` with the reason), never dropped.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from aero_opt.errors import ConfigError
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS samples (
+    key TEXT PRIMARY KEY,
+    spec TEXT NOT NULL,
+    source TEXT NOT NULL,
+    status TEXT NOT NULL,
+    reason TEXT,
+    cd REAL, cl REAL,
+    iterations INTEGER,
+    wall_time REAL,
+    openfoam TEXT,
+    conditions TEXT NOT NULL,
+    template TEXT NOT NULL,
+    n_vertices INTEGER,
+    surface BLOB, cp BLOB, p BLOB, latent BLOB,
+    finished_at REAL NOT NULL
+)
+"""
+
+
+def _blob(a: np.ndarray | None) -> bytes | None:
+    return None if a is None or len(a) == 0 else np.ascontiguousarray(a, dtype="<f8").tobytes()
+
+
+def _array(b: bytes | None, cols: int | None = None) -> np.ndarray:
+    if b is None:
+        return np.zeros((0, cols) if cols else 0)
+    a = np.frombuffer(b, dtype="<f8").copy()
+    return a.reshape(-1, cols) if cols else a
+
+
+@dataclass
+class Sample:
+    """One CFD sample.
+
+    Shapes:
+        surface: ``(S, 2)`` decoded surface vertices; cp, p: ``(S,)``; latent: ``(d,)``.
+    """
+
+    key: str
+    spec: str
+    source: str
+    status: str
+    conditions: dict
+    template: str
+    reason: str = ""
+    cd: float = float("nan")
+    cl: float = float("nan")
+    iterations: int = 0
+    wall_time: float = 0.0
+    openfoam: str = ""
+    surface: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    cp: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    p: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    latent: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
+
+class SampleStore:
+    """Each sample is committed at once (WAL, synchronous FULL): ``kill -9`` loses only running cases."""
+
+    def __init__(self, path: str | Path, readonly: bool = False) -> None:
+        self.path = Path(path)
+        if readonly and not self.path.is_file():
+            raise ConfigError(f"{self.path}: no such CFD dataset")
+        if not readonly:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            uri = f"file:{self.path}?mode=ro" if readonly else str(self.path)
+            self._db = sqlite3.connect(uri, timeout=30.0, uri=readonly)
+            if not readonly:
+                self._db.execute("PRAGMA journal_mode=WAL")
+                self._db.execute("PRAGMA synchronous=FULL")
+                self._db.execute(_SCHEMA)
+                self._db.commit()
+            self._db.execute("SELECT count(*) FROM samples").fetchone()
+        except sqlite3.DatabaseError as exc:
+            raise ConfigError(f"{self.path}: not a usable CFD dataset ({exc})") from None
+
+    def close(self) -> None:
+        self._db.close()
+
+    def __enter__(self) -> SampleStore:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def keys(self) -> set[str]:
+        return {r[0] for r in self._db.execute("SELECT key FROM samples")}
+
+    def put(self, s: Sample) -> None:
+        with self._db:
+            self._db.execute(
+                "INSERT OR REPLACE INTO samples VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+                (s.key, s.spec, s.source, s.status, s.reason, s.cd, s.cl, s.iterations, s.wall_time, s.openfoam,
+                 json.dumps(s.conditions, sort_keys=True), s.template, len(s.surface), _blob(s.surface), _blob(s.cp),
+                 _blob(s.p), _blob(s.latent), time.time()),
+            )  # fmt: skip
+
+    def samples(self, status: str | None = "converged", source: str | None = None) -> list[Sample]:
+        """Samples ordered by key, optionally only one status and/or source."""
+        q = "SELECT key, spec, source, status, reason, cd, cl, iterations, wall_time, openfoam, conditions, template, " \
+            "surface, cp, p, latent FROM samples"  # fmt: skip
+        where, args = [], []
+        if status is not None:
+            where.append("status = ?")
+            args.append(status)
+        if source is not None:
+            where.append("source = ?")
+            args.append(source)
+        if where:
+            q += " WHERE " + " AND ".join(where)
+        out = []
+        for r in self._db.execute(q + " ORDER BY key", args):
+            out.append(Sample(key=r[0], spec=r[1], source=r[2], status=r[3], reason=r[4] or "", cd=r[5], cl=r[6],
+                              iterations=r[7], wall_time=r[8], openfoam=r[9] or "", conditions=json.loads(r[10]),
+                              template=r[11], surface=_array(r[12], 2), cp=_array(r[13]), p=_array(r[14]),
+                              latent=_array(r[15])))  # fmt: skip
+        return out
+
+    def counts(self) -> dict[str, int]:
+        return {r[0]: r[1] for r in self._db.execute("SELECT status, count(*) FROM samples GROUP BY status")}

@@ -1,0 +1,1 @@
+"""The GCNN pressure surrogate of paper Appendix D: network, training and the registered ``gcnn`` surrogate."""

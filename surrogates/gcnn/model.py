@@ -1,0 +1,125 @@
+"""The GCNN pressure network of paper Appendix D (after ref. [67]) on the closed surface loop.
+
+5 blocks of 3 graph-convolution layers; batch norm after every layer and ELU activations.
+The surface graph is the ordered loop of surface vertices (each vertex joined to the one
+before and after). Two choices beyond the paper's text, both for the transonic case where
+the pressure at a vertex depends on the whole shape (shock position): each block adds a
+residual connection and a global context (a linear map of the mean over the loop).
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+
+def surface_features(surface: torch.Tensor) -> torch.Tensor:
+    """Per-vertex input features ``(B, S, 6)``: scaled x, y, unit outward-ish normal, log edge lengths.
+
+    Shapes:
+        surface: ``(B, S, 2)`` ordered closed loop.
+    """
+    prev, nxt = torch.roll(surface, 1, dims=1), torch.roll(surface, -1, dims=1)
+    t = nxt - prev
+    tn = t / t.norm(dim=-1, keepdim=True).clamp_min(1e-9)
+    normal = torch.stack([tn[..., 1], -tn[..., 0]], dim=-1)
+    l_next = (nxt - surface).norm(dim=-1).clamp_min(1e-9)
+    l_prev = (surface - prev).norm(dim=-1).clamp_min(1e-9)
+    x = 2.0 * surface[..., 0:1] - 1.0
+    y = 10.0 * surface[..., 1:2]
+    return torch.cat([x, y, normal, torch.log(l_next).unsqueeze(-1) / 5.0, torch.log(l_prev).unsqueeze(-1) / 5.0], dim=-1)
+
+
+class LoopGraphConv(nn.Module):
+    """h_i' = W_0 h_i + W_1 (h_{i-1} + h_{i+1}) / 2 on a closed loop.
+
+    Shapes:
+        h: ``(B, S, C_in)`` -> ``(B, S, C_out)``.
+    """
+
+    def __init__(self, c_in: int, c_out: int) -> None:
+        super().__init__()
+        self.self_lin = nn.Linear(c_in, c_out)
+        self.nb_lin = nn.Linear(c_in, c_out, bias=False)
+
+    def forward(self, h: torch.Tensor) -> torch.Tensor:
+        nb = 0.5 * (torch.roll(h, 1, dims=1) + torch.roll(h, -1, dims=1))
+        return self.self_lin(h) + self.nb_lin(nb)
+
+
+class ConvBNELU(nn.Module):
+    def __init__(self, c_in: int, c_out: int) -> None:
+        super().__init__()
+        self.conv = LoopGraphConv(c_in, c_out)
+        self.bn = nn.BatchNorm1d(c_out)
+        self.act = nn.ELU()
+
+    def forward(self, h: torch.Tensor) -> torch.Tensor:
+        h = self.conv(h)
+        return self.act(self.bn(h.transpose(1, 2)).transpose(1, 2))
+
+
+class GCNNBlock(nn.Module):
+    """Three conv-BN-ELU layers, a residual connection and the global loop context."""
+
+    def __init__(self, c_in: int, c_out: int, layers: int = 3) -> None:
+        super().__init__()
+        self.layers = nn.ModuleList([ConvBNELU(c_in if i == 0 else c_out, c_out) for i in range(layers)])
+        self.skip = nn.Linear(c_in, c_out, bias=False) if c_in != c_out else nn.Identity()
+        self.context = nn.Linear(c_out, c_out)
+
+    def forward(self, h: torch.Tensor) -> torch.Tensor:
+        out = h
+        for layer in self.layers:
+            out = layer(out)
+        out = out + self.skip(h)
+        return out + self.context(out.mean(dim=1, keepdim=True))
+
+
+class PressureGCNN(nn.Module):
+    """Surface loop ``(B, S, 2)`` -> Cp at every vertex ``(B, S)``.
+
+    Args:
+        hidden: Channels of every graph-convolution layer.
+        blocks: Number of blocks (paper: 5).
+        layers_per_block: Graph-convolution layers per block (paper: 3).
+    """
+
+    def __init__(self, hidden: int = 64, blocks: int = 5, layers_per_block: int = 3) -> None:
+        super().__init__()
+        self.arch = {"hidden": hidden, "blocks": blocks, "layers_per_block": layers_per_block}
+        self.blocks = nn.ModuleList([GCNNBlock(6 if i == 0 else hidden, hidden, layers_per_block) for i in range(blocks)])
+        self.head = nn.Linear(hidden, 1)
+
+    def forward(self, surface: torch.Tensor) -> torch.Tensor:
+        h = surface_features(surface)
+        for block in self.blocks:
+            h = block(h)
+        return self.head(h).squeeze(-1)
+
+
+class PressureMLP(nn.Module):
+    """The plain baseline: all surface coordinates flattened -> Cp at every vertex (fixed vertex count)."""
+
+    def __init__(self, n_vertices: int, hidden: int = 256, layers: int = 4) -> None:
+        super().__init__()
+        self.arch = {"n_vertices": n_vertices, "hidden": hidden, "layers": layers}
+        dims = [2 * n_vertices] + [hidden] * layers
+        mods: list[nn.Module] = []
+        for a, b in zip(dims[:-1], dims[1:]):
+            mods += [nn.Linear(a, b), nn.ELU()]
+        mods.append(nn.Linear(hidden, n_vertices))
+        self.net = nn.Sequential(*mods)
+        self.n_vertices = n_vertices
+
+    def forward(self, surface: torch.Tensor) -> torch.Tensor:
+        if surface.shape[1] != self.n_vertices:
+            from aero_opt.errors import SurrogateError
+
+            raise SurrogateError(f"the MLP baseline takes {self.n_vertices} surface vertices (got {surface.shape[1]})")
+        s = surface.clone()
+        s[..., 1] = 10.0 * s[..., 1]
+        return self.net(s.flatten(1))
+
+
+NETWORKS = {"gcnn": PressureGCNN, "mlp": PressureMLP}

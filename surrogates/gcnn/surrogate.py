@@ -1,0 +1,82 @@
+"""The trained GCNN (or MLP baseline) pressure surrogate, registered as ``gcnn``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+
+from aero_opt.errors import ConfigError, SurrogateError
+from surrogates.base import FlowConditions, Prediction, Surrogate, as_batch
+from surrogates.forces import pressure_force_coefficients
+from surrogates.gcnn.model import NETWORKS
+from surrogates.gcnn.training import CHECKPOINT_FORMAT
+from surrogates.registry import register_surrogate
+
+DEFAULT_CHECKPOINT = Path(__file__).resolve().parent / "weights" / "default.pt"
+
+
+@register_surrogate("gcnn")
+class GCNNSurrogate(Surrogate):
+    """Cp at every surface vertex from the GCNN; Cd and Cl by the pressure integral (inviscid).
+
+    Args:
+        checkpoint: A ``model.pt`` from ``aero-opt train-surrogate`` (default: the shipped one).
+        device: ``auto``, ``cpu`` or ``cuda``.
+
+    The network was trained at one flow condition; asking for another is an error.
+    """
+
+    differentiable = True
+
+    def __init__(self, checkpoint: str | Path | None = None, device: str = "auto") -> None:
+        from aero_opt.representation.autodecoder import resolve_device
+
+        path = Path(checkpoint) if checkpoint else DEFAULT_CHECKPOINT
+        try:
+            ck = torch.load(path, map_location="cpu", weights_only=False)
+        except FileNotFoundError:
+            hint = " (train it: aero-opt train-surrogate surrogates/gcnn/configs/default.yaml)" if not checkpoint else ""
+            raise ConfigError(f"{path}: no such surrogate checkpoint{hint}") from None
+        except Exception as exc:  # noqa: BLE001 - torch raises many types for a bad file
+            raise ConfigError(f"{path}: not a readable surrogate checkpoint ({exc})") from None
+        if not isinstance(ck, dict) or ck.get("format") != CHECKPOINT_FORMAT:
+            raise ConfigError(f"{path}: not an aero-opt pressure-surrogate checkpoint")
+        self.path = path
+        self.device = resolve_device(device)
+        self.network = ck["network"]
+        self.net = NETWORKS[self.network](**ck["arch"])
+        self.net.load_state_dict(ck["net"])
+        self.net.to(self.device).eval()
+        for p in self.net.parameters():
+            p.requires_grad_(False)
+        self.conditions = dict(ck["conditions"])
+        self.template = ck.get("template", "")
+        self.n_vertices = int(ck["n_vertices"])
+        self.metadata = {k: ck[k] for k in ("config", "data") if k in ck}
+
+    def check_conditions(self, conditions: FlowConditions) -> None:
+        for key in ("mach", "alpha"):
+            if key in self.conditions and abs(getattr(conditions, key) - float(self.conditions[key])) > 1e-9:
+                raise SurrogateError(f"the {self.network} surrogate {self.path.name} was trained at {key} = "
+                                     f"{self.conditions[key]:g} (asked for {getattr(conditions, key):g})")  # fmt: skip
+
+    def predict(self, surface: torch.Tensor, conditions: FlowConditions) -> Prediction:
+        """Shapes: surface ``(S, 2)`` or ``(B, S, 2)`` -> cp ``(B, S)``, cd ``(B,)``, cl ``(B,)``."""
+        self.check_conditions(conditions)
+        s, _ = as_batch(surface)
+        s = s.to(self.device, next(self.net.parameters()).dtype)
+        cp = self.net(s)
+        cd, cl = pressure_force_coefficients(s, cp, conditions.alpha)
+        return Prediction(cp=cp, cd=cd, cl=cl)
+
+    def save(self, path: str | Path) -> Path:
+        import shutil
+
+        from aero_opt.io_utils import atomic_write
+
+        return atomic_write(Path(path), lambda tmp: shutil.copyfile(self.path, tmp))
+
+    @classmethod
+    def load(cls, path: str | Path, device: str = "auto") -> "GCNNSurrogate":
+        return cls(checkpoint=path, device=device)

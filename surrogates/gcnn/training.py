@@ -1,0 +1,190 @@
+"""Train the GCNN pressure surrogate (or the MLP baseline) on a CFD dataset: ``aero-opt train-surrogate``.
+
+Paper Appendix D: Adam at lr 5e-4 for 900 epochs. The loss is the mean squared Cp error
+at the surface vertices plus weighted squared errors of the Cd and Cl that the pressure
+integral gives (w_cd, w_cl), since drag is what the optimiser will minimise.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+import yaml
+from tqdm.auto import tqdm
+
+from aero_opt.config_utils import dataclass_from_mapping, read_yaml_mapping
+from aero_opt.errors import ConfigError
+from aero_opt.io_utils import atomic_write
+from surrogates.dataset.store import Sample, SampleStore
+from surrogates.forces import pressure_force_coefficients
+from surrogates.gcnn.model import NETWORKS
+
+CHECKPOINT_FORMAT = "aero-opt-pressure-surrogate"
+
+
+@dataclass(frozen=True)
+class SurrogateTrainConfig:
+    """Training settings; read from YAML by :meth:`from_yaml`.
+
+    Attributes:
+        data: The CFD dataset (SQLite) to train on; converged samples only.
+        network: ``gcnn`` (paper) or ``mlp`` (the plain baseline).
+        holdout: Fraction of samples held out for the accuracy report (fixed by a hash of each key,
+            so a sample stays on its side as the dataset grows).
+    """
+
+    data: str = "data/cfd-dataset.sqlite"
+    network: str = "gcnn"
+    hidden: int = 64
+    blocks: int = 5
+    layers_per_block: int = 3
+    mlp_layers: int = 4
+    epochs: int = 900
+    batch_size: int = 16
+    lr: float = 5e-4
+    w_cd: float = 1000.0
+    w_cl: float = 10.0
+    holdout: float = 0.2
+    seed: int = 0
+    device: str = "auto"
+    threads: int = 0
+    checkpoint_every: int = 25
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> "SurrogateTrainConfig":
+        return cls.from_dict(read_yaml_mapping(path), source=str(path))
+
+    @classmethod
+    def from_dict(cls, raw: dict, source: str = "config") -> "SurrogateTrainConfig":
+        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads"))
+        if cfg.network not in NETWORKS:
+            raise ConfigError(f"{source}: unknown network '{cfg.network}'; choose one of: {', '.join(sorted(NETWORKS))}")
+        if not 0.0 <= cfg.holdout < 1.0:
+            raise ConfigError(f"{source}: expected holdout in [0, 1) (got {cfg.holdout})")
+        return cfg
+
+
+def is_holdout(key: str, fraction: float) -> bool:
+    """Deterministic split by the key's hash."""
+    h = int(hashlib.sha1(key.encode()).hexdigest()[:8], 16) / 0xFFFFFFFF
+    return h < fraction
+
+
+def split_samples(samples: list[Sample], fraction: float) -> tuple[list[Sample], list[Sample]]:
+    train = [s for s in samples if not is_holdout(s.key, fraction)]
+    test = [s for s in samples if is_holdout(s.key, fraction)]
+    return train, test
+
+
+def load_training_samples(path: str | Path) -> list[Sample]:
+    """Converged samples of one flow condition and one surface size; a mix is an error."""
+    with SampleStore(path, readonly=True) as store:
+        samples = store.samples(status="converged")
+    if len(samples) < 5:
+        raise ConfigError(f"{path}: only {len(samples)} converged CFD samples; at least 5 are needed to train")
+    conds = {json.dumps(s.conditions, sort_keys=True) for s in samples}
+    sizes = {len(s.surface) for s in samples}
+    if len(conds) > 1 or len(sizes) > 1:
+        raise ConfigError(f"{path}: samples mix flow conditions {sorted(conds)} or surface sizes {sorted(sizes)}")
+    return samples
+
+
+def tensors(samples: list[Sample], device: torch.device) -> dict[str, torch.Tensor]:
+    f = lambda a: torch.as_tensor(np.stack(a), dtype=torch.float32, device=device)  # noqa: E731
+    return {"surface": f([s.surface for s in samples]), "cp": f([s.cp for s in samples]),
+            "cd": f([s.cd for s in samples]), "cl": f([s.cl for s in samples])}  # fmt: skip
+
+
+def build_network(cfg: SurrogateTrainConfig, n_vertices: int) -> torch.nn.Module:
+    if cfg.network == "gcnn":
+        return NETWORKS["gcnn"](hidden=cfg.hidden, blocks=cfg.blocks, layers_per_block=cfg.layers_per_block)
+    return NETWORKS["mlp"](n_vertices=n_vertices, hidden=4 * cfg.hidden, layers=cfg.mlp_layers)
+
+
+def _loss(net, batch: dict[str, torch.Tensor], alpha: float, cfg: SurrogateTrainConfig) -> tuple[torch.Tensor, dict]:
+    cp = net(batch["surface"])
+    cd, cl = pressure_force_coefficients(batch["surface"], cp, alpha)
+    parts = {"cp": ((cp - batch["cp"]) ** 2).mean(), "cd": ((cd - batch["cd"]) ** 2).mean(),
+             "cl": ((cl - batch["cl"]) ** 2).mean()}  # fmt: skip
+    return parts["cp"] + cfg.w_cd * parts["cd"] + cfg.w_cl * parts["cl"], parts
+
+
+def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool = True) -> Path:
+    """Train (or resume) into ``out``; returns ``out/model.pt``.
+
+    ``out`` receives ``latest.pt`` every ``checkpoint_every`` epochs, ``history.jsonl`` and at the end
+    ``model.pt`` and ``config.yaml``.
+    """
+    from aero_opt.representation.autodecoder import resolve_device
+
+    out = Path(out)
+    samples = load_training_samples(cfg.data)
+    train, test = split_samples(samples, cfg.holdout)
+    if not train:
+        raise ConfigError(f"{cfg.data}: the holdout of {cfg.holdout} leaves no training samples")
+    out.mkdir(parents=True, exist_ok=True)
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
+    device = resolve_device(cfg.device)
+    torch.manual_seed(cfg.seed)
+    alpha = float(samples[0].conditions.get("alpha", 0.0))
+    data = tensors(train, device)
+    net = build_network(cfg, data["surface"].shape[1]).to(device)
+    opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
+    keys = [s.key for s in train]
+    start, latest = 0, out / "latest.pt"
+    if latest.exists():
+        ck = torch.load(latest, map_location=device, weights_only=False)
+        same = {k: v for k, v in ck["config"].items() if k not in ("epochs", "device", "threads")} == \
+            {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("epochs", "device", "threads")}  # fmt: skip
+        if not same or ck["train_keys"] != keys:
+            raise ConfigError(f"{latest}: was written with another config or dataset; use a new output folder")
+        net.load_state_dict(ck["net"])
+        opt.load_state_dict(ck["optim"])
+        start = ck["epoch"]
+        torch.set_rng_state(ck["torch_rng"])
+    n = len(train)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    for _ in range(start):
+        torch.randperm(n, generator=gen)
+    bar = tqdm(range(start, cfg.epochs), desc=f"train {cfg.network}", unit="epoch", disable=not progress)
+    for epoch in bar:
+        t0 = time.perf_counter()
+        net.train()
+        perm = torch.randperm(n, generator=gen).to(device)
+        sums = {"loss": 0.0, "cp": 0.0, "cd": 0.0, "cl": 0.0}
+        batches = [perm[i : i + cfg.batch_size] for i in range(0, n, cfg.batch_size)]
+        batches = [b for b in batches if len(b) > 1] or batches  # batch norm needs two samples
+        for idx in batches:
+            loss, parts = _loss(net, {k: v[idx] for k, v in data.items()}, alpha, cfg)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            sums["loss"] += float(loss.detach())
+            for k, v in parts.items():
+                sums[k] += float(v.detach())
+        rec = {"epoch": epoch + 1, "seconds": time.perf_counter() - t0, **{k: v / len(batches) for k, v in sums.items()}}
+        bar.set_postfix(cp=f"{rec['cp']:.2e}", cd_counts=f"{1e4 * rec['cd'] ** 0.5:.1f}")
+        with open(out / "history.jsonl", "a") as fh:
+            fh.write(json.dumps(rec) + "\n")
+        if (epoch + 1) % cfg.checkpoint_every == 0 or epoch + 1 == cfg.epochs:
+            ck = {"config": dataclasses.asdict(cfg), "net": net.state_dict(), "optim": opt.state_dict(),
+                  "epoch": epoch + 1, "torch_rng": torch.get_rng_state(), "train_keys": keys}  # fmt: skip
+            atomic_write(latest, lambda tmp: torch.save(ck, tmp))
+    net.eval()
+    model = out / "model.pt"
+    ck = {"format": CHECKPOINT_FORMAT, "network": cfg.network, "arch": net.arch, "net": net.state_dict(),
+          "conditions": samples[0].conditions, "template": samples[0].template,
+          "n_vertices": int(data["surface"].shape[1]), "config": dataclasses.asdict(cfg),
+          "data": {"path": str(cfg.data), "n_train": len(train), "n_holdout": len(test),
+                   "train_keys": keys, "holdout_keys": [s.key for s in test]}}  # fmt: skip
+    atomic_write(model, lambda tmp: torch.save(ck, tmp))
+    (out / "config.yaml").write_text(yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False))
+    return model

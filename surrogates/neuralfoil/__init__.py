@@ -1,0 +1,1 @@
+"""NeuralFoil in torch as the differentiable low-speed viscous surrogate ``neuralfoil``."""

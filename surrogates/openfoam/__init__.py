@@ -1,0 +1,1 @@
+"""OpenFOAM as the non-differentiable high-fidelity evaluator ``openfoam``."""

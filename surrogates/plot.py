@@ -1,0 +1,50 @@
+"""Surface Cp plots shared by ``predict``, the surrogate accuracy report and studies."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from aero_opt.io_utils import atomic_write
+
+
+def split_sides(surface: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Vertex indices of the two sides of a closed loop ``(S, 2)``, split at the trailing and leading edges."""
+    n = len(surface)
+    te, le = int(np.argmax(surface[:, 0])), int(np.argmin(surface[:, 0]))
+    a = np.arange(te, te + ((le - te) % n) + 1) % n
+    b = np.arange(le, le + ((te - le) % n) + 1) % n
+    return (a, b) if surface[a, 1].mean() >= surface[b, 1].mean() else (b, a)
+
+
+def plot_cp_curves(curves: list[tuple[str, np.ndarray, np.ndarray]], path: str | Path, title: str = "",
+                   ax=None) -> Path | None:  # fmt: skip
+    """-Cp against x/c for each ``(label, surface (S, 2), cp (S,))``, both sides of each loop in one style."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    own = ax is None
+    if own:
+        fig, ax = plt.subplots(figsize=(8, 5), dpi=110)
+    styles = ["-", "--", ":", "-."]
+    colors = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd"]
+    for i, (label, surface, cp) in enumerate(curves):
+        surface, cp = np.asarray(surface), np.asarray(cp)
+        upper, lower = split_sides(surface)
+        style = styles[i % len(styles)]
+        ax.plot(surface[upper, 0], -cp[upper], style, color=colors[i % len(colors)], label=f"{label} (upper)")
+        ax.plot(surface[lower, 0], -cp[lower], style, color=colors[i % len(colors)], alpha=0.55, label=f"{label} (lower)")
+    ax.set_xlabel("x / c")
+    ax.set_ylabel("-Cp")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    if not own:
+        return None
+    fig.tight_layout()
+    out = atomic_write(Path(path), lambda tmp: fig.savefig(tmp, format="png"))
+    plt.close(fig)
+    return out

@@ -1,0 +1,103 @@
+"""Every registered surrogate passes one contract (shapes, dtype, gradient, bad input); the registry's rules."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from aero_opt.errors import AeroOptError, ConfigError, SurrogateError
+from surrogates import FlowConditions, Surrogate, build_surrogate, register_surrogate, surrogate_names
+from surrogates.base import Prediction
+from tests.surrogates.helpers import ellipse_loop, tiny_gcnn
+
+
+@pytest.fixture(scope="module")
+def gcnn_checkpoint(tmp_path_factory):
+    return tiny_gcnn(tmp_path_factory.mktemp("gcnn"))
+
+
+def _make(name: str, gcnn_checkpoint):
+    if name == "gcnn":
+        return build_surrogate("gcnn", checkpoint=str(gcnn_checkpoint), device="cpu"), FlowConditions(0.85, 0.0), 64
+    if name == "neuralfoil":
+        return build_surrogate("neuralfoil"), FlowConditions(0.0, 2.0, reynolds=3e5), 64
+    if name == "openfoam":
+        return build_surrogate("openfoam", template="coarse", controls={"max_iter": 300, "min_iter": 300, "window": 100}), \
+            FlowConditions(0.85, 0.0), 160  # fmt: skip
+    pytest.skip(f"no contract setup for third-party surrogate '{name}'")
+
+
+def _surface(n: int) -> torch.Tensor:
+    if n == 160:
+        from aero_opt.mesh.templates import build_template
+
+        t = build_template("coarse")
+        return torch.tensor(t.vertices[t.surface])
+    return torch.tensor(ellipse_loop(n, thickness=0.12, camber=0.02))
+
+
+@pytest.mark.parametrize("name", surrogate_names())
+def test_surrogate_contract(name, gcnn_checkpoint, request):
+    if name == "openfoam":
+        request.getfixturevalue("openfoam")
+    sur, cond, n = _make(name, gcnn_checkpoint)
+    assert isinstance(sur, Surrogate) and sur.name == name
+    s = _surface(n)
+    pred = sur.predict(s, cond)
+    assert isinstance(pred, Prediction)
+    assert pred.cd.shape == (1,) and pred.cl.shape == (1,) and pred.cp.shape == (1, n)
+    assert pred.cd.dtype in (torch.float32, torch.float64) and torch.isfinite(pred.cd).all()
+    if sur.differentiable:
+        batch = torch.stack([s, s * torch.tensor([1.0, 1.1], dtype=s.dtype)]).requires_grad_(True)
+        out = sur.predict(batch, cond)
+        assert out.cd.shape == (2,) and out.cp.shape == (2, n)
+        (g,) = torch.autograd.grad(out.cd.sum(), batch)
+        assert g.shape == batch.shape and torch.isfinite(g).all() and float(g.abs().sum()) > 0
+    for bad in (torch.zeros(n, 3), torch.zeros(3, 2), s.numpy()):
+        with pytest.raises(SurrogateError):
+            sur.predict(bad, cond)
+    nan = s.clone()
+    nan[3, 1] = float("nan")
+    with pytest.raises(SurrogateError):
+        sur.predict(nan, cond)
+
+
+def test_registry_rejects_duplicates_and_lists_choices():
+    with pytest.raises(ConfigError, match="already registered"):
+        register_surrogate("gcnn")(type("Dup", (Surrogate,), {"predict": lambda self, s, c: None}))
+    with pytest.raises(ConfigError, match="choose one of: gcnn, neuralfoil, openfoam"):
+        build_surrogate("gcn")
+
+
+def test_gcnn_rejects_other_conditions_and_bad_checkpoints(gcnn_checkpoint, tmp_path):
+    sur = build_surrogate("gcnn", checkpoint=str(gcnn_checkpoint), device="cpu")
+    with pytest.raises(SurrogateError, match="trained at mach = 0.85"):
+        sur.predict(_surface(64), FlowConditions(mach=0.7))
+    with pytest.raises(ConfigError, match="no such surrogate checkpoint"):
+        build_surrogate("gcnn", checkpoint=str(tmp_path / "missing.pt"))
+    (tmp_path / "junk.pt").write_text("not a checkpoint")
+    with pytest.raises(ConfigError, match="not a readable"):
+        build_surrogate("gcnn", checkpoint=str(tmp_path / "junk.pt"))
+
+
+def test_gcnn_cd_gradient_matches_finite_differences(gcnn_checkpoint):
+    """d Cd / d vertices of the GCNN surrogate (network in double precision) against central differences."""
+    sur = build_surrogate("gcnn", checkpoint=str(gcnn_checkpoint), device="cpu")
+    sur.net.double()
+    s = _surface(64).double()
+    cond = FlowConditions(0.85, 0.0)
+    x = s.clone().requires_grad_(True)
+    (g,) = torch.autograd.grad(sur.predict(x, cond).cd.sum(), x)
+    rng = np.random.default_rng(1)
+    for i, j in zip(rng.integers(0, 64, 6), rng.integers(0, 2, 6)):
+        e = torch.zeros_like(s)
+        e[i, j] = 1e-6
+        fd = (sur.predict(s + e, cond).cd - sur.predict(s - e, cond).cd) / 2e-6
+        assert float(g[i, j]) == pytest.approx(float(fd), rel=1e-4, abs=1e-7)
+
+
+def test_flow_conditions_are_validated():
+    for bad in ({"mach": -1}, {"alpha": 90}, {"reynolds": -5.0}):
+        with pytest.raises(AeroOptError):
+            FlowConditions(**bad)
