@@ -1,4 +1,12 @@
-"""Differentiable geometric constraints, one file each, registered by their YAML names.
+"""Differentiable constraints, one small file each in ``constraints/builtin``, registered by their YAML names.
 
-Planned in issue 6; nothing is registered yet.
+Add one: copy ``docs/adding-a-constraint.md``'s example into a file of your own package, decorate the
+class with ``@register_constraint("my_name")`` and expose the module through the
+``aero_opt.constraints`` entry-point group (or drop the file into ``constraints/builtin``).
 """
+
+from constraints.base import Constraint, ConstraintContext
+from constraints.registry import build_constraint, constraint_class, constraint_names, register_constraint
+
+__all__ = ["Constraint", "ConstraintContext", "build_constraint", "constraint_class", "constraint_names",
+           "register_constraint"]  # fmt: skip

@@ -1,0 +1,1 @@
+"""The built-in constraints, one per file; each module registers one name."""

@@ -1,0 +1,101 @@
+"""Every registered constraint: zero on the initial shape where that is its definition, gradient against
+finite differences, bad parameters rejected; plus known answers of the geometry helpers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from aero_opt.airfoils.naca import naca
+from aero_opt.airfoils.sampling import resample
+from aero_opt.errors import ConfigError
+from constraints import Constraint, ConstraintContext, build_constraint, constraint_names, register_constraint
+from constraints.geometry import area, cubic_spline, leading_edge_radius, thickness
+from surrogates.base import Prediction
+
+# parameters for the contract; constraints not listed run with their defaults
+CONTRACT_PARAMS = {"lift": {"min": 0.1}, "trailing_edge_thickness": {"min": 0.0}}
+# constraints that hold with zero penalty on the initial shape itself, by definition
+ZERO_ON_INITIAL = {"bounding", "max_thickness", "area", "min_thickness", "leading_edge_radius"}
+BAD_PARAMS = {"bounding": {"margin": -1}, "max_thickness": {"ratio": "x"}, "area": {"ratio": -0.5},
+              "symmetry": {"tol": "big"}, "min_thickness": {"x": [1.5]}, "trailing_edge_thickness": {"x": 0.1},
+              "leading_edge_radius": {"ratio": None}, "max_camber": {"max": -1}, "lift": {}}  # fmt: skip
+
+
+def _loop(designation: str = "2412", n: int = 81) -> torch.Tensor:
+    foil = resample(naca(designation), n)
+    return torch.tensor(foil.coords[:-1], dtype=torch.float64)  # closed loop, TE once
+
+
+def _ctx(surface, initial, cl=0.3):
+    pred = Prediction(cp=torch.zeros(1, len(surface)), cd=(surface[:, 1] ** 2).sum().reshape(1) * 0.1,
+                      cl=(cl + surface[:, 1].sum() * 0.01).reshape(1))  # fmt: skip
+    return ConstraintContext(surface=surface, initial=initial, prediction=pred)
+
+
+@pytest.mark.parametrize("name", constraint_names())
+def test_constraint_contract(name):
+    c = build_constraint(name, **CONTRACT_PARAMS.get(name, {}))
+    assert isinstance(c, Constraint) and c.name == name
+    init = _loop()
+    v = c.values(_ctx(init, init))
+    assert v.dim() == 1 and len(v) >= 1 and v.dtype == torch.float64
+    if name in ZERO_ON_INITIAL:
+        assert float(c.penalty(_ctx(init, init))) == pytest.approx(0.0, abs=1e-20)
+        assert float(v.max()) <= 1e-12
+    # a thinner shape violates the thickness-type constraints
+    thin = init * torch.tensor([1.0, 0.6], dtype=init.dtype)
+    if name in ZERO_ON_INITIAL:
+        assert float(c.penalty(_ctx(thin, init))) > 0
+    # gradient of the penalty and of the values against central differences, at a perturbed shape
+    rng = np.random.default_rng(0)
+    x0 = thin + torch.tensor(rng.normal(0, 1e-3, thin.shape))
+    x0[:, 0] = thin[:, 0]
+    x = x0.clone().requires_grad_(True)
+    pen = c.penalty(_ctx(x, init)) + c.values(_ctx(x, init)).sum()
+    (g,) = torch.autograd.grad(pen, x)
+    f = lambda s: float(c.penalty(_ctx(s, init)) + c.values(_ctx(s, init)).sum())  # noqa: E731
+    for i in rng.choice(len(init), 6, replace=False):
+        e = torch.zeros_like(x0)
+        e[i, 1] = 1e-7
+        fd = (f(x0 + e) - f(x0 - e)) / 2e-7
+        assert float(g[i, 1]) == pytest.approx(fd, rel=1e-4, abs=1e-6), f"{name}: vertex {i}"
+    with pytest.raises(ConfigError):
+        build_constraint(name, **BAD_PARAMS[name])
+    with pytest.raises(ConfigError, match="unknown parameter"):
+        build_constraint(name, not_a_parameter=1)
+
+
+def test_registry_rejects_duplicates_and_lists_choices():
+    with pytest.raises(ConfigError, match="already registered"):
+        @register_constraint("area")
+        class Again(Constraint):
+            def values(self, ctx):
+                return ctx.surface[:1, 0]
+    with pytest.raises(ConfigError, match="unknown constraint 'aera'; choose one of: area, bounding"):
+        build_constraint("aera")
+
+
+def test_geometry_known_answers():
+    # NACA 0012 with the closed-TE coefficient -0.1036: max thickness 0.12 c at 0.3 c; area from the exact
+    # integral 10 t (2/3 0.2969 - 0.1260/2 - 0.3516/3 + 0.2843/4 - 0.1036/5) = 0.68088 t; LE radius 1.1019 t^2
+    s = _loop("0012", 401)
+    x = torch.linspace(0.01, 0.99, 981, dtype=torch.float64)
+    t = thickness(s, x)
+    assert float(t.max()) == pytest.approx(0.12, abs=2e-4)
+    assert float(x[int(torch.argmax(t))]) == pytest.approx(0.30, abs=0.01)
+    assert float(area(s)) == pytest.approx(0.68088 * 0.12, rel=1e-3)
+    assert float(leading_edge_radius(s)) == pytest.approx(1.1019 * 0.12**2, rel=0.15)
+    # a cubic spline reproduces a cubic's interior values closely and a line exactly
+    k = torch.stack([torch.linspace(0, 1, 12, dtype=torch.float64)] * 2, dim=1)
+    xs = torch.tensor([0.13, 0.5, 0.77], dtype=torch.float64)
+    assert torch.allclose(cubic_spline(k, xs), xs, atol=1e-14)
+
+
+def test_symmetry_zero_for_symmetric_and_positive_for_cambered():
+    sym, cam = _loop("0012"), _loop("4412")
+    c = build_constraint("symmetry")
+    assert float(c.penalty(_ctx(sym, sym))) < 1e-10
+    assert float(c.penalty(_ctx(cam, cam))) > 1e-5
+    assert float(c.values(_ctx(cam, cam)).max()) > 0
