@@ -353,9 +353,10 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--out", required=True)
     ex.set_defaults(func=_cmd_explore)
 
-    from aero_opt.cli import surrogate_cmds
+    from aero_opt.cli import study_cmds, surrogate_cmds
 
     surrogate_cmds.add_parsers(sub)
+    study_cmds.add_parsers(sub)
     return p
 
 

@@ -28,10 +28,10 @@ def to_selig(surface: torch.Tensor) -> torch.Tensor | list[torch.Tensor]:
         area = 0.5 * (s[:, 0] * torch.roll(s[:, 1], -1) - torch.roll(s[:, 0], -1) * s[:, 1]).sum()
         if float(area.detach()) < 0:
             s = torch.flip(s, dims=[0])  # counter-clockwise: upper surface from TE to LE first
-        n = len(s)
-        j = int(torch.argmax(s[:, 0]))
+        n, sd = len(s), s.detach()
+        j = int(torch.argmax(sd[:, 0]))
         nxt, prv = (j + 1) % n, (j - 1) % n
-        d_next, d_prev = (s[nxt] - s[j]).abs(), (s[j] - s[prv]).abs()
+        d_next, d_prev = (sd[nxt] - sd[j]).abs(), (sd[j] - sd[prv]).abs()
         if float(d_next[1]) > float(d_next[0]):  # j is the lower TE point, the next one the upper
             out.append(torch.roll(s, -nxt, dims=0))
         elif float(d_prev[1]) > float(d_prev[0]):  # j is the upper TE point
@@ -78,7 +78,7 @@ def kulfan_parameters(coords: torch.Tensor, n1: float = 0.5, n2: float = 1.0) ->
     a = torch.cat([torch.where(is_upper, zeros, cs), torch.where(is_upper, cs, zeros), lem.unsqueeze(-1),
                    te_row.unsqueeze(-1)], dim=-1)  # fmt: skip
     sol = _lstsq(a, y)
-    if float(sol[-1]) < 0:
+    if float(sol[-1].detach()) < 0:
         sol = torch.cat([_lstsq(a[:, :-1], y), torch.zeros(1, dtype=y.dtype, device=y.device)])
     return {"lower_weights": sol[:N_WEIGHTS], "upper_weights": sol[N_WEIGHTS : 2 * N_WEIGHTS],
             "leading_edge_weight": sol[2 * N_WEIGHTS], "TE_thickness": sol[2 * N_WEIGHTS + 1]}  # fmt: skip

@@ -52,18 +52,19 @@ class NeuralFoilSurrogate(Surrogate):
 
     @staticmethod
     def _vertex_cp(s: torch.Tensor, out: dict[str, torch.Tensor]) -> torch.Tensor:
+        from surrogates.plot import split_sides
+
         xs = torch.as_tensor(bl_x_points(), dtype=s.dtype, device=s.device)
         cps = []
         for b in range(s.shape[0]):
-            x, y = s[b, :, 0], s[b, :, 1]
-            le = int(torch.argmin(x))
-            mean_y = y.mean()
-            upper = y >= mean_y  # side of each vertex relative to the chord line's level
-            upper[le] = True
+            x = s[b, :, 0]
+            upper_idx, _ = split_sides(s[b].detach().cpu().numpy())
+            upper = torch.zeros(len(x), dtype=torch.bool, device=s.device)
+            upper[torch.as_tensor(upper_idx, device=s.device)] = True
             cp_u = 1 - out["upper_ue"][b] ** 2
             cp_l = 1 - out["lower_ue"][b] ** 2
             cps.append(torch.where(upper, _interp(x, xs, cp_u), _interp(x, xs, cp_l)))
-        return torch.stack(cps).to(torch.float64)
+        return torch.stack(cps)
 
 
 def _interp(x: torch.Tensor, xp: torch.Tensor, fp: torch.Tensor) -> torch.Tensor:

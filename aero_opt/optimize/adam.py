@@ -1,0 +1,70 @@
+"""torch Adam on the latent code (paper Sec. IV.D: Adam, up to 300 iterations)."""
+
+from __future__ import annotations
+
+import time
+
+import torch
+
+from aero_opt.optimize.problem import DesignProblem, as_numpy
+from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
+from aero_opt.optimize.settings import OptimizerSettings
+
+
+def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: torch.Tensor | None = None,
+                  state: dict | None = None, callback=None) -> OptimizationResult:  # fmt: skip
+    """Adam steps on ``total`` (objective + penalties); native-mode constraints count as penalties here.
+
+    ``state`` (from an earlier ``callback``) resumes: it holds ``z``, ``optim``, ``iteration`` and ``history``.
+    ``callback(iteration, z, optimizer, history)`` runs after each step and may return True to stop.
+    """
+    t0 = time.perf_counter()
+    z = (z_start if z_start is not None else problem.z0).detach().clone().float().requires_grad_(True)
+    opt = torch.optim.Adam([z], lr=settings.lr)
+    history: list[dict] = []
+    snapshots: dict = {}
+    start = 0
+    if state:
+        with torch.no_grad():
+            z.copy_(torch.as_tensor(state["z"]))
+        opt.load_state_dict(state["optim"])
+        start, history, snapshots = state["iteration"], list(state["history"]), dict(state.get("snapshots", {}))
+    native_as_penalty = [t for t in problem.terms if t.mode == "native"]
+    status, message = OptimizationStatus.MAX_ITER, f"{settings.max_iter} iterations"
+    best = None
+    for it in range(start, settings.max_iter + 1):
+        ev = problem.evaluate(z)
+        loss = ev.total + sum(t.weight * ev.penalties[t.constraint.name] for t in native_as_penalty)
+        rec = problem.record(it, ev)
+        history.append(rec)
+        if it % settings.snapshot_every == 0 or it == settings.max_iter:
+            snapshots[it] = as_numpy(ev.surface)
+        feasible = all(float(v.detach().max()) <= settings.feasibility_tol for v in ev.values.values())
+        key = (not feasible, float(ev.objective.detach()) if feasible else float(loss.detach()))
+        if best is None or key < best[0]:
+            best = (key, z.detach().clone(), it)
+        if it == settings.max_iter:
+            break
+        if settings.ftol_rel and len(history) > 20:
+            old = history[-21]["total"]
+            if abs(old - rec["total"]) <= settings.ftol_rel * abs(old):
+                status, message = OptimizationStatus.CONVERGED, f"total changed < {settings.ftol_rel:g} over 20 steps"
+                break
+        opt.zero_grad()
+        loss.backward()
+        if not torch.isfinite(z.grad).all():
+            status, message = OptimizationStatus.FAILED, f"non-finite gradient at iteration {it}"
+            break
+        opt.step()
+        if callback is not None and callback(it + 1, z.detach(), opt, history, snapshots):
+            status, message = OptimizationStatus.STOPPED, f"stopped at iteration {it + 1}"
+            break
+    z_best = best[1]
+    with torch.no_grad():
+        ev = problem.evaluate(z_best)
+    return OptimizationResult(status=status, algorithm="adam", iterations=len(history) - 1, z=as_numpy(z_best),
+                              objective=float(ev.objective), cd=float(ev.prediction.cd.reshape(-1)[0]),
+                              cl=float(ev.prediction.cl.reshape(-1)[0]),
+                              constraints=problem.constraint_report(ev, settings.feasibility_tol),
+                              message=f"{message}; best at iteration {best[2]}", seconds=time.perf_counter() - t0,
+                              history=history, snapshots=snapshots)  # fmt: skip

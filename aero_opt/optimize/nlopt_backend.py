@@ -1,0 +1,109 @@
+"""nlopt's gradient methods on the latent code, with autograd gradients.
+
+``LD_MMA``, ``LD_CCSAQ`` and ``LD_SLSQP`` take native-mode constraints as inequality constraints
+c(z) <= 0; ``LD_LBFGS`` has none, so every constraint is a penalty there.
+"""
+
+from __future__ import annotations
+
+import time
+
+import nlopt
+import numpy as np
+import torch
+
+from aero_opt.optimize.problem import DesignProblem, as_numpy
+from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
+from aero_opt.optimize.settings import NATIVE_CONSTRAINTS, OptimizerSettings
+
+_STATUS = {nlopt.SUCCESS: OptimizationStatus.CONVERGED, nlopt.STOPVAL_REACHED: OptimizationStatus.CONVERGED,
+           nlopt.FTOL_REACHED: OptimizationStatus.CONVERGED, nlopt.XTOL_REACHED: OptimizationStatus.CONVERGED,
+           nlopt.MAXEVAL_REACHED: OptimizationStatus.MAX_ITER, nlopt.MAXTIME_REACHED: OptimizationStatus.MAX_ITER}  # fmt: skip
+
+
+def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start: torch.Tensor | None = None,
+                   callback=None) -> OptimizationResult:  # fmt: skip
+    """Run ``settings.algorithm``; ``max_iter`` counts objective evaluations."""
+    t0 = time.perf_counter()
+    z0 = as_numpy(z_start if z_start is not None else problem.z0)
+    d = len(z0)
+    alg = getattr(nlopt, settings.algorithm)
+    opt = nlopt.opt(alg, d)
+    native = [t for t in problem.terms if t.mode == "native" and settings.algorithm in NATIVE_CONSTRAINTS]
+    as_penalty = [t for t in problem.terms if t.mode == "native" and t not in native]
+    history: list[dict] = []
+    snapshots: dict = {}
+    cache: dict = {}
+    best: list = [None]
+
+    def evaluate(x: np.ndarray):
+        key = x.tobytes()
+        if key not in cache:
+            cache.clear()
+            z = torch.tensor(x, dtype=torch.float32, requires_grad=True)
+            ev = problem.evaluate(z)
+            total = ev.total + sum(t.weight * ev.penalties[t.constraint.name] for t in as_penalty)
+            (g,) = torch.autograd.grad(total, z, retain_graph=bool(native))
+            cons_vals, cons_grads = [], []
+            for t in native:
+                v = ev.values[t.constraint.name]
+                for k in range(len(v)):
+                    (gc,) = torch.autograd.grad(v[k], z, retain_graph=True)
+                    cons_vals.append(float(v[k].detach()))
+                    cons_grads.append(gc.double().numpy())
+            cache[key] = (ev, float(total.detach()), g.double().numpy(), np.array(cons_vals), np.array(cons_grads).reshape(-1, d))
+        return cache[key]
+
+    def objective(x, grad):
+        ev, total, g, _, _ = evaluate(x)
+        if grad.size:
+            grad[:] = g
+        it = len(history)
+        history.append(problem.record(it, ev))
+        if it % settings.snapshot_every == 0:
+            snapshots[it] = as_numpy(ev.surface)
+        feasible = all(float(v.detach().max()) <= settings.feasibility_tol for v in ev.values.values())
+        k = (not feasible, float(ev.objective.detach()) if feasible else total)
+        if best[0] is None or k < best[0][0]:
+            best[0] = (k, x.copy(), it)
+        if callback is not None and callback(it, x, history):
+            raise nlopt.ForcedStop
+        return total
+
+    opt.set_min_objective(objective)
+    if native:
+        m = len(evaluate(z0)[3])
+
+        def constraints(result, x, grad):
+            _, _, _, vals, grads = evaluate(x)
+            result[:] = vals
+            if grad.size:
+                grad[:] = grads
+
+        opt.add_inequality_mconstraint(constraints, np.full(m, settings.feasibility_tol * 0.1))
+    opt.set_lower_bounds(z0 - settings.trust_radius)
+    opt.set_upper_bounds(z0 + settings.trust_radius)
+    opt.set_maxeval(settings.max_iter)
+    if settings.ftol_rel:
+        opt.set_ftol_rel(settings.ftol_rel)
+    status, message = OptimizationStatus.FAILED, ""
+    try:
+        opt.optimize(z0.copy())
+        code = opt.last_optimize_result()
+        status = _STATUS.get(code, OptimizationStatus.FAILED)
+        message = f"nlopt result code {code}"
+    except nlopt.ForcedStop:
+        status, message = OptimizationStatus.STOPPED, "stopped by the callback"
+    except (nlopt.RoundoffLimited, RuntimeError, ValueError) as exc:
+        status, message = OptimizationStatus.FAILED, f"nlopt stopped: {type(exc).__name__} {exc}"
+    if best[0] is None:
+        best[0] = ((True, float("inf")), z0, 0)
+    z_best = torch.tensor(best[0][1], dtype=torch.float32)
+    with torch.no_grad():
+        ev = problem.evaluate(z_best)
+    return OptimizationResult(status=status, algorithm=settings.algorithm, iterations=len(history), z=as_numpy(z_best),
+                              objective=float(ev.objective), cd=float(ev.prediction.cd.reshape(-1)[0]),
+                              cl=float(ev.prediction.cl.reshape(-1)[0]),
+                              constraints=problem.constraint_report(ev, settings.feasibility_tol),
+                              message=f"{message}; best at evaluation {best[0][2]}", seconds=time.perf_counter() - t0,
+                              history=history, snapshots=snapshots)  # fmt: skip

@@ -1,0 +1,43 @@
+"""Optimiser settings shared by every algorithm (one signature for Adam and nlopt)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from aero_opt.errors import ConfigError
+
+ALGORITHMS = ("adam", "LD_MMA", "LD_CCSAQ", "LD_SLSQP", "LD_LBFGS")
+NATIVE_CONSTRAINTS = ("LD_MMA", "LD_CCSAQ", "LD_SLSQP")
+
+
+@dataclass(frozen=True)
+class OptimizerSettings:
+    """Attributes:
+        algorithm: ``adam`` (torch) or an nlopt gradient method (``LD_MMA``, ``LD_CCSAQ``, ``LD_SLSQP``, ``LD_LBFGS``).
+        max_iter: Iterations (Adam steps; nlopt objective evaluations). Paper: up to 300.
+        lr: Adam learning rate on z.
+        ftol_rel: Stop when the objective changes less than this fraction (nlopt; Adam over 20 steps).
+        trust_radius: nlopt box bounds z0 +- trust_radius on every latent component.
+        snapshot_every: Keep the surface every so many iterations (Fig. 19 plots).
+        feasibility_tol: A constraint holds when its max value is <= this (chord units).
+    """
+
+    algorithm: str = "adam"
+    max_iter: int = 300
+    lr: float = 5e-3
+    ftol_rel: float = 0.0
+    trust_radius: float = 1.0
+    snapshot_every: int = 5
+    feasibility_tol: float = 1e-4
+
+    def __post_init__(self) -> None:
+        if self.algorithm not in ALGORITHMS:
+            raise ConfigError(f"unknown optimizer '{self.algorithm}'; choose one of: {', '.join(ALGORITHMS)}")
+        if not isinstance(self.max_iter, int) or self.max_iter < 1:
+            raise ConfigError(f"expected a positive integer for optimizer.max_iter (got {self.max_iter!r})")
+        for key in ("lr", "trust_radius"):
+            v = getattr(self, key)
+            if not isinstance(v, (int, float)) or not v > 0:
+                raise ConfigError(f"expected a positive number for optimizer.{key} (got {v!r})")
+        if not isinstance(self.ftol_rel, (int, float)) or self.ftol_rel < 0:
+            raise ConfigError(f"expected a non-negative number for optimizer.ftol_rel (got {self.ftol_rel!r})")

@@ -1,0 +1,1 @@
+"""Study YAML files: schema, runner and outputs (``aero-opt run STUDY.yaml``)."""

@@ -1,0 +1,88 @@
+"""Study plots: shape evolution (Fig. 19), Cd history, surface Cp before/after, and the batch Cd chart (Fig. 18)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from aero_opt.io_utils import atomic_write
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> Path:
+    plt = _plt()
+    fig.tight_layout()
+    out = atomic_write(Path(path), lambda tmp: fig.savefig(tmp, format="png"))
+    plt.close(fig)
+    return out
+
+
+def _closed(s: np.ndarray) -> np.ndarray:
+    return np.vstack([s, s[:1]])
+
+
+def plot_shape_evolution(snapshots: dict[int, np.ndarray], initial: np.ndarray, final: np.ndarray, path: Path,
+                         title: str = "") -> Path:  # fmt: skip
+    """Shapes every few iterations from pink to red over the initial airfoil in black (paper Fig. 19)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(10, 3.8), dpi=110)
+    its = sorted(snapshots)
+    cmap = plt.get_cmap("Reds")
+    for k, it in enumerate(its):
+        ax.plot(*_closed(snapshots[it]).T, color=cmap(0.2 + 0.7 * k / max(len(its) - 1, 1)), lw=0.7)
+    ax.plot(*_closed(initial).T, color="black", lw=1.4, label="initial")
+    ax.plot(*_closed(final).T, color="#b00000", lw=1.6, label="optimised")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x / c")
+    ax.set_ylabel("y / c")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right")
+    ax.set_title(title or f"shape every {its[1] - its[0] if len(its) > 1 else 1} iterations")
+    return _save(fig, path)
+
+
+def plot_history(history: list[dict], path: Path, title: str = "") -> Path:
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
+    it = [h["iteration"] for h in history]
+    ax.plot(it, [h["cd"] for h in history], color="#1f77b4", label="Cd (surrogate)")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("Cd")
+    ax.grid(alpha=0.3)
+    pen = [h["total"] - h["objective"] for h in history]
+    if any(abs(p) > 0 for p in pen):
+        ax2 = ax.twinx()
+        ax2.semilogy(it, np.maximum(np.abs(pen), 1e-16), color="#d62728", lw=0.8, label="penalties")
+        ax2.set_ylabel("weighted penalties", color="#d62728")
+    ax.legend(loc="upper right")
+    ax.set_title(title)
+    return _save(fig, path)
+
+
+def plot_batch(rows: list[dict], path: Path, title: str = "") -> Path:
+    """Initial and optimised Cd per airfoil, surrogate and (when present) CFD (paper Fig. 18)."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(max(8, 0.32 * len(rows)), 4.8), dpi=110)
+    x = np.arange(len(rows))
+    ax.plot(x, [r["cd_initial"] for r in rows], "o", color="#7f7f7f", label="initial (surrogate)")
+    ax.plot(x, [r["cd_optimized"] for r in rows], "o", color="#d62728", label="optimised (surrogate)")
+    if any(r.get("cd_cfd_initial") is not None for r in rows):
+        ax.plot(x, [r.get("cd_cfd_initial") or np.nan for r in rows], "s", mfc="none", color="#404040", label="initial (OpenFOAM)")
+        ax.plot(x, [r.get("cd_cfd_optimized") or np.nan for r in rows], "s", mfc="none", color="#b00000",
+                label="optimised (OpenFOAM)")  # fmt: skip
+    ax.set_xticks(x)
+    ax.set_xticklabels([r["spec"].split(":")[-1] for r in rows], rotation=90, fontsize=7)
+    ax.set_ylabel("Cd")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    return _save(fig, path)

@@ -1,0 +1,249 @@
+"""The study YAML schema: parsed into frozen, validated objects before any work starts.
+
+Unknown keys are rejected, wrong types and unknown names are explained, and every path is
+checked; the error names the file and the field (``study.yaml: optimizer.max_iter: expected
+a positive integer (got -3)``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from aero_opt.config_utils import read_yaml_mapping
+from aero_opt.errors import ConfigError
+
+DEFAULT = "default"  # the shipped checkpoint
+
+
+@dataclass(frozen=True)
+class ConstraintSpec:
+    name: str
+    weight: float = 1e3
+    mode: str = "penalty"
+    params: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """A validated study. ``initial`` holds one or more airfoil specs (a batch study when more)."""
+
+    name: str
+    initial: tuple[str, ...]
+    out: str
+    points: int = 200
+    model: str = DEFAULT
+    template: str = "coarse"
+    surrogate: str = "gcnn"
+    surrogate_options: dict = field(default_factory=dict)
+    conditions: dict = field(default_factory=lambda: {"mach": 0.85, "alpha": 0.0})
+    objective: str = "cd"
+    constraints: tuple[ConstraintSpec, ...] = ()
+    optimizer: dict = field(default_factory=dict)
+    latent_weight: float = 0.0
+    verify: str = "none"
+    verify_controls: dict = field(default_factory=dict)
+    device: str = "auto"
+    threads: int = 1
+    seed: int = 0
+    source: str = "study"
+
+    # ------------------------------------------------------------------ build
+    def optimizer_settings(self):
+        from aero_opt.optimize import OptimizerSettings
+
+        return OptimizerSettings(**self.optimizer)
+
+    def flow_conditions(self):
+        from surrogates import FlowConditions
+
+        return FlowConditions(**self.conditions)
+
+    def model_path(self) -> Path:
+        from aero_opt.representation.autodecoder import DEFAULT_MODEL
+
+        return DEFAULT_MODEL if self.model == DEFAULT else Path(self.model)
+
+    def build_surrogate(self):
+        from surrogates import build_surrogate
+
+        opts = dict(self.surrogate_options)
+        if self.surrogate == "gcnn" and opts.get("checkpoint", DEFAULT) == DEFAULT:
+            opts.pop("checkpoint", None)
+        return build_surrogate(self.surrogate, **opts)
+
+    def build_terms(self):
+        from aero_opt.optimize import ConstraintTerm
+        from constraints import build_constraint
+
+        return [ConstraintTerm(build_constraint(c.name, **c.params), weight=c.weight, mode=c.mode) for c in self.constraints]
+
+
+_TOP = {"name", "initial", "out", "points", "representation", "surrogate", "conditions", "objective", "constraints",
+        "optimizer", "latent_weight", "verify", "device", "threads", "seed"}  # fmt: skip
+
+
+def _expect(cond: bool, where: str, what: str, got: Any) -> None:
+    if not cond:
+        raise ConfigError(f"{where}: expected {what} (got {got!r})")
+
+
+def _mapping(raw: dict, key: str, where: str, allowed: set[str]) -> dict:
+    v = raw.get(key, {}) or {}
+    _expect(isinstance(v, dict), f"{where}{key}", "a mapping", v)
+    unknown = sorted(set(v) - allowed)
+    if unknown:
+        raise ConfigError(f"{where}{key}: unknown key(s) {unknown}; expected some of {sorted(allowed)}")
+    return v
+
+
+def _is_num(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def parse_study(raw: dict, source: str = "study") -> StudyConfig:
+    """Validate a study mapping (names, types, paths) and build the :class:`StudyConfig`."""
+    from aero_opt.optimize import OBJECTIVES, OptimizerSettings
+    from constraints import constraint_class
+    from surrogates import FlowConditions, surrogate_class
+
+    w = f"{source}: "
+    _expect(isinstance(raw, dict), source, "a mapping of study settings", raw)
+    unknown = sorted(set(raw) - _TOP)
+    if unknown:
+        raise ConfigError(f"{w}unknown key(s) {unknown}; expected some of {sorted(_TOP)}")
+    for key in ("name", "initial", "out"):
+        if key not in raw:
+            raise ConfigError(f"{w}missing required key '{key}'")
+    name = raw["name"]
+    _expect(isinstance(name, str) and name.strip() != "", f"{w}name", "a non-empty string", name)
+    initial = raw["initial"]
+    if isinstance(initial, str):
+        initial = [initial]
+    _expect(isinstance(initial, list) and initial and all(isinstance(s, str) for s in initial), f"{w}initial",
+            "an airfoil spec or a list of them (naca:0012, uiuc:NAME, a .dat path)", initial)  # fmt: skip
+    from aero_opt.airfoils.spec import load_airfoil
+
+    for spec in initial:
+        try:
+            load_airfoil(spec)
+        except Exception as exc:  # noqa: BLE001 - report any reader error as the study's
+            raise ConfigError(f"{w}initial: {exc}") from None
+    _expect(isinstance(raw["out"], str) and raw["out"], f"{w}out", "an output folder path", raw["out"])
+    points = raw.get("points", 200)
+    _expect(isinstance(points, int) and not isinstance(points, bool) and points >= 20, f"{w}points", "an integer >= 20", points)
+
+    rep = _mapping(raw, "representation", w, {"model", "template"})
+    model = rep.get("model", DEFAULT)
+    _expect(isinstance(model, str), f"{w}representation.model", "'default' or a model.pt path", model)
+    if model != DEFAULT and not Path(model).is_file():
+        raise ConfigError(f"{w}representation.model: {model}: no such file")
+    template = rep.get("template", "coarse")
+    from aero_opt.mesh.templates import template_names
+
+    _expect(template in template_names(), f"{w}representation.template", f"one of {template_names()}", template)
+
+    sur = raw.get("surrogate", {"name": "gcnn"})
+    if isinstance(sur, str):
+        sur = {"name": sur}
+    _expect(isinstance(sur, dict), f"{w}surrogate", "a surrogate name or a mapping with name and options", sur)
+    bad = sorted(set(sur) - {"name", "options"})
+    if bad:
+        raise ConfigError(f"{w}surrogate: unknown key(s) {bad}; expected some of ['name', 'options']")
+    sname = sur.get("name", "gcnn")
+    try:
+        scls = surrogate_class(sname)
+    except ConfigError as exc:
+        raise ConfigError(f"{w}surrogate.name: {exc}") from None
+    sopts = sur.get("options", {}) or {}
+    _expect(isinstance(sopts, dict), f"{w}surrogate.options", "a mapping", sopts)
+    ck = sopts.get("checkpoint")
+    if ck not in (None, DEFAULT) and not Path(ck).is_file():
+        raise ConfigError(f"{w}surrogate.options.checkpoint: {ck}: no such file")
+    if not getattr(scls, "differentiable", False):
+        raise ConfigError(f"{w}surrogate.name: '{sname}' is not differentiable; optimise with gcnn or neuralfoil "
+                          "(use verify: openfoam for the real solver)")  # fmt: skip
+
+    cond = _mapping(raw, "conditions", w, {"mach", "alpha", "reynolds"}) or {"mach": 0.85, "alpha": 0.0}
+    for k, v in cond.items():
+        _expect(_is_num(v), f"{w}conditions.{k}", "a number", v)
+    try:
+        FlowConditions(**cond)
+    except ConfigError as exc:
+        raise ConfigError(f"{w}conditions: {exc}") from None
+    except Exception as exc:  # SurrogateError
+        raise ConfigError(f"{w}conditions: {exc}") from None
+
+    objective = raw.get("objective", "cd")
+    _expect(objective in OBJECTIVES, f"{w}objective", f"one of {sorted(OBJECTIVES)}", objective)
+
+    cons_raw = raw.get("constraints", []) or []
+    _expect(isinstance(cons_raw, list), f"{w}constraints", "a list of {name, weight, mode, params}", cons_raw)
+    cons = []
+    for i, c in enumerate(cons_raw):
+        where = f"{w}constraints[{i}]"
+        if isinstance(c, str):
+            c = {"name": c}
+        _expect(isinstance(c, dict) and "name" in c, where, "a constraint name or a mapping with a name", c)
+        bad = sorted(set(c) - {"name", "weight", "mode", "params"})
+        if bad:
+            raise ConfigError(f"{where}: unknown key(s) {bad}; expected some of ['mode', 'name', 'params', 'weight']")
+        try:
+            ccls = constraint_class(c["name"])
+            ccls(**(c.get("params") or {}))
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+        weight = c.get("weight", 1e3)
+        _expect(_is_num(weight) and weight >= 0, f"{where}.weight", "a non-negative number", weight)
+        mode = c.get("mode", "penalty")
+        _expect(mode in ("penalty", "native"), f"{where}.mode", "penalty or native", mode)
+        params = c.get("params") or {}
+        _expect(isinstance(params, dict), f"{where}.params", "a mapping", params)
+        cons.append(ConstraintSpec(c["name"], float(weight), mode, dict(params)))
+    names = [c.name for c in cons]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"{w}constraints: a constraint is listed twice ({names})")
+
+    opt = _mapping(raw, "optimizer", w, set(OptimizerSettings.__dataclass_fields__))
+    try:
+        settings = OptimizerSettings(**opt)
+    except ConfigError as exc:
+        raise ConfigError(f"{w}{exc}") from None
+    del settings  # validated; native constraints become penalties for adam and LD_LBFGS
+
+    lw = raw.get("latent_weight", 0.0)
+    _expect(_is_num(lw) and lw >= 0, f"{w}latent_weight", "a non-negative number", lw)
+    verify = raw.get("verify", "none")
+    if isinstance(verify, dict):
+        bad = sorted(set(verify) - {"solver", "controls"})
+        if bad:
+            raise ConfigError(f"{w}verify: unknown key(s) {bad}; expected some of ['controls', 'solver']")
+        vcontrols = verify.get("controls", {}) or {}
+        verify = verify.get("solver", "openfoam")
+    else:
+        vcontrols = {}
+    _expect(verify in ("none", "openfoam"), f"{w}verify", "none or openfoam", verify)
+    _expect(isinstance(vcontrols, dict), f"{w}verify.controls", "a mapping of solver controls", vcontrols)
+    from aero_opt.cfd.conditions import SolverControls
+
+    bad = sorted(set(vcontrols) - set(SolverControls.__dataclass_fields__))
+    if bad:
+        raise ConfigError(f"{w}verify.controls: unknown key(s) {bad}; expected some of {sorted(SolverControls.__dataclass_fields__)}")
+    device = raw.get("device", "auto")
+    _expect(device in ("auto", "cpu", "cuda"), f"{w}device", "auto, cpu or cuda", device)
+    threads = raw.get("threads", 1)
+    _expect(isinstance(threads, int) and not isinstance(threads, bool) and threads >= 0, f"{w}threads",
+            "a non-negative integer (torch threads; 0 keeps torch's default)", threads)  # fmt: skip
+    seed = raw.get("seed", 0)
+    _expect(isinstance(seed, int) and not isinstance(seed, bool) and seed >= 0, f"{w}seed", "a non-negative integer", seed)
+    return StudyConfig(name=name, initial=tuple(initial), out=raw["out"], points=points, model=model, template=template,
+                       surrogate=sname, surrogate_options=dict(sopts), conditions=dict(cond), objective=objective,
+                       constraints=tuple(cons), optimizer=dict(opt), latent_weight=float(lw), verify=verify,
+                       verify_controls=dict(vcontrols), device=device, threads=threads, seed=seed,
+                       source=source)  # fmt: skip
+
+
+def load_study(path: str | Path) -> StudyConfig:
+    """Read and validate a study YAML file."""
+    return parse_study(read_yaml_mapping(path), source=str(path))
