@@ -15,8 +15,9 @@ def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: 
                   state: dict | None = None, callback=None) -> OptimizationResult:  # fmt: skip
     """Adam steps on ``total`` (objective + penalties); native-mode constraints count as penalties here.
 
-    ``state`` (from an earlier ``callback``) resumes: it holds ``z``, ``optim``, ``iteration`` and ``history``.
-    ``callback(iteration, z, optimizer, history)`` runs after each step and may return True to stop.
+    ``state`` (from an earlier ``callback``) resumes: it holds ``z``, ``optim``, ``iteration``, ``history``,
+    ``snapshots`` and ``best``. ``callback(iteration, z, optimizer, history, snapshots, best)`` runs after
+    each step and may return True to stop.
     """
     t0 = time.perf_counter()
     z = (z_start if z_start is not None else problem.z0).detach().clone().float().requires_grad_(True)
@@ -29,9 +30,11 @@ def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: 
             z.copy_(torch.as_tensor(state["z"]))
         opt.load_state_dict(state["optim"])
         start, history, snapshots = state["iteration"], list(state["history"]), dict(state.get("snapshots", {}))
+        best = state.get("best")
     native_as_penalty = [t for t in problem.terms if t.mode == "native"]
     status, message = OptimizationStatus.MAX_ITER, f"{settings.max_iter} iterations"
-    best = None
+    if not state:
+        best = None
     for it in range(start, settings.max_iter + 1):
         ev = problem.evaluate(z)
         loss = ev.total + sum(t.weight * ev.penalties[t.constraint.name] for t in native_as_penalty)
@@ -56,7 +59,7 @@ def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: 
             status, message = OptimizationStatus.FAILED, f"non-finite gradient at iteration {it}"
             break
         opt.step()
-        if callback is not None and callback(it + 1, z.detach(), opt, history, snapshots):
+        if callback is not None and callback(it + 1, z.detach(), opt, history, snapshots, best):
             status, message = OptimizationStatus.STOPPED, f"stopped at iteration {it + 1}"
             break
     z_best = best[1]

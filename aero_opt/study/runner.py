@@ -77,7 +77,7 @@ def _write_history(history: list[dict], path: Path) -> None:
     atomic_write(path, write)
 
 
-def _encode(ctx: StudyContext, spec: str, folder: Path) -> torch.Tensor:
+def encode_initial(ctx: StudyContext, spec: str, folder: Path) -> torch.Tensor:
     from aero_opt.airfoils.sampling import random_points
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.representation.autodecoder import EncodeSettings
@@ -124,7 +124,7 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
         return json.loads(done.read_text())
     folder.mkdir(parents=True, exist_ok=True)
     cfg = ctx.cfg
-    z0 = _encode(ctx, spec, folder)
+    z0 = encode_initial(ctx, spec, folder)
     problem = DesignProblem(ctx.model.surface_fast, ctx.surrogate, ctx.conditions, z0.to(ctx.model.device),
                             objective=cfg.objective, terms=ctx.terms, latent_weight=cfg.latent_weight)  # fmt: skip
     state_path = folder / "state.pt"
@@ -132,12 +132,12 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
     bar = tqdm(total=ctx.settings.max_iter, desc=f"{ctx.settings.algorithm} {spec}", unit="it", disable=not progress,
                initial=state["iteration"] if state and not state.get("nlopt") else 0)  # fmt: skip
 
-    def adam_callback(it, z, opt, history, snapshots):
+    def adam_callback(it, z, opt, history, snapshots, best):
         bar.update(1)
         bar.set_postfix(cd=f"{history[-1]['cd']:.5f}")
         if it % STATE_EVERY == 0:
             st = {"z": z.cpu().clone(), "optim": opt.state_dict(), "iteration": it, "history": history,
-                  "snapshots": snapshots}  # fmt: skip
+                  "snapshots": snapshots, "best": best}  # fmt: skip
             atomic_write(state_path, lambda tmp: torch.save(st, tmp))
         return False
 

@@ -1,0 +1,1 @@
+"""The surrogate-based optimisation loop of paper Appendix D, Algorithm 1 (``aero-opt sbo``)."""

@@ -1,0 +1,197 @@
+"""Algorithm 1: train the GCNN on the CFD dataset, optimise from many airfoils, run OpenFOAM on the
+optimised shapes, add them to the dataset, retrain, optimise again, for a configured number of rounds.
+
+Everything is resumable after ``kill -9``: the loop's dataset is a copy of the base dataset in the
+output folder (the base is never modified) and every CFD sample is committed as it ends; training
+resumes from its ``latest.pt``; each optimisation result is saved when it ends; ``state.json``
+records finished stages.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import shutil
+import sqlite3
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from aero_opt.config_utils import read_yaml_mapping
+from aero_opt.errors import ConfigError
+from aero_opt.io_utils import atomic_write, atomic_write_text
+
+
+@dataclass(frozen=True)
+class SBOConfig:
+    """Attributes:
+        study: A study YAML whose representation, conditions, objective, constraints and optimiser are used;
+            its ``initial`` is replaced by ``initial`` here and its surrogate by each round's GCNN.
+        dataset: The base CFD dataset (copied into ``out``, never modified).
+        surrogate_config: GCNN training config; ``epochs`` overrides its epochs for every round.
+        rounds: Optimise-simulate-retrain rounds.
+        initial: Airfoil specs to optimise from in every round.
+        workers / scheduler: CFD executor (local processes, or a dask.distributed scheduler address).
+        controls: Solver-control overrides for the new CFD runs (e.g. ``{max_iter: 40000}``).
+    """
+
+    name: str
+    study: str
+    dataset: str
+    surrogate_config: str
+    out: str
+    initial: tuple[str, ...]
+    rounds: int = 2
+    epochs: int = 0
+    workers: int = 1
+    scheduler: str | None = None
+    controls: dict = dataclasses.field(default_factory=dict)
+    source: str = "sbo"
+
+
+def load_sbo(path: str | Path) -> SBOConfig:
+    raw = read_yaml_mapping(path)
+    w = f"{path}: "
+    fields = {f.name for f in dataclasses.fields(SBOConfig)} - {"source"}
+    unknown = sorted(set(raw) - fields)
+    if unknown:
+        raise ConfigError(f"{w}unknown key(s) {unknown}; expected some of {sorted(fields)}")
+    for key in ("name", "study", "dataset", "surrogate_config", "out", "initial"):
+        if key not in raw:
+            raise ConfigError(f"{w}missing required key '{key}'")
+    for key in ("study", "dataset", "surrogate_config"):
+        if not isinstance(raw[key], str) or not Path(raw[key]).is_file():
+            raise ConfigError(f"{w}{key}: {raw[key]!r}: no such file")
+    init = raw["initial"]
+    if isinstance(init, str):
+        init = [init]
+    if not isinstance(init, list) or not init or not all(isinstance(s, str) for s in init):
+        raise ConfigError(f"{w}initial: expected a list of airfoil specs (got {init!r})")
+    for key, low in (("rounds", 1), ("epochs", 0), ("workers", 1)):
+        v = raw.get(key, {"rounds": 2, "epochs": 0, "workers": 1}[key])
+        if not isinstance(v, int) or isinstance(v, bool) or v < low:
+            raise ConfigError(f"{w}{key}: expected an integer >= {low} (got {v!r})")
+    controls = raw.get("controls", {}) or {}
+    if not isinstance(controls, dict):
+        raise ConfigError(f"{w}controls: expected a mapping of solver controls (got {controls!r})")
+    sched = raw.get("scheduler")
+    if sched is not None and not isinstance(sched, str):
+        raise ConfigError(f"{w}scheduler: expected a scheduler address such as tcp://host:8786 (got {sched!r})")
+    from aero_opt.study.schema import load_study
+    from surrogates.gcnn.training import SurrogateTrainConfig
+
+    load_study(raw["study"])
+    SurrogateTrainConfig.from_yaml(raw["surrogate_config"])
+    return SBOConfig(name=str(raw["name"]), study=raw["study"], dataset=raw["dataset"],
+                     surrogate_config=raw["surrogate_config"], out=str(raw["out"]), initial=tuple(init),
+                     rounds=raw.get("rounds", 2), epochs=raw.get("epochs", 0), workers=raw.get("workers", 1),
+                     scheduler=sched, controls=dict(controls), source=str(path))  # fmt: skip
+
+
+class _State:
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.data = json.loads(path.read_text()) if path.is_file() else {"done": []}
+
+    def done(self, stage: str) -> bool:
+        return stage in self.data["done"]
+
+    def mark(self, stage: str, **info) -> None:
+        self.data["done"].append(stage)
+        self.data.setdefault("info", {})[stage] = info
+        atomic_write_text(self.path, json.dumps(self.data, indent=2) + "\n")
+
+
+def _copy_db(src: Path, dst: Path) -> None:
+    """A consistent copy of a live SQLite database (its WAL included)."""
+    tmp = dst.with_suffix(".copying")
+    tmp.unlink(missing_ok=True)
+    with sqlite3.connect(f"file:{src}?mode=ro", uri=True) as a, sqlite3.connect(tmp) as b:
+        a.backup(b)
+    tmp.replace(dst)
+
+
+def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
+    """Run (or resume) the loop; returns the per-round table as markdown (also ``OUT/rounds.md``)."""
+    from aero_opt.study.runner import prepare, slug
+    from aero_opt.study.schema import load_study
+    from surrogates.dataset.build import DatasetConfig, payloads, run_samples
+    from surrogates.dataset.store import SampleStore
+    from surrogates.gcnn.training import SurrogateTrainConfig, train_surrogate
+
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    state = _State(out / "state.json")
+    db = out / "dataset.sqlite"
+    if not state.done("copy-dataset"):
+        _copy_db(Path(cfg.dataset), db)
+        warm = Path(cfg.dataset).with_suffix(".warmstart.npz")
+        if warm.is_file():
+            shutil.copyfile(warm, db.with_suffix(".warmstart.npz"))
+        fields = Path(cfg.dataset).with_suffix(".fields")
+        if fields.is_dir():  # converged fields of the base samples: warm starts for the new ones
+            shutil.copytree(fields, db.with_suffix(".fields"), dirs_exist_ok=True)
+        state.mark("copy-dataset")
+    study = load_study(cfg.study)
+    tcfg = SurrogateTrainConfig.from_yaml(cfg.surrogate_config)
+    tcfg = dataclasses.replace(tcfg, data=str(db), **({"epochs": cfg.epochs} if cfg.epochs else {}))
+    rows = state.data.get("rows", [])
+    for k in range(1, cfg.rounds + 1):
+        rdir = out / f"round-{k}"
+        model_path = rdir / "surrogate" / "model.pt"
+        if not state.done(f"train-{k}"):
+            train_surrogate(tcfg, rdir / "surrogate", progress=progress)
+            state.mark(f"train-{k}")
+        scfg = dataclasses.replace(study, initial=tuple(cfg.initial), surrogate="gcnn",
+                                   surrogate_options={"checkpoint": str(model_path)}, verify="none",
+                                   out=str(rdir / "optimised"))  # fmt: skip
+        ctx = prepare(scfg)
+        latents: dict[str, np.ndarray] = {}
+        predicted: dict[str, float] = {}
+        for spec in cfg.initial:
+            f = rdir / "optimised" / f"{slug(spec)}.npz"
+            if not f.is_file():
+                from aero_opt.optimize import DesignProblem, minimize
+                from aero_opt.study.runner import encode_initial
+
+                f.parent.mkdir(parents=True, exist_ok=True)
+                z0 = encode_initial(ctx, spec, rdir / "optimised" / slug(spec))
+                prob = DesignProblem(ctx.model.surface_fast, ctx.surrogate, ctx.conditions, z0, scfg.objective, ctx.terms,
+                                     scfg.latent_weight)  # fmt: skip
+                res = minimize(prob, ctx.settings)
+                atomic_write(f, lambda tmp, r=res: np.savez(open(tmp, "wb"), z=r.z, cd=r.cd, cl=r.cl,
+                                                            cd0=r.history[0]["cd"]))  # fmt: skip
+            with np.load(f) as d:
+                latents[f"{spec}@sbo{k}"] = d["z"]
+                predicted[f"{spec}@sbo{k}"] = float(d["cd"])
+        dcfg = DatasetConfig(db=str(db), template=study.template, model=study.model if study.model != "default" else "",
+                             conditions={kk: v for kk, v in study.conditions.items() if kk in ("mach", "alpha")},
+                             controls=dict(cfg.controls), workers=cfg.workers)  # fmt: skip
+        items = [(f"sbo-round-{k}", key) for key in latents]
+        warm = db.with_suffix(".warmstart.npz")
+        tasks = payloads(dcfg, items, warm if warm.is_file() else None, db, latents=latents)
+        with SampleStore(db) as store:
+            run_samples(store, tasks, workers=cfg.workers, scheduler=cfg.scheduler, progress=progress,
+                        desc=f"SBO round {k} CFD")  # fmt: skip
+            new = {s.spec: s for s in store.samples(status=None, source=f"sbo-round-{k}")}
+        ok = [s for s in new.values() if s.status == "converged"]
+        errs = [abs(predicted[s.spec] - s.cd) for s in ok]
+        best = min(ok, key=lambda s: s.cd) if ok else None
+        row = {"round": k, "optimised": len(latents), "cfd_converged": len(ok), "cfd_failed": len(new) - len(ok),
+               "cd_mae_counts": 1e4 * float(np.mean(errs)) if errs else None,
+               "best_cfd_cd": best.cd if best else None, "best_spec": best.spec if best else None}  # fmt: skip
+        if not state.done(f"round-{k}"):
+            rows = [r for r in rows if r["round"] != k] + [row]
+            state.data["rows"] = rows
+            state.mark(f"round-{k}")
+    table = ["| round | optimised | CFD converged | CFD failed | surrogate Cd error on new samples (counts) | best CFD Cd | airfoil |",
+             "|---|---|---|---|---|---|---|"]  # fmt: skip
+    for r in rows:
+        mae = f"{r['cd_mae_counts']:.1f}" if r["cd_mae_counts"] is not None else "-"
+        best = f"{r['best_cfd_cd']:.5f}" if r["best_cfd_cd"] is not None else "-"
+        table.append(f"| {r['round']} | {r['optimised']} | {r['cfd_converged']} | {r['cfd_failed']} | {mae} | {best} | {r['best_spec'] or '-'} |")
+    text = f"# SBO: {cfg.name}\n\n" + "\n".join(table) + "\n"
+    atomic_write_text(out / "rounds.md", text)
+    atomic_write_text(out / "rounds.json", json.dumps(rows, indent=2) + "\n")
+    return text

@@ -1,0 +1,14 @@
+# The bounding study with nlopt's MMA: only the optimizer line differs from naca0012-bounding.yaml.
+name: naca0012-bounding-mma
+initial: naca:0012
+points: 200
+representation: {model: default, template: coarse}
+surrogate: {name: gcnn, options: {checkpoint: default}}
+conditions: {mach: 0.85, alpha: 0.0}
+objective: cd
+constraints:
+  - {name: bounding, weight: 10000.0, mode: native}
+optimizer: {algorithm: LD_MMA, max_iter: 300}
+verify: {solver: openfoam}
+out: runs/studies/naca0012-bounding-mma
+seed: 0

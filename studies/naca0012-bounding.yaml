@@ -1,0 +1,17 @@
+# The flagship study (make run): NACA 0012 drag minimisation with the bounding constraint, Eq. 23.
+# This is ADODG benchmark case 1: NACA 0012, Mach 0.85, alpha 0, inviscid, thickness no less than
+# the initial everywhere. The optimised and the initial meshes are verified with OpenFOAM.
+# Swap Adam for nlopt MMA with one line: see naca0012-bounding-mma.yaml.
+name: naca0012-bounding
+initial: naca:0012
+points: 200
+representation: {model: default, template: coarse}
+surrogate: {name: gcnn, options: {checkpoint: default}}
+conditions: {mach: 0.85, alpha: 0.0}
+objective: cd
+constraints:
+  - {name: bounding, weight: 10000.0, mode: native}
+optimizer: {algorithm: adam, max_iter: 300, lr: 0.005}
+verify: {solver: openfoam}
+out: runs/studies/naca0012-bounding
+seed: 0

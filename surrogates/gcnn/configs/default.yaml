@@ -1,0 +1,20 @@
+# The GCNN pressure surrogate (paper Appendix D): 5 blocks of 3 graph convolutions, batch norm, ELU;
+# Adam at lr 5e-4 for 900 epochs. Trained on the converged Euler samples (Mach 0.85, alpha 0) of the
+# shipped dataset; 20 % of the samples (by a hash of their key) are held out for the accuracy report.
+# Reproduce the shipped checkpoint:
+#   aero-opt train-surrogate surrogates/gcnn/configs/default.yaml --out runs/gcnn-default
+data: data/cfd-dataset.sqlite
+network: gcnn
+hidden: 64
+blocks: 5
+layers_per_block: 3
+epochs: 900
+batch_size: 16
+lr: 0.0005
+w_cd: 1000.0
+w_cl: 10.0
+holdout: 0.2
+seed: 0
+device: auto
+threads: 1
+checkpoint_every: 25

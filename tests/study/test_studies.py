@@ -1,0 +1,111 @@
+"""Every shipped study loads and validates; bad studies fail in one line with exit code 2 and leave no
+output; a short study runs end to end and resumes after an interruption."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from aero_opt.cli.main import main
+from aero_opt.errors import ConfigError
+from aero_opt.study.schema import load_study, parse_study
+from tests.surrogates.helpers import tiny_gcnn
+
+STUDIES = sorted(p for p in Path("studies").glob("*.yaml") if p.name != "sbo.yaml")
+
+
+@pytest.fixture(scope="module")
+def gcnn_checkpoint(tmp_path_factory):
+    return tiny_gcnn(tmp_path_factory.mktemp("gcnn"))
+
+
+@pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.stem)
+def test_shipped_study_validates(path):
+    cfg = load_study(path)
+    assert cfg.name == path.stem
+    assert cfg.out.startswith("runs/studies/")
+
+
+def test_sbo_study_validates():
+    from aero_opt.sbo.loop import load_sbo
+
+    cfg = load_sbo("studies/sbo.yaml")
+    assert cfg.rounds >= 2 and len(cfg.initial) >= 2
+
+
+def test_adam_and_mma_differ_by_one_setting_line():
+    a = yaml.safe_load(Path("studies/naca0012-bounding.yaml").read_text())
+    b = yaml.safe_load(Path("studies/naca0012-bounding-mma.yaml").read_text())
+    diff = sorted(k for k in a if a[k] != b.get(k))
+    assert diff == ["name", "optimizer", "out"]
+    assert a["optimizer"]["algorithm"] == "adam" and b["optimizer"]["algorithm"] == "LD_MMA"
+
+
+def _study(tmp_path, ck, **changes) -> dict:
+    raw = yaml.safe_load(Path("studies/naca0012-bounding.yaml").read_text())
+    raw.update(out=str(tmp_path / "out"), verify="none", surrogate={"name": "gcnn", "options": {"checkpoint": str(ck)}})
+    raw["optimizer"] = {**raw["optimizer"], "max_iter": 30}
+    raw.update(changes)
+    return raw
+
+
+@pytest.mark.parametrize("change,message", [
+    ({"optimiser": {"algorithm": "adam"}}, "unknown key(s) ['optimiser']"),
+    ({"constraints": [{"name": "aera"}]}, "unknown constraint 'aera'; choose one of: area, bounding"),
+    ({"optimizer": {"algorithm": "LD_NEWTON"}}, "unknown optimizer 'LD_NEWTON'; choose one of: adam, LD_MMA"),
+    ({"optimizer": {"max_iter": -3}}, "expected a positive integer for optimizer.max_iter (got -3)"),
+    ({"surrogate": {"name": "gcnn", "options": {"checkpoint": "missing.pt"}}}, "missing.pt: no such file"),
+    ({"initial": "nothere.dat"}, "nothere.dat"),
+    ({"surrogate": "openfoam"}, "not differentiable"),
+    ({"constraints": [{"name": "area", "weight": "heavy"}]}, "constraints[0].weight: expected a non-negative number"),
+])  # fmt: skip
+def test_bad_study_is_one_line_exit_2_and_no_output(tmp_path, capsys, gcnn_checkpoint, change, message):
+    raw = _study(tmp_path, gcnn_checkpoint, **change)
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    assert main(["run", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err, err
+    assert not (tmp_path / "out").exists() and not (tmp_path / "out.partial").exists()
+
+
+def test_short_study_runs_and_writes_every_output(tmp_path, gcnn_checkpoint):
+    from aero_opt.study.runner import run_study
+
+    cfg = parse_study(_study(tmp_path, gcnn_checkpoint), "test")
+    out = run_study(cfg, progress=False)
+    for name in ("optimized.dat", "initial.dat", "history.csv", "shapes.png", "cd_history.png", "cp.png",
+                 "mesh_zoom.png", "summary.json", "summary.md", "mesh/mesh.vtu", "mesh/constant/polyMesh/points"):
+        assert (out / name).is_file(), name
+    s = json.loads((out / "summary.json").read_text())
+    assert s["iterations"] == 30 and "bounding" in s["constraints"]
+    assert not (tmp_path / "out.partial").exists()
+    with pytest.raises(ConfigError, match="already exists"):
+        run_study(cfg, progress=False)
+
+
+def test_interrupted_study_resumes_to_the_same_result(tmp_path, gcnn_checkpoint, monkeypatch):
+    from aero_opt.optimize.problem import DesignProblem
+    from aero_opt.study.runner import run_study
+
+    ref = run_study(parse_study(_study(tmp_path / "a", gcnn_checkpoint), "test"), progress=False)
+    cfg = parse_study(_study(tmp_path / "b", gcnn_checkpoint), "test")
+    real, calls = DesignProblem.evaluate, {"n": 0}
+
+    def flaky(self, z):
+        calls["n"] += 1
+        if calls["n"] == 28:
+            raise KeyboardInterrupt
+        return real(self, z)
+
+    monkeypatch.setattr(DesignProblem, "evaluate", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        run_study(cfg, progress=False)
+    assert (tmp_path / "b" / "out.partial" / "state.pt").is_file() and not (tmp_path / "b" / "out").exists()
+    monkeypatch.setattr(DesignProblem, "evaluate", real)
+    out = run_study(cfg, progress=False)
+    np.testing.assert_allclose(np.load(out / "latent_optimized.npy"), np.load(ref / "latent_optimized.npy"), atol=1e-6)
