@@ -142,4 +142,7 @@ def make_conditions(case: str, **kwargs) -> Conditions:
     unknown = set(kwargs) - fields
     if unknown:
         raise ConfigError(f"unknown setting(s) {sorted(unknown)} for case '{case}'; expected some of {sorted(fields)}")
-    return cls(**kwargs)
+    for key, value in kwargs.items():
+        if not isinstance(value, (int, float)) or isinstance(value, bool):
+            raise ConfigError(f"expected a number for {case} condition {key} (got {value!r})")
+    return cls(**{k: float(v) for k, v in kwargs.items()})

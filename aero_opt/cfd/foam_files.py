@@ -67,6 +67,50 @@ def write_internal_field(path: Path, values: np.ndarray) -> None:
     path.write_text(new)
 
 
+class ForceCoefficientTail:
+    """Incremental reader of a running case's forceCoeffs output: each :meth:`read` parses only the
+    lines written since the last one (re-parsing a 50,000-line file every second cost a good part of a core)."""
+
+    def __init__(self, case: Path) -> None:
+        self.case = Path(case)
+        self._offsets: dict[Path, int] = {}
+        self._names: list[str] | None = None
+        self._rows: list[list[float]] = []
+
+    def _files(self) -> list[Path]:
+        root = self.case / "postProcessing" / "forceCoeffs"
+        files = sorted(root.glob("*/coefficient*.dat"), key=lambda p: float(p.parent.name))
+        return files + sorted(root.glob("*/forceCoeffs*.dat"), key=lambda p: float(p.parent.name))
+
+    def read(self) -> dict[str, np.ndarray]:
+        for f in self._files():
+            start = self._offsets.get(f, 0)
+            try:
+                with open(f, "rb") as fh:
+                    fh.seek(start)
+                    chunk = fh.read()
+            except OSError:
+                continue
+            end = chunk.rfind(b"\n") + 1  # only complete lines; a half-written one waits for the next read
+            self._offsets[f] = start + end
+            for line in chunk[:end].decode(errors="replace").splitlines():
+                if line.startswith("#"):
+                    parts = line[1:].split()
+                    if parts and parts[0] == "Time":
+                        self._names = parts
+                    continue
+                vals = line.split()
+                if self._names and len(vals) == len(self._names):
+                    try:
+                        self._rows.append([float(v) for v in vals])
+                    except ValueError:
+                        continue
+        if not self._names or not self._rows:
+            return {}
+        arr = np.array(self._rows)
+        return {n: arr[:, k] for k, n in enumerate(self._names)}
+
+
 def read_force_coefficients(case: Path) -> dict[str, np.ndarray]:
     """Concatenated ``forceCoeffs`` history: arrays keyed ``Time``, ``Cd``, ``Cl``, ``Cm``, ..."""
     files = sorted((case / "postProcessing" / "forceCoeffs").glob("*/coefficient*.dat"),

@@ -25,14 +25,8 @@ import numpy as np
 from aero_opt.cfd.case import write_case
 from aero_opt.cfd.conditions import Conditions, SolverControls
 from aero_opt.cfd.environment import openfoam_available, openfoam_env, run_openfoam
-from aero_opt.cfd.foam_files import (
-    openfoam_build,
-    read_force_coefficients,
-    read_internal_field,
-    read_residuals,
-    time_dirs,
-    write_internal_field,
-)
+from aero_opt.cfd.foam_files import (ForceCoefficientTail, openfoam_build, read_force_coefficients, read_internal_field,
+                                     read_residuals, time_dirs, write_internal_field)
 from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.errors import CFDError
 from aero_opt.mesh.model import Mesh
@@ -40,7 +34,7 @@ from aero_opt.mesh.polymesh import extrude
 
 SOLVERS = {"euler": "rhoCentralFoam", "rans": "simpleFoam"}
 KeepCase = Literal["always", "on_failure", "never"]
-_POLL_S = 1.0
+_POLL_S = 2.0
 
 
 def cd_settled(cd: np.ndarray, controls: SolverControls) -> bool:
@@ -163,10 +157,11 @@ def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Pat
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=openfoam_env(), start_new_session=True)
     stopped_by_us = False
     failure = ""
+    tail = ForceCoefficientTail(case)
     try:
         while proc.poll() is None:
             time.sleep(_POLL_S)
-            hist = read_force_coefficients(case)
+            hist = tail.read()
             cd = hist.get("Cd", np.zeros(0))
             if progress is not None and len(cd):
                 progress(len(cd), float(cd[-1]))

@@ -1,0 +1,124 @@
+"""Accuracy of trained pressure surrogates on their held-out CFD samples (``aero-opt surrogate-report``).
+
+Reports per model: Cd mean absolute error in drag counts (1 count = 1e-4), mean relative Cd error,
+R^2 of Cd, Cl mean absolute error, Cp RMSE, and the inference time; plus the floor set by the force
+integral itself (trapezoidal integral of the CFD Cp at the vertices vs OpenFOAM's forceCoeffs Cd).
+Plots: Cd parity and the surface Cp of the best, median and worst held-out cases.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from aero_opt.errors import ConfigError
+from aero_opt.io_utils import atomic_write, atomic_write_text
+from surrogates.dataset.store import SampleStore
+from surrogates.forces import pressure_force_coefficients
+
+
+def _metrics(pred_cd, pred_cl, pred_cp, cd, cl, cp) -> dict:
+    err = pred_cd - cd
+    ss_res, ss_tot = float(np.sum(err**2)), float(np.sum((cd - cd.mean()) ** 2))
+    return {"n": int(len(cd)), "cd_mae_counts": 1e4 * float(np.mean(np.abs(err))),
+            "cd_max_err_counts": 1e4 * float(np.max(np.abs(err))),
+            "cd_rel_err": float(np.mean(np.abs(err) / np.abs(cd))), "cd_r2": 1.0 - ss_res / ss_tot if ss_tot > 0 else float("nan"),
+            "cl_mae": float(np.mean(np.abs(pred_cl - cl))), "cp_rmse": float(np.sqrt(np.mean((pred_cp - cp) ** 2)))}  # fmt: skip
+
+
+def evaluate_model(model_path: Path, samples: list) -> dict:
+    from surrogates.base import FlowConditions
+    from surrogates.gcnn.surrogate import GCNNSurrogate
+
+    sur = GCNNSurrogate(model_path, device="cpu")
+    cond = FlowConditions(mach=float(sur.conditions.get("mach", 0.85)), alpha=float(sur.conditions.get("alpha", 0.0)))
+    surf = torch.as_tensor(np.stack([s.surface for s in samples]), dtype=torch.float32)
+    with torch.no_grad():
+        pred = sur.predict(surf, cond)
+        t = []
+        for _ in range(20):
+            t0 = time.perf_counter()
+            sur.predict(surf[:1], cond)
+            t.append(time.perf_counter() - t0)
+    return {"name": model_path.parent.name, "network": sur.network, "path": str(model_path),
+            "cd": pred.cd.numpy().astype(float), "cl": pred.cl.numpy().astype(float), "cp": pred.cp.numpy().astype(float),
+            "inference_ms": 1e3 * float(np.median(t))}  # fmt: skip
+
+
+def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
+    """Evaluate ``models`` on the held-out samples of the first one; writes ``report.md``/``.json`` and plots."""
+    import torch as _torch
+
+    if not models:
+        raise ConfigError("give at least one trained model.pt")
+    for m in models:
+        if not m.is_file():
+            raise ConfigError(f"{m}: no such model file")
+    ck = _torch.load(models[0], map_location="cpu", weights_only=False)
+    holdout = set(ck.get("data", {}).get("holdout_keys", []))
+    with SampleStore(data, readonly=True) as store:
+        samples = [s for s in store.samples(status="converged") if s.key in holdout]
+    if len(samples) < 2:
+        raise ConfigError(f"{data}: only {len(samples)} of the model's held-out samples are in the dataset")
+    cd = np.array([s.cd for s in samples])
+    cl = np.array([s.cl for s in samples])
+    cp = np.stack([s.cp for s in samples])
+    surf = torch.as_tensor(np.stack([s.surface for s in samples]))
+    icd, icl = pressure_force_coefficients(surf, torch.as_tensor(cp), float(samples[0].conditions.get("alpha", 0.0)))
+    floor = _metrics(icd.numpy(), icl.numpy(), cp, cd, cl, cp)
+    results = [evaluate_model(m, samples) for m in models]
+    for r in results:
+        r["metrics"] = _metrics(r["cd"], r["cl"], r["cp"], cd, cl, cp)
+    out.mkdir(parents=True, exist_ok=True)
+    _plots(results, samples, cd, out)
+    rows = ["| model | network | n | Cd MAE (counts) | Cd max err (counts) | Cd rel. err | Cd R^2 | Cl MAE | Cp RMSE | ms / airfoil |",
+            "|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for r in [{"name": "CFD Cp integral (floor)", "network": "-", "metrics": floor, "inference_ms": float("nan")}] + results:
+        m = r["metrics"]
+        rows.append(f"| {r['name']} | {r['network']} | {m['n']} | {m['cd_mae_counts']:.1f} | {m['cd_max_err_counts']:.1f} | "
+                    f"{100 * m['cd_rel_err']:.1f} % | {m['cd_r2']:.3f} | {m['cl_mae']:.4f} | {m['cp_rmse']:.4f} | "
+                    f"{r['inference_ms']:.1f} |")  # fmt: skip
+    text = "\n".join(["# Pressure-surrogate accuracy on held-out CFD samples", "",
+                      f"Dataset `{data}`: {len(samples)} held-out converged Euler samples (Mach/alpha "
+                      f"{samples[0].conditions}), Cd {cd.min():.4f}-{cd.max():.4f}.", "", *rows, "",
+                      "The floor row integrates the CFD Cp at the surface vertices with the same trapezoidal rule the "
+                      "surrogates use and compares with OpenFOAM's forceCoeffs Cd: no surrogate can beat it.", "",
+                      "Plots: `cd_parity.png`, `cp_best.png`, `cp_median.png`, `cp_worst.png` (cases ranked by the first "
+                      "model's |Cd error|).", ""])  # fmt: skip
+    atomic_write_text(out / "report.md", text)
+    js = {"data": str(data), "n_holdout": len(samples), "floor": floor,
+          "models": [{k: v for k, v in r.items() if k not in ("cd", "cl", "cp")} for r in results]}  # fmt: skip
+    atomic_write_text(out / "report.json", json.dumps(js, indent=2) + "\n")
+    return out / "report.md"
+
+
+def _plots(results: list[dict], samples: list, cd: np.ndarray, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from surrogates.plot import plot_cp_curves
+
+    fig, ax = plt.subplots(figsize=(5.5, 5.5), dpi=110)
+    lo, hi = cd.min() * 0.9, cd.max() * 1.1
+    ax.plot([lo, hi], [lo, hi], "k-", lw=0.8)
+    for r, mk in zip(results, "os^v"):
+        ax.plot(cd, r["cd"], mk, ms=4, alpha=0.7, label=f"{r['name']} ({r['network']})")
+    ax.set_xlabel("Cd (OpenFOAM)")
+    ax.set_ylabel("Cd (surrogate)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    atomic_write(out / "cd_parity.png", lambda tmp: fig.savefig(tmp, format="png"))
+    plt.close(fig)
+    order = np.argsort(np.abs(results[0]["cd"] - cd))
+    for label, idx in (("best", order[0]), ("median", order[len(order) // 2]), ("worst", order[-1])):
+        s = samples[idx]
+        curves = [("OpenFOAM", s.surface, s.cp)] + [(f"{r['name']}", s.surface, r["cp"][idx]) for r in results]
+        errs = ", ".join(f"{r['name']} {1e4 * (r['cd'][idx] - s.cd):+.1f}" for r in results)
+        plot_cp_curves(curves, out / f"cp_{label}.png", title=f"{label}: {s.spec}, Cd {s.cd:.4f}; error (counts): {errs}")

@@ -1,0 +1,105 @@
+"""The CFD dataset: store round trip, config validation, real OpenFOAM samples on decoded meshes, a killed build."""
+
+from __future__ import annotations
+
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+from aero_opt.errors import ConfigError
+from surrogates.dataset.build import DatasetConfig, build_dataset
+from surrogates.dataset.store import Sample, SampleStore
+
+FAST = {"max_iter": 300, "min_iter": 100, "window": 100, "cd_tol": 0.5}  # a pipeline check, not converged physics
+
+
+def test_store_round_trip_and_counts(tmp_path):
+    s = Sample(key="k", spec="naca:0012", source="t", status="converged", conditions={"mach": 0.85, "alpha": 0.0},
+               template="coarse", cd=0.05, cl=0.0, surface=np.random.rand(10, 2), cp=np.arange(10.0),
+               p=np.arange(10.0), latent=np.ones(4))  # fmt: skip
+    with SampleStore(tmp_path / "d.sqlite") as store:
+        store.put(s)
+        store.put(Sample(key="f", spec="x", source="t", status="failed", reason="mesh", conditions={}, template="coarse"))
+        (back,) = store.samples()
+        assert store.counts() == {"converged": 1, "failed": 1}
+    np.testing.assert_array_equal(back.surface, s.surface)
+    np.testing.assert_array_equal(back.cp, s.cp)
+    assert back.conditions == s.conditions and back.latent.shape == (4,)
+    (tmp_path / "junk.sqlite").write_text("not a database")
+    with pytest.raises(ConfigError, match="not a usable CFD dataset"):
+        SampleStore(tmp_path / "junk.sqlite")
+
+
+@pytest.mark.parametrize("raw,message", [({"naca_tran": 3}, "unknown key(s) ['naca_tran']"),
+                                         ({"uiuc": -1}, "non-negative integer for uiuc"),
+                                         ({"controls": {"max_iters": 5}}, "unknown solver control(s) ['max_iters']"),
+                                         ({"conditions": {"mach": "fast"}}, "mach")])  # fmt: skip
+def test_config_errors(raw, message):
+    with pytest.raises(ConfigError) as exc:
+        DatasetConfig.from_dict(raw, "d.yaml")
+    assert message in str(exc.value)
+
+
+def test_shipped_config_selects_interleaved_sources():
+    cfg = DatasetConfig.from_yaml("surrogates/dataset/configs/default.yaml")
+    items = cfg.airfoils()
+    assert len(items) == cfg.naca_train + cfg.uiuc
+    assert {s for s, _ in items[:10]} == {"naca-train", "uiuc"}
+    from aero_opt.airfoils.dataset import UIUC_TEST_AIRFOILS
+
+    assert not {spec.split(":")[1] for src, spec in items if src == "uiuc"} & set(UIUC_TEST_AIRFOILS)
+
+
+@pytest.mark.usefixtures("openfoam")
+def test_build_runs_real_cfd_on_decoded_meshes_and_resumes(tmp_path):
+    cfg = DatasetConfig(specs=("naca:2412", "uiuc:clarky", "nothere.dat"), controls=FAST, warm_start=False,
+                        points=100)  # fmt: skip
+    db = tmp_path / "d.sqlite"
+    counts = build_dataset(cfg, db=db, progress=False)
+    assert counts["failed"] == 1 and counts["converged"] + counts["max_iter"] == 2
+    with SampleStore(db, readonly=True) as store:
+        good = store.samples(status=None)
+    by_spec = {s.spec: s for s in good}
+    bad = by_spec["nothere.dat"]
+    assert bad.status == "failed" and "nothere.dat" in bad.reason
+    s = by_spec["naca:2412"]
+    assert s.surface.shape == (160, 2) and s.cp.shape == (160,) and s.latent.shape == (256,)
+    assert np.isfinite(s.cd) and s.iterations >= 100 and s.openfoam != "" and s.wall_time > 0
+    assert s.cp.min() < -0.3 and s.cp.max() > 0.8  # suction peak and stagnation, even after a short run
+    again = build_dataset(cfg, db=db, progress=False)
+    assert again["skipped"] == 3
+
+
+@pytest.mark.slow
+@pytest.mark.usefixtures("openfoam")
+def test_killed_build_loses_only_running_cases(tmp_path):
+    cfg = {"specs": [f"naca:00{t:02d}" for t in range(8, 16)], "controls": FAST, "warm_start": False, "points": 60,
+           "workers": 2, "db": str(tmp_path / "d.sqlite")}  # fmt: skip
+    path = tmp_path / "d.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    cmd = [sys.executable, "-m", "aero_opt.cli.main", "cfd-dataset", str(path)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    n, deadline = 0, time.time() + 400
+    while time.time() < deadline and n < 3:
+        time.sleep(0.5)
+        try:
+            with sqlite3.connect(tmp_path / "d.sqlite") as con:
+                n = con.execute("SELECT COUNT(*) FROM samples").fetchone()[0]
+        except sqlite3.OperationalError:
+            continue
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert 3 <= n < 8, n
+    with sqlite3.connect(tmp_path / "d.sqlite") as con:
+        before = dict(con.execute("SELECT key, finished_at FROM samples").fetchall())
+    assert subprocess.run(cmd, capture_output=True, text=True, timeout=900).returncode == 0
+    with sqlite3.connect(tmp_path / "d.sqlite") as con:
+        after = dict(con.execute("SELECT key, finished_at FROM samples").fetchall())
+    assert len(after) == 8 and all(after[k] == t for k, t in before.items())
