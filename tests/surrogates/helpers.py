@@ -30,10 +30,10 @@ def synthetic_store(path: Path, n: int = 12, vertices: int = 64) -> Path:
             cp = 1.0 - 4.0 * (s[:, 1] / 0.1) ** 2 * 0.1 + 0.3 * s[:, 0]
             cd, cl = pressure_force_coefficients(torch.tensor(s)[None], torch.tensor(cp)[None])
             store.put(Sample(key=f"s{i:02d}", spec=f"synthetic:{i}", source="test", status="converged",
-                             conditions={"alpha": 0.0, "mach": 0.85}, template="synthetic", cd=float(cd), cl=float(cl),
+                             conditions={"alpha": 0.0, "mach": 0.85}, template="coarse", cd=float(cd), cl=float(cl),
                              surface=s, cp=cp, p=cp, latent=np.zeros(4)))  # fmt: skip
         store.put(Sample(key="zz-failed", spec="synthetic:bad", source="test", status="failed", reason="diverged",
-                         conditions={"alpha": 0.0, "mach": 0.85}, template="synthetic"))  # fmt: skip
+                         conditions={"alpha": 0.0, "mach": 0.85}, template="coarse"))  # fmt: skip
     return path
 
 

@@ -1,0 +1,55 @@
+"""The surrogate commands: train-surrogate, predict, surrogate-report; errors exit 2 with one line."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import yaml
+
+from aero_opt.cli.main import main
+from tests.surrogates.helpers import synthetic_store
+
+
+def test_train_surrogate_predict_and_report(tmp_path, capsys):
+    db = synthetic_store(tmp_path / "d.sqlite", n=10)
+    cfg = tmp_path / "g.yaml"
+    cfg.write_text(yaml.safe_dump({"data": str(db), "hidden": 8, "blocks": 2, "layers_per_block": 2, "epochs": 4,
+                                   "batch_size": 4, "holdout": 0.3, "device": "cpu", "threads": 1}))  # fmt: skip
+    assert main(["train-surrogate", str(cfg), "--out", str(tmp_path / "g")]) == 0
+    assert main(["train-surrogate", str(cfg), "--out", str(tmp_path / "m"), "--network", "mlp"]) == 0
+    model = tmp_path / "g" / "model.pt"
+    assert model.is_file() and (tmp_path / "g" / "history.jsonl").read_text().count("\n") == 4
+    capsys.readouterr()
+    out = tmp_path / "pred"
+    assert main(["predict", "naca:2412", "--surrogate", "gcnn", "--checkpoint", str(model), "--points", "60",
+                 "--device", "cpu", "--out", str(out)]) == 0  # fmt: skip
+    res = json.loads((out / "result.json").read_text())
+    assert len(res["cp"]) == len(res["surface"]) == 160 and "Cd =" in capsys.readouterr().out
+    assert (out / "cp.png").is_file()
+    assert main(["predict", "naca:2412", "--surrogate", "neuralfoil", "--reynolds", "1e6", "--mach", "0", "--points", "60",
+                 "--out", str(tmp_path / "nf")]) == 0  # fmt: skip
+    assert main(["surrogate-report", str(model), str(tmp_path / "m" / "model.pt"), "--data", str(db),
+                 "--out", str(tmp_path / "rep")]) == 0  # fmt: skip
+    text = (tmp_path / "rep" / "report.md").read_text()
+    assert "floor" in text and "| gcnn |" in text.replace("| g | gcnn |", "| gcnn |")
+    for name in ("cd_parity.png", "cp_best.png", "cp_median.png", "cp_worst.png"):
+        assert (tmp_path / "rep" / name).is_file()
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["predict", "naca:2412", "--surrogate", "gcn", "--out", "x"], "invalid choice"),
+    (["predict", "naca:2412", "--surrogate", "gcnn", "--checkpoint", "missing.pt", "--out", "x"], "no such surrogate checkpoint"),
+    (["predict", "naca:2412", "--surrogate", "neuralfoil", "--out", "x"], "Reynolds"),
+    (["train-surrogate", "missing.yaml", "--out", "x"], "missing.yaml: no such config file"),
+    (["cfd-dataset", "missing.yaml"], "missing.yaml: no such config file"),
+])  # fmt: skip
+def test_errors_exit_2_in_one_line(argv, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's own usage errors
+        code = exc.code
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1, err
