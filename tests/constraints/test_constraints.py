@@ -99,3 +99,22 @@ def test_symmetry_zero_for_symmetric_and_positive_for_cambered():
     assert float(c.penalty(_ctx(sym, sym))) < 1e-10
     assert float(c.penalty(_ctx(cam, cam))) > 1e-5
     assert float(c.values(_ctx(cam, cam)).max()) > 0
+
+
+def test_the_documented_example_works():
+    """docs/adding-a-constraint.md: its example registers, evaluates and differentiates."""
+    import re
+    from pathlib import Path
+
+    text = Path("docs/adding-a-constraint.md").read_text()
+    code = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    namespace: dict = {}
+    exec(compile(code, "adding-a-constraint.md", "exec"), namespace)  # noqa: S102 - our own documentation
+    c = build_constraint("thickness_location", lo=0.2, hi=0.4)
+    s = _loop("0012", 121).requires_grad_(True)
+    v = c.values(_ctx(s, s.detach()))
+    assert v.shape == (2,) and float(v.max()) < 0  # NACA 0012: max thickness at 0.30 c
+    (g,) = torch.autograd.grad(c.penalty(_ctx(s, s.detach())) + v.sum(), s)
+    assert torch.isfinite(g).all()
+    with pytest.raises(ConfigError, match="must exceed"):
+        build_constraint("thickness_location", lo=0.5, hi=0.3)
