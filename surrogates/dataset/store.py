@@ -121,8 +121,8 @@ class SampleStore:
                  _blob(s.p), _blob(s.latent), time.time()),
             )  # fmt: skip
 
-    def samples(self, status: str | None = "converged", source: str | None = None) -> list[Sample]:
-        """Samples ordered by key, optionally only one status and/or source."""
+    def samples(self, status: str | None = "converged", source: str | None = None, order: str = "key") -> list[Sample]:
+        """Samples ordered by ``key`` or by ``finished`` time, optionally only one status and/or source."""
         q = "SELECT key, spec, source, status, reason, cd, cl, iterations, wall_time, openfoam, conditions, template, " \
             "surface, cp, p, latent FROM samples"  # fmt: skip
         where, args = [], []
@@ -135,7 +135,10 @@ class SampleStore:
         if where:
             q += " WHERE " + " AND ".join(where)
         out = []
-        for r in self._db.execute(q + " ORDER BY key", args):
+        if order not in ("key", "finished"):
+            raise ConfigError(f"unknown sample order '{order}'; choose one of: key, finished")
+        by = "finished_at, key" if order == "finished" else "key"
+        for r in self._db.execute(q + f" ORDER BY {by}", args):
             out.append(Sample(key=r[0], spec=r[1], source=r[2], status=r[3], reason=r[4] or "", cd=r[5], cl=r[6],
                               iterations=r[7], wall_time=r[8], openfoam=r[9] or "", conditions=json.loads(r[10]),
                               template=r[11], surface=_array(r[12], 2), cp=_array(r[13]), p=_array(r[14]),

@@ -35,12 +35,15 @@ class SurrogateTrainConfig:
 
     Attributes:
         data: The CFD dataset (SQLite) to train on; converged samples only.
+        max_samples: Use only the first N converged samples in the order they finished (0 = all), so that a
+            shipped checkpoint can be reproduced after the dataset has grown.
         network: ``gcnn`` (paper) or ``mlp`` (the plain baseline).
         holdout: Fraction of samples held out for the accuracy report (fixed by a hash of each key,
             so a sample stays on its side as the dataset grows).
     """
 
     data: str = "data/cfd-dataset.sqlite"
+    max_samples: int = 0
     network: str = "gcnn"
     hidden: int = 64
     blocks: int = 5
@@ -63,7 +66,7 @@ class SurrogateTrainConfig:
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "SurrogateTrainConfig":
-        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads"))
+        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "max_samples"))
         if cfg.network not in NETWORKS:
             raise ConfigError(f"{source}: unknown network '{cfg.network}'; choose one of: {', '.join(sorted(NETWORKS))}")
         if not 0.0 <= cfg.holdout < 1.0:
@@ -83,10 +86,13 @@ def split_samples(samples: list[Sample], fraction: float) -> tuple[list[Sample],
     return train, test
 
 
-def load_training_samples(path: str | Path) -> list[Sample]:
+def load_training_samples(path: str | Path, max_samples: int = 0) -> list[Sample]:
     """Converged samples of one flow condition and one surface size; a mix is an error."""
     with SampleStore(path, readonly=True) as store:
-        samples = store.samples(status="converged")
+        samples = store.samples(status="converged", order="finished")
+    if max_samples:
+        samples = samples[:max_samples]
+    samples.sort(key=lambda s: s.key)
     if len(samples) < 5:
         raise ConfigError(f"{path}: only {len(samples)} converged CFD samples; at least 5 are needed to train")
     conds = {json.dumps(s.conditions, sort_keys=True) for s in samples}
@@ -125,7 +131,7 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     from aero_opt.representation.autodecoder import resolve_device
 
     out = Path(out)
-    samples = load_training_samples(cfg.data)
+    samples = load_training_samples(cfg.data, cfg.max_samples)
     train, test = split_samples(samples, cfg.holdout)
     if not train:
         raise ConfigError(f"{cfg.data}: the holdout of {cfg.holdout} leaves no training samples")
