@@ -3,7 +3,6 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
-OUT    ?= runs/template-default
 
 .PHONY: install run test test-fast clean
 
@@ -15,11 +14,11 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
-# Main job on the shipped defaults: build the default template mesh (every export and its picture), then
-# encode the Clark Y from 100 surface points with the shipped auto-decoder into a full CFD mesh.
+# Main job on the shipped defaults: the flagship study (NACA 0012, Mach 0.85, bounding constraint) with the
+# shipped auto-decoder and GCNN, verified by OpenFOAM before and after (installed by .ci/run; without it
+# the study stops with the install hint).
 run: $(STAMP)
-	$(VENV)/bin/aero-opt template default --out $(OUT)
-	$(VENV)/bin/aero-opt encode uiuc:clarky --points 100 --out runs/encode-clarky
+	$(VENV)/bin/aero-opt run studies/naca0012-bounding.yaml --force
 
 # The whole suite, slow tests included (what CI runs).
 test: $(STAMP)

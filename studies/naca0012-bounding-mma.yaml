@@ -7,7 +7,7 @@ surrogate: {name: gcnn, options: {checkpoint: default}}
 conditions: {mach: 0.85, alpha: 0.0}
 objective: cd
 constraints:
-  - {name: bounding, weight: 10000.0, mode: native}
+  - {name: bounding, weight: 1000000.0, mode: native}
 optimizer: {algorithm: LD_MMA, max_iter: 300}
 verify: {solver: openfoam}
 out: runs/studies/naca0012-bounding-mma

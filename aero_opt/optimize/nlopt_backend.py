@@ -1,7 +1,8 @@
 """nlopt's gradient methods on the latent code, with autograd gradients.
 
 ``LD_MMA``, ``LD_CCSAQ`` and ``LD_SLSQP`` take native-mode constraints as inequality constraints
-c(z) <= 0; ``LD_LBFGS`` has none, so every constraint is a penalty there.
+c(z) <= 0, each vector constraint aggregated into one by the KS function; ``LD_LBFGS`` has none,
+so every constraint is a penalty there.
 """
 
 from __future__ import annotations
@@ -19,6 +20,17 @@ from aero_opt.optimize.settings import NATIVE_CONSTRAINTS, OptimizerSettings
 _STATUS = {nlopt.SUCCESS: OptimizationStatus.CONVERGED, nlopt.STOPVAL_REACHED: OptimizationStatus.CONVERGED,
            nlopt.FTOL_REACHED: OptimizationStatus.CONVERGED, nlopt.XTOL_REACHED: OptimizationStatus.CONVERGED,
            nlopt.MAXEVAL_REACHED: OptimizationStatus.MAX_ITER, nlopt.MAXTIME_REACHED: OptimizationStatus.MAX_ITER}  # fmt: skip
+
+
+def aggregate(values: torch.Tensor, rho: float) -> torch.Tensor:
+    """One smooth upper bound of max(values): the Kreisselmeier-Steinhauser function (1/rho) log sum exp(rho c).
+
+    It exceeds the max by at most log(m) / rho (5e-5 chord for 160 vertices at rho 1e5), so one
+    gradient per constraint replaces one per vertex.
+    """
+    if values.numel() == 1:
+        return values.reshape(())
+    return torch.logsumexp(rho * values.to(torch.float64), dim=0) / rho
 
 
 def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start: torch.Tensor | None = None,
@@ -46,11 +58,10 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
             (g,) = torch.autograd.grad(total, z, retain_graph=bool(native))
             cons_vals, cons_grads = [], []
             for t in native:
-                v = ev.values[t.constraint.name]
-                for k in range(len(v)):
-                    (gc,) = torch.autograd.grad(v[k], z, retain_graph=True)
-                    cons_vals.append(float(v[k].detach()))
-                    cons_grads.append(gc.double().numpy())
+                v = aggregate(ev.values[t.constraint.name], settings.ks_rho)
+                (gc,) = torch.autograd.grad(v, z, retain_graph=True)
+                cons_vals.append(float(v.detach()))
+                cons_grads.append(gc.double().numpy())
             cache[key] = (ev, float(total.detach()), g.double().numpy(), np.array(cons_vals), np.array(cons_grads).reshape(-1, d))
         return cache[key]
 
@@ -80,7 +91,7 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
             if grad.size:
                 grad[:] = grads
 
-        opt.add_inequality_mconstraint(constraints, np.full(m, settings.feasibility_tol * 0.1))
+        opt.add_inequality_mconstraint(constraints, np.full(m, settings.feasibility_tol * 0.5))
     opt.set_lower_bounds(z0 - settings.trust_radius)
     opt.set_upper_bounds(z0 + settings.trust_radius)
     opt.set_maxeval(settings.max_iter)

@@ -20,6 +20,7 @@ class OptimizerSettings:
         trust_radius: nlopt box bounds z0 +- trust_radius on every latent component.
         snapshot_every: Keep the surface every so many iterations (Fig. 19 plots).
         feasibility_tol: A constraint holds when its max value is <= this (chord units).
+        ks_rho: Sharpness of the KS aggregation of vector constraints for nlopt (see ``aggregate``).
     """
 
     algorithm: str = "adam"
@@ -29,6 +30,7 @@ class OptimizerSettings:
     trust_radius: float = 1.0
     snapshot_every: int = 5
     feasibility_tol: float = 1e-4
+    ks_rho: float = 1e5
 
     def __post_init__(self) -> None:
         if self.algorithm not in ALGORITHMS:

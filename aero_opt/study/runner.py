@@ -41,6 +41,12 @@ def prepare(cfg: StudyConfig) -> StudyContext:
     """Load everything a study needs (model, surrogate, constraints); any problem is a ConfigError before work starts."""
     from aero_opt.representation.autodecoder import AutoDecoder
 
+    if cfg.verify == "openfoam":
+        from aero_opt.cfd.environment import openfoam_available
+
+        if not openfoam_available():
+            raise ConfigError(f"{cfg.source}: verify: openfoam needs OpenFOAM: run 'apt-get install -y openfoam' "
+                              "(Debian's v1912 package), or set verify: none")  # fmt: skip
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
     model = AutoDecoder.load(cfg.model_path(), template=cfg.template, device=cfg.device)
