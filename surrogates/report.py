@@ -37,6 +37,8 @@ def evaluate_model(model_path: Path, samples: list) -> dict:
     sur = GCNNSurrogate(model_path, device="cpu")
     cond = FlowConditions(mach=float(sur.conditions.get("mach", 0.85)), alpha=float(sur.conditions.get("alpha", 0.0)))
     surf = torch.as_tensor(np.stack([s.surface for s in samples]), dtype=torch.float32)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # one airfoil is a small graph: one thread is fastest, and stable under load
     with torch.no_grad():
         pred = sur.predict(surf, cond)
         t = []
@@ -44,9 +46,10 @@ def evaluate_model(model_path: Path, samples: list) -> dict:
             t0 = time.perf_counter()
             sur.predict(surf[:1], cond)
             t.append(time.perf_counter() - t0)
+    torch.set_num_threads(threads)
     return {"name": model_path.parent.name, "network": sur.network, "path": str(model_path),
             "cd": pred.cd.numpy().astype(float), "cl": pred.cl.numpy().astype(float), "cp": pred.cp.numpy().astype(float),
-            "inference_ms": 1e3 * float(np.median(t))}  # fmt: skip
+            "inference_ms": 1e3 * float(np.median(t))}  # one thread  # fmt: skip
 
 
 def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:

@@ -40,6 +40,8 @@ class SurrogateTrainConfig:
         network: ``gcnn`` (paper) or ``mlp`` (the plain baseline).
         holdout: Fraction of samples held out for the accuracy report (fixed by a hash of each key,
             so a sample stays on its side as the dataset grows).
+        mirror: At alpha 0, also train on every sample mirrored about the chord line (the mirrored airfoil
+            has the same Cd and pressure, and the opposite Cl): twice the data for free.
     """
 
     data: str = "data/cfd-dataset.sqlite"
@@ -55,6 +57,7 @@ class SurrogateTrainConfig:
     w_cd: float = 1000.0
     w_cl: float = 10.0
     holdout: float = 0.2
+    mirror: bool = True
     seed: int = 0
     device: str = "auto"
     threads: int = 0
@@ -108,6 +111,17 @@ def tensors(samples: list[Sample], device: torch.device) -> dict[str, torch.Tens
             "cd": f([s.cd for s in samples]), "cl": f([s.cl for s in samples])}  # fmt: skip
 
 
+def mirrored(data: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """Samples mirrored about y = 0 (valid at alpha 0), loop order reversed to keep the orientation.
+
+    Shapes: surface ``(B, S, 2)``, cp ``(B, S)``, cd/cl ``(B,)``.
+    """
+    n = data["surface"].shape[1]
+    idx = (-torch.arange(n, device=data["surface"].device)) % n
+    surface = data["surface"][:, idx] * torch.tensor([1.0, -1.0], device=data["surface"].device)
+    return {"surface": surface, "cp": data["cp"][:, idx], "cd": data["cd"], "cl": -data["cl"]}
+
+
 def build_network(cfg: SurrogateTrainConfig, n_vertices: int) -> torch.nn.Module:
     if cfg.network == "gcnn":
         return NETWORKS["gcnn"](hidden=cfg.hidden, blocks=cfg.blocks, layers_per_block=cfg.layers_per_block)
@@ -142,6 +156,8 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     torch.manual_seed(cfg.seed)
     alpha = float(samples[0].conditions.get("alpha", 0.0))
     data = tensors(train, device)
+    if cfg.mirror and abs(alpha) < 1e-12:
+        data = {k: torch.cat([v, mirrored(data)[k]]) for k, v in data.items()}
     net = build_network(cfg, data["surface"].shape[1]).to(device)
     opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
     keys = [s.key for s in train]
@@ -156,7 +172,7 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
         opt.load_state_dict(ck["optim"])
         start = ck["epoch"]
         torch.set_rng_state(ck["torch_rng"])
-    n = len(train)
+    n = len(data["cd"])
     gen = torch.Generator().manual_seed(cfg.seed)
     for _ in range(start):
         torch.randperm(n, generator=gen)

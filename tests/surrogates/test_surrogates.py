@@ -101,3 +101,16 @@ def test_flow_conditions_are_validated():
     for bad in ({"mach": -1}, {"alpha": 90}, {"reynolds": -5.0}):
         with pytest.raises(AeroOptError):
             FlowConditions(**bad)
+
+
+def test_mirrored_samples_have_the_same_drag_and_opposite_lift():
+    from surrogates.forces import pressure_force_coefficients
+    from surrogates.gcnn.training import mirrored
+
+    s = torch.tensor(ellipse_loop(64, thickness=0.12, camber=0.03))[None]
+    cp = torch.tensor(np.sin(np.linspace(0, 5, 64)) + s[0, :, 1].numpy())[None]
+    cd, cl = pressure_force_coefficients(s, cp)
+    m = mirrored({"surface": s, "cp": cp, "cd": cd, "cl": cl})
+    cd2, cl2 = pressure_force_coefficients(m["surface"], m["cp"])
+    assert float(cd2) == pytest.approx(float(cd), rel=1e-12) and float(cl2) == pytest.approx(-float(cl), rel=1e-12)
+    assert float(m["surface"][0, 0, 0]) == float(s[0, 0, 0])  # the loop still starts at the trailing edge

@@ -14,6 +14,7 @@ lr: 0.0005
 w_cd: 1000.0
 w_cl: 10.0
 holdout: 0.2
+mirror: true        # at alpha 0 every sample also counts mirrored about the chord line
 seed: 0
 device: auto
 threads: 1
