@@ -109,3 +109,13 @@ def test_interrupted_study_resumes_to_the_same_result(tmp_path, gcnn_checkpoint,
     monkeypatch.setattr(DesignProblem, "evaluate", real)
     out = run_study(cfg, progress=False)
     np.testing.assert_allclose(np.load(out / "latent_optimized.npy"), np.load(ref / "latent_optimized.npy"), atol=1e-6)
+
+
+def test_cli_run_prints_each_constraint(tmp_path, capsys, gcnn_checkpoint):
+    raw = _study(tmp_path, gcnn_checkpoint, constraints=[{"name": "area", "weight": 1e4}, {"name": "symmetry"}])
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    assert main(["run", str(path), "--max-iter", "10"]) == 0
+    out = capsys.readouterr().out
+    assert "area" in out and "symmetry" in out and ("holds" in out or "VIOLATED" in out)
+    assert json.loads((tmp_path / "out" / "summary.json").read_text())["iterations"] == 10
