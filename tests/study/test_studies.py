@@ -119,3 +119,21 @@ def test_cli_run_prints_each_constraint(tmp_path, capsys, gcnn_checkpoint):
     out = capsys.readouterr().out
     assert "area" in out and "symmetry" in out and ("holds" in out or "VIOLATED" in out)
     assert json.loads((tmp_path / "out" / "summary.json").read_text())["iterations"] == 10
+
+
+FAST_STUDIES = [p for p in STUDIES if "verify: none" in p.read_text() and p.stem != "batch-50"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", FAST_STUDIES, ids=lambda p: p.stem)
+def test_fast_shipped_studies_run_with_few_iterations(path, tmp_path):
+    """The shipped studies without CFD verification, on the shipped checkpoints, 5 iterations each."""
+    from aero_opt.study.runner import run_study
+
+    raw = yaml.safe_load(path.read_text())
+    raw["optimizer"] = {**raw.get("optimizer", {}), "max_iter": 5}
+    raw["out"] = str(tmp_path / "out")
+    out = run_study(parse_study(raw, str(path)), progress=False)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["iterations"] == 5 and np.isfinite(s["cd_optimized"])
+    assert (out / "optimized.dat").is_file() and (out / "mesh" / "mesh.vtu").is_file()
