@@ -22,6 +22,20 @@ def _cmd_cfd_dataset(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_merge_samples(args: argparse.Namespace) -> int:
+    from surrogates.dataset.store import SampleStore
+
+    for src in args.sources:
+        if not Path(src).is_file():
+            raise ConfigError(f"{src}: no such CFD dataset")
+    with SampleStore(args.db) as store:
+        for src in args.sources:
+            n = store.merge_from(src, source_prefix=args.source_prefix)
+            print(f"{src}: {n} new samples merged into {args.db}")
+        print(f"{args.db} now holds {store.counts()}")
+    return 0
+
+
 def _cmd_train_surrogate(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
@@ -108,6 +122,12 @@ def add_parsers(sub) -> None:
     d.add_argument("--scheduler", default=None, help="dask.distributed scheduler address to run on instead")
     d.add_argument("--limit", type=int, default=None, help="only the first N airfoils of the config")
     d.set_defaults(func=_cmd_cfd_dataset)
+
+    m = sub.add_parser("merge-samples", help="copy CFD samples (e.g. an SBO loop's new ones) into a dataset")
+    m.add_argument("sources", nargs="+", help="SQLite datasets to copy from")
+    m.add_argument("--db", required=True, help="the dataset to add them to")
+    m.add_argument("--source-prefix", default="", help="only samples whose source starts with this (e.g. sbo-)")
+    m.set_defaults(func=_cmd_merge_samples)
 
     t = sub.add_parser("train-surrogate", help="train the GCNN pressure surrogate (or the MLP baseline) on a CFD dataset")
     t.add_argument("config", help="YAML, e.g. surrogates/gcnn/configs/default.yaml")

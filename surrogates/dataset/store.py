@@ -145,5 +145,17 @@ class SampleStore:
                               latent=_array(r[15])))  # fmt: skip
         return out
 
+    def merge_from(self, other: str | Path, source_prefix: str = "") -> int:
+        """Copy the samples of another store whose key is not here yet (e.g. an SBO loop's new samples);
+        only sources starting with ``source_prefix``. Returns how many were added."""
+        have = self.keys()
+        added = 0
+        with SampleStore(other, readonly=True) as src:
+            for smp in src.samples(status=None, order="finished"):
+                if smp.key not in have and smp.source.startswith(source_prefix):
+                    self.put(smp)
+                    added += 1
+        return added
+
     def counts(self) -> dict[str, int]:
         return {r[0]: r[1] for r in self._db.execute("SELECT status, count(*) FROM samples GROUP BY status")}

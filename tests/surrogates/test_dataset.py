@@ -103,3 +103,17 @@ def test_killed_build_loses_only_running_cases(tmp_path):
     with sqlite3.connect(tmp_path / "d.sqlite") as con:
         after = dict(con.execute("SELECT key, finished_at FROM samples").fetchall())
     assert len(after) == 8 and all(after[k] == t for k, t in before.items())
+
+
+def test_merge_samples_adds_only_new_keys(tmp_path):
+    def put(path, keys, source):
+        with SampleStore(path) as st:
+            for k in keys:
+                st.put(Sample(key=k, spec=k, source=source, status="converged", conditions={}, template="coarse", cd=0.1))
+
+    put(tmp_path / "a.sqlite", ["x", "y"], "naca-train")
+    put(tmp_path / "b.sqlite", ["y", "z"], "sbo-round-1")
+    put(tmp_path / "b.sqlite", ["w"], "uiuc")
+    with SampleStore(tmp_path / "a.sqlite") as st:
+        assert st.merge_from(tmp_path / "b.sqlite", source_prefix="sbo-") == 1
+        assert st.keys() == {"x", "y", "z"}
