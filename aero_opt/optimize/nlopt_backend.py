@@ -65,10 +65,15 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
             cache[key] = (ev, float(total.detach()), g.double().numpy(), np.array(cons_vals), np.array(cons_grads).reshape(-1, d))
         return cache[key]
 
+    # MMA and CCSA are sensitive to scaling: the objective is divided by its initial magnitude and
+    # each constraint by max(|c(z0)|, 10 x feasibility_tol), so that both are of order one.
+    f_scale = max(abs(evaluate(z0)[1]), 1e-12)
+    c_scale = np.maximum(np.abs(evaluate(z0)[3]), 10 * settings.feasibility_tol) if native else np.ones(0)
+
     def objective(x, grad):
         ev, total, g, _, _ = evaluate(x)
         if grad.size:
-            grad[:] = g
+            grad[:] = g / f_scale
         it = len(history)
         history.append(problem.record(it, ev))
         if it % settings.snapshot_every == 0:
@@ -79,19 +84,17 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
             best[0] = (k, x.copy(), it)
         if callback is not None and callback(it, x, history):
             raise nlopt.ForcedStop
-        return total
+        return total / f_scale
 
     opt.set_min_objective(objective)
     if native:
-        m = len(evaluate(z0)[3])
-
         def constraints(result, x, grad):
             _, _, _, vals, grads = evaluate(x)
-            result[:] = vals
+            result[:] = vals / c_scale
             if grad.size:
-                grad[:] = grads
+                grad[:] = grads / c_scale[:, None]
 
-        opt.add_inequality_mconstraint(constraints, np.full(m, settings.feasibility_tol * 0.5))
+        opt.add_inequality_mconstraint(constraints, 0.5 * settings.feasibility_tol / c_scale)
     opt.set_lower_bounds(z0 - settings.trust_radius)
     opt.set_upper_bounds(z0 + settings.trust_radius)
     opt.set_maxeval(settings.max_iter)
