@@ -34,6 +34,8 @@ class SBOConfig:
         initial: Airfoil specs to optimise from in every round.
         workers / scheduler: CFD executor (local processes, or a dask.distributed scheduler address).
         controls: Solver-control overrides for the new CFD runs (e.g. ``{max_iter: 40000}``).
+        doe_samples / doe_radius: Round 0, a local design of experiments: this many feasible random
+            perturbations (latent radius) of each initial airfoil are simulated before the first training.
     """
 
     name: str
@@ -47,6 +49,8 @@ class SBOConfig:
     workers: int = 1
     scheduler: str | None = None
     controls: dict = dataclasses.field(default_factory=dict)
+    doe_samples: int = 0
+    doe_radius: float = 0.1
     source: str = "sbo"
 
 
@@ -68,13 +72,16 @@ def load_sbo(path: str | Path) -> SBOConfig:
         init = [init]
     if not isinstance(init, list) or not init or not all(isinstance(s, str) for s in init):
         raise ConfigError(f"{w}initial: expected a list of airfoil specs (got {init!r})")
-    for key, low in (("rounds", 1), ("epochs", 0), ("workers", 1)):
-        v = raw.get(key, {"rounds": 2, "epochs": 0, "workers": 1}[key])
+    for key, low in (("rounds", 1), ("epochs", 0), ("workers", 1), ("doe_samples", 0)):
+        v = raw.get(key, {"rounds": 2, "epochs": 0, "workers": 1, "doe_samples": 0}[key])
         if not isinstance(v, int) or isinstance(v, bool) or v < low:
             raise ConfigError(f"{w}{key}: expected an integer >= {low} (got {v!r})")
     controls = raw.get("controls", {}) or {}
     if not isinstance(controls, dict):
         raise ConfigError(f"{w}controls: expected a mapping of solver controls (got {controls!r})")
+    radius = raw.get("doe_radius", 0.1)
+    if not isinstance(radius, (int, float)) or isinstance(radius, bool) or not radius > 0:
+        raise ConfigError(f"{w}doe_radius: expected a positive number (got {radius!r})")
     sched = raw.get("scheduler")
     if sched is not None and not isinstance(sched, str):
         raise ConfigError(f"{w}scheduler: expected a scheduler address such as tcp://host:8786 (got {sched!r})")
@@ -86,7 +93,8 @@ def load_sbo(path: str | Path) -> SBOConfig:
     return SBOConfig(name=str(raw["name"]), study=raw["study"], dataset=raw["dataset"],
                      surrogate_config=raw["surrogate_config"], out=str(raw["out"]), initial=tuple(init),
                      rounds=raw.get("rounds", 2), epochs=raw.get("epochs", 0), workers=raw.get("workers", 1),
-                     scheduler=sched, controls=dict(controls), source=str(path))  # fmt: skip
+                     scheduler=sched, controls=dict(controls), doe_samples=raw.get("doe_samples", 0),
+                     doe_radius=float(radius), source=str(path))  # fmt: skip
 
 
 class _State:
@@ -110,6 +118,31 @@ def _copy_db(src: Path, dst: Path) -> None:
     with sqlite3.connect(f"file:{src}?mode=ro", uri=True) as a, sqlite3.connect(tmp) as b:
         a.backup(b)
     tmp.replace(dst)
+
+
+def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress: bool) -> None:
+    from aero_opt.representation.autodecoder import AutoDecoder
+    from aero_opt.sbo.doe import feasible_perturbations
+    from aero_opt.study.runner import StudyContext, encode_initial, slug
+    from surrogates.dataset.build import payloads, run_samples
+    from surrogates.dataset.store import SampleStore
+
+    model = AutoDecoder.load(study.model_path(), template=study.template, device="cpu")
+    ctx = StudyContext(study, model, None, study.build_terms(), study.optimizer_settings(), study.flow_conditions())
+    latents: dict[str, np.ndarray] = {}
+    for spec in cfg.initial:
+        f = Path(cfg.out) / "doe" / f"{slug(spec)}.npz"
+        if not f.is_file():
+            z0 = encode_initial(ctx, spec, f.parent / slug(spec))
+            zs = feasible_perturbations(model.surface_fast, z0, ctx.terms, cfg.doe_samples, cfg.doe_radius, seed=study.seed)
+            f.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write(f, lambda tmp, zs=zs: np.savez(open(tmp, "wb"), z=np.array(zs).reshape(len(zs), -1)))
+        with np.load(f) as d:
+            for i, z in enumerate(d["z"]):
+                latents[f"{spec}@doe{i}"] = z
+    tasks = payloads(dcfg, [("sbo-doe", key) for key in latents], warm, db, latents=latents)
+    with SampleStore(db) as store:
+        run_samples(store, tasks, workers=cfg.workers, scheduler=cfg.scheduler, progress=progress, desc="SBO design of experiments")
 
 
 def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
@@ -137,6 +170,13 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
     tcfg = SurrogateTrainConfig.from_yaml(cfg.surrogate_config)
     tcfg = dataclasses.replace(tcfg, data=str(db), **({"epochs": cfg.epochs} if cfg.epochs else {}))
     rows = state.data.get("rows", [])
+    dcfg = DatasetConfig(db=str(db), template=study.template, model=study.model if study.model != "default" else "",
+                         conditions={kk: v for kk, v in study.conditions.items() if kk in ("mach", "alpha")},
+                         controls=dict(cfg.controls), workers=cfg.workers)  # fmt: skip
+    warm = db.with_suffix(".warmstart.npz")
+    if cfg.doe_samples and not state.done("doe"):
+        _run_doe(cfg, study, dcfg, db, warm if warm.is_file() else None, progress)
+        state.mark("doe")
     for k in range(1, cfg.rounds + 1):
         rdir = out / f"round-{k}"
         model_path = rdir / "surrogate" / "model.pt"
@@ -165,11 +205,7 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
             with np.load(f) as d:
                 latents[f"{spec}@sbo{k}"] = d["z"]
                 predicted[f"{spec}@sbo{k}"] = float(d["cd"])
-        dcfg = DatasetConfig(db=str(db), template=study.template, model=study.model if study.model != "default" else "",
-                             conditions={kk: v for kk, v in study.conditions.items() if kk in ("mach", "alpha")},
-                             controls=dict(cfg.controls), workers=cfg.workers)  # fmt: skip
         items = [(f"sbo-round-{k}", key) for key in latents]
-        warm = db.with_suffix(".warmstart.npz")
         tasks = payloads(dcfg, items, warm if warm.is_file() else None, db, latents=latents)
         with SampleStore(db) as store:
             run_samples(store, tasks, workers=cfg.workers, scheduler=cfg.scheduler, progress=progress,

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,6 +41,8 @@ class SurrogateTrainConfig:
         network: ``gcnn`` (paper) or ``mlp`` (the plain baseline).
         holdout: Fraction of samples held out for the accuracy report (fixed by a hash of each key,
             so a sample stays on its side as the dataset grows).
+        lr_final: When positive, the learning rate decays from ``lr`` to ``lr_final`` on a cosine over the
+            epochs (0 keeps it constant, the paper's setting).
         mirror: At alpha 0, also train on every sample mirrored about the chord line (the mirrored airfoil
             has the same Cd and pressure, and the opposite Cl): twice the data for free.
     """
@@ -54,6 +57,7 @@ class SurrogateTrainConfig:
     epochs: int = 900
     batch_size: int = 16
     lr: float = 5e-4
+    lr_final: float = 0.0
     w_cd: float = 1000.0
     w_cl: float = 10.0
     holdout: float = 0.2
@@ -179,6 +183,10 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     bar = tqdm(range(start, cfg.epochs), desc=f"train {cfg.network}", unit="epoch", disable=not progress)
     for epoch in bar:
         t0 = time.perf_counter()
+        if cfg.lr_final > 0:
+            lr = cfg.lr_final + 0.5 * (cfg.lr - cfg.lr_final) * (1 + math.cos(math.pi * epoch / cfg.epochs))
+            for group in opt.param_groups:
+                group["lr"] = lr
         net.train()
         perm = torch.randperm(n, generator=gen).to(device)
         sums = {"loss": 0.0, "cp": 0.0, "cd": 0.0, "cl": 0.0}

@@ -28,7 +28,7 @@ def _setup(tmp_path, scheduler=None):
                                                          "epochs": 3, "batch_size": 4, "holdout": 0.0, "device": "cpu"}))  # fmt: skip
     cfg = {"name": "t", "study": str(tmp_path / "study.yaml"), "dataset": str(db), "surrogate_config": str(tmp_path / "gcnn.yaml"),
            "out": str(tmp_path / "sbo"), "initial": ["naca:0012", "naca:2412"], "rounds": 2, "workers": 2,
-           "controls": FAST, "scheduler": scheduler}  # fmt: skip
+           "controls": FAST, "scheduler": scheduler, "doe_samples": 1, "doe_radius": 0.05}  # fmt: skip
     (tmp_path / "sbo.yaml").write_text(yaml.safe_dump(cfg))
     return tmp_path / "sbo.yaml", db
 
@@ -41,7 +41,8 @@ def test_sbo_two_rounds_grow_the_dataset_and_resume(tmp_path):
     assert "| 1 | 2 |" in table and "| 2 | 2 |" in table
     with SampleStore(tmp_path / "sbo" / "dataset.sqlite", readonly=True) as s:
         rows = s.samples(status=None)
-        assert len(rows) == n_base + 4
+        new = [r for r in rows if r.source.startswith("sbo-")]
+        assert len(rows) == n_base + len(new) and 4 <= len(new) <= 6  # 2 per round, up to 2 feasible DOE samples
         assert {r.source for r in rows} >= {"sbo-round-1", "sbo-round-2"}
     with SampleStore(base, readonly=True) as s:
         assert len(s.samples(status=None)) == n_base  # the base dataset is never modified
