@@ -220,6 +220,9 @@ def _cmd_encode(args: argparse.Namespace) -> int:
     from aero_opt.mesh.quality import mesh_quality
     from aero_opt.representation.autodecoder import AutoDecoder, EncodeSettings
 
+    import torch
+
+    torch.set_num_threads(1)  # the encoding's graphs are small: one thread is fastest, and robust next to CFD
     model_path = Path(args.model) if args.model else default_model_path()
     if not model_path.exists():
         raise ConfigError(f"{model_path}: no trained model; train one with 'aero-opt train CONFIG.yaml --out DIR'")

@@ -71,6 +71,7 @@ def _cmd_predict(args: argparse.Namespace) -> int:
     from surrogates import FlowConditions, build_surrogate
     from surrogates.plot import plot_cp_curves
 
+    torch.set_num_threads(1)  # small graphs: one thread is fastest, and robust next to CFD
     surrogate = build_surrogate(args.surrogate, **surrogate_options(args))
     conditions = FlowConditions(mach=args.mach, alpha=args.alpha, reynolds=args.reynolds)
     template = args.template or getattr(surrogate, "template", None) or "coarse"

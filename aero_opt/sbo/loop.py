@@ -167,6 +167,10 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
             shutil.copytree(fields, db.with_suffix(".fields"), dirs_exist_ok=True)
         state.mark("copy-dataset")
     study = load_study(cfg.study)
+    if study.threads:
+        import torch
+
+        torch.set_num_threads(study.threads)  # small graphs: one thread; more only oversubscribe next to CFD
     tcfg = SurrogateTrainConfig.from_yaml(cfg.surrogate_config)
     tcfg = dataclasses.replace(tcfg, data=str(db), **({"epochs": cfg.epochs} if cfg.epochs else {}))
     rows = state.data.get("rows", [])
