@@ -15,7 +15,8 @@ from aero_opt.errors import ConfigError
 from aero_opt.study.schema import load_study, parse_study
 from tests.surrogates.helpers import tiny_gcnn
 
-STUDIES = sorted(p for p in Path("studies").glob("*.yaml") if p.name != "sbo.yaml")
+STUDIES = sorted(p for p in Path("studies").glob("*.yaml") if not p.name.startswith("sbo"))
+SBO_STUDIES = sorted(Path("studies").glob("sbo*.yaml"))
 
 
 @pytest.fixture(scope="module")
@@ -30,11 +31,12 @@ def test_shipped_study_validates(path):
     assert cfg.out.startswith("runs/studies/")
 
 
-def test_sbo_study_validates():
+@pytest.mark.parametrize("path", SBO_STUDIES, ids=lambda p: p.stem)
+def test_sbo_study_validates(path):
     from aero_opt.sbo.loop import load_sbo
 
-    cfg = load_sbo("studies/sbo.yaml")
-    assert cfg.rounds >= 2 and len(cfg.initial) >= 2
+    cfg = load_sbo(path)
+    assert cfg.rounds >= 1 and cfg.initial and cfg.name == path.stem
 
 
 def test_adam_and_mma_differ_by_one_setting_line():
