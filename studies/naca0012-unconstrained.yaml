@@ -8,6 +8,6 @@ conditions: {mach: 0.85, alpha: 0.0}
 objective: cd
 constraints: []
 optimizer: {algorithm: adam, max_iter: 300, lr: 0.005}
-verify: none
+verify: {solver: openfoam}
 out: runs/studies/naca0012-unconstrained
 seed: 0
