@@ -36,7 +36,9 @@ def main() -> None:
              "cl_range": [min(s.cl for s in ok), max(s.cl for s in ok)] if ok else None,
              "openfoam": sorted({s.openfoam for s in ok}),
              "failures": [{"spec": s.spec, "status": s.status, "reason": s.reason} for s in rows if s.status != "converged"]}  # fmt: skip
-    lines = ["# CFD dataset", "", f"`{args.data}`: {len(rows)} samples, {len(ok)} converged "
+    shown = Path(args.data).resolve()
+    shown = shown.relative_to(ROOT) if shown.is_relative_to(ROOT) else shown
+    lines = ["# CFD dataset", "", f"`{shown}`: {len(rows)} samples, {len(ok)} converged "
              f"(Euler, rhoCentralFoam {', '.join(stats['openfoam'])}, meshes decoded on `coarse`).", "",
              "| source | status | samples |", "|---|---|---|"]  # fmt: skip
     lines += [f"| {a} | {b} | {n} |" for (a, b), n in sorted(by.items())]
