@@ -14,6 +14,7 @@ import yaml
 from tqdm.auto import tqdm
 
 from aero_opt.airfoils import naca_set, paper_split
+from aero_opt.config_utils import dataclass_from_mapping, read_yaml_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
 from aero_opt.mesh.templates import build_template
@@ -51,37 +52,11 @@ class TrainConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> "TrainConfig":
-        path = Path(path)
-        try:
-            raw = yaml.safe_load(path.read_text()) or {}
-        except FileNotFoundError:
-            raise ConfigError(f"{path}: no such config file") from None
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"{path}: not valid YAML ({exc})") from None
-        if not isinstance(raw, dict):
-            raise ConfigError(f"{path}: expected a mapping of settings")
-        return cls.from_dict(raw, source=str(path))
+        return cls.from_dict(read_yaml_mapping(path), source=str(path))
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "TrainConfig":
-        fields = {f.name: f for f in dataclasses.fields(cls)}
-        unknown = sorted(set(raw) - set(fields))
-        if unknown:
-            raise ConfigError(f"{source}: unknown key(s) {unknown}; expected some of {sorted(fields)}")
-        for key, val in raw.items():
-            default = fields[key].default
-            if isinstance(default, bool):
-                if not isinstance(val, bool):
-                    raise ConfigError(f"{source}: expected true/false for {key} (got {val!r})")
-            elif isinstance(default, int):
-                if not isinstance(val, int) or isinstance(val, bool) or (val <= 0 and key not in ("seed", "threads")):
-                    raise ConfigError(f"{source}: expected a positive integer for {key} (got {val!r})")
-            elif isinstance(default, float):
-                if not isinstance(val, (int, float)) or isinstance(val, bool) or val < 0:
-                    raise ConfigError(f"{source}: expected a non-negative number for {key} (got {val!r})")
-            elif isinstance(default, str) and not isinstance(val, str):
-                raise ConfigError(f"{source}: expected a string for {key} (got {val!r})")
-        return cls(**{k: (float(v) if isinstance(fields[k].default, float) else v) for k, v in raw.items()})
+        return dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads"))
 
     @property
     def weights(self) -> LossWeights:
