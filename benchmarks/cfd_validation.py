@@ -1,7 +1,12 @@
 """OpenFOAM validation: Euler (ADODG case 1) with mesh refinement, RANS vs NeuralFoil, parallel throughput.
 
-Run: .venv/bin/python benchmarks/cfd_validation.py [--only euler|rans|parallel] [--skip-tm-a]
-Finished runs are cached in runs/bench-cfd.sqlite, so an interrupted run resumes.
+Run: .venv/bin/python benchmarks/cfd_validation.py [--only euler|sequenced|rans|parallel] [--skip-tm-a]
+Finished runs are cached in runs/bench-cfd.sqlite (their final fields in runs/bench-cfd-fields/), so an
+interrupted run resumes.
+
+The refinement study runs twice: every mesh from uniform flow, and grid-sequenced (each mesh starts from
+the previous, coarser mesh's converged solution mapped by aero_opt.cfd.mapping), which is how the
+115k-cell ``tm-a`` is affordable on 2 cores.
 Writes benchmarks/results/cfd_validation.{md,json}.
 """
 
@@ -16,7 +21,10 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from aero_opt.airfoils import naca
+import numpy as np
+
 from aero_opt.cfd.conditions import EulerConditions, RansConditions, SolverControls
+from aero_opt.cfd.mapping import map_cell_fields
 from aero_opt.cfd.references import neuralfoil_polar
 from aero_opt.cfd.result import CFDResult
 from aero_opt.cfd.runner import run_cfd
@@ -48,6 +56,44 @@ def euler_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
         rows.append({"mesh": name, "cells": mesh.n_cells, "n_proc": n_proc, "status": r.status.value,
                      "iterations": r.iterations, "wall_s": round(r.wall_time, 1), "Cd": r.cd, "Cl": r.cl,
                      "Cd_ref": CD_REF_EULER, "Cd_err_%": 100 * (r.cd - CD_REF_EULER) / CD_REF_EULER})  # fmt: skip
+    return rows
+
+
+def sequenced_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
+    """coarse from uniform flow, then default and tm-a each from the previous mesh's mapped solution."""
+    fields_dir = ROOT / "runs" / "bench-cfd-fields"
+    fields_dir.mkdir(parents=True, exist_ok=True)
+    rows, prev_mesh, prev_fields, prev_name = [], None, None, None
+    for name in ("coarse", "default", "tm-a"):
+        if name == "tm-a" and skip_tm_a:
+            break
+        mesh = build_template(name)
+        key, npz = f"seq-euler-{name}", fields_dir / f"seq-euler-{name}.npz"
+        init = map_cell_fields(prev_mesh, prev_fields, mesh) if prev_fields is not None else None
+        base = EulerConditions.default_controls().__dict__
+        ctl = SolverControls(**{**base, "max_iter": 120_000, "wall_time": 4 * 3600.0})
+
+        def run():
+            r = run_cfd(mesh, EulerConditions(), ctl, keep_case="never", initial_fields=init, return_fields=True)
+            if r.cell_fields:
+                tmp = npz.with_suffix(".tmp.npz")
+                np.savez(tmp, **r.cell_fields)
+                tmp.replace(npz)
+            return r
+
+        if not npz.exists() and store.get(key) is not None and store.get(key).ok:
+            store.put(key + "-without-fields", store.get(key))  # the next mesh needs the fields: rerun
+            r = run()
+            store.put(key, r)
+        r = cached(store, key, run)
+        rows.append({"mesh": name, "cells": mesh.n_cells, "start": f"mapped from {prev_name}" if prev_name else "uniform",
+                     "status": r.status.value, "iterations": r.iterations, "wall_s": round(r.wall_time, 1),
+                     "Cd": r.cd, "Cl": r.cl, "Cd_ref": CD_REF_EULER,
+                     "Cd_err_%": 100 * (r.cd - CD_REF_EULER) / CD_REF_EULER})  # fmt: skip
+        if not npz.exists():
+            break
+        prev_mesh, prev_name = mesh, name
+        prev_fields = dict(np.load(npz))
     return rows
 
 
@@ -92,16 +138,18 @@ def table(rows: list[dict]) -> str:
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--only", choices=("euler", "rans", "parallel"))
+    ap.add_argument("--only", choices=("euler", "sequenced", "rans", "parallel"))
     ap.add_argument("--skip-tm-a", action="store_true")
     args = ap.parse_args()
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
     previous = json.loads((out / "cfd_validation.json").read_text()) if (out / "cfd_validation.json").exists() else {}
-    data = {k: previous.get(k, []) for k in ("euler", "rans", "parallel")}
+    data = {k: previous.get(k, []) for k in ("euler", "sequenced", "rans", "parallel")}
     with ResultStore(ROOT / "runs" / "bench-cfd.sqlite") as store:
         if args.only in (None, "euler"):
             data["euler"] = euler_rows(store, args.skip_tm_a)
+        if args.only in (None, "sequenced"):
+            data["sequenced"] = sequenced_rows(store, args.skip_tm_a)
         if args.only in (None, "rans"):
             data["rans"] = rans_rows(store)
     if args.only in (None, "parallel"):
@@ -112,6 +160,9 @@ def main() -> int:
           "## Euler, NACA 0012, Mach 0.85, alpha 0 (ADODG case 1), rhoCentralFoam with local time stepping\n\n"
           "Stop rule: Cd range over the last 9,000 iterations below 1 % of its mean. Reference Cd 0.047 (fine meshes).\n\n"
           + table(data["euler"])
+          + "\n### Grid-sequenced: each mesh starts from the previous mesh's converged solution, mapped\n\n"
+          "Same stop rule; the start does not change the steady answer, only the iteration count.\n\n"
+          + table(data["sequenced"])
           + "\n## RANS k-omega SST, NACA 0012, Re 1e5, simpleFoam on `default`, vs NeuralFoil (xxxlarge)\n\n"
           "OpenFOAM is fully turbulent; NeuralFoil is trained on XFoil (free transition, Ncrit 9), so laminar runs "
           "and separation bubbles at Re 1e5 explain part of the difference.\n\n"

@@ -8,7 +8,7 @@ from aero_opt.mesh.templates.grading import geometric, growth_ratio
 
 def test_registry_names_and_errors():
     assert template_names() == ("default", "tm-a", "coarse", "tri-coarse", "tri-fine", "hybrid")
-    with pytest.raises(ConfigError, match="unknown template 'defualt'; choose one of: default, tm-a"):
+    with pytest.raises(ConfigError, match="unknown template 'defualt'; choose one of: coarse, default, hybrid"):
         build_template("defualt")
     with pytest.raises(ConfigError, match="already registered"):
         register_template("default", "dup")(lambda: None)

@@ -4,41 +4,32 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from aero_opt.errors import ConfigError
 from aero_opt.mesh.model import Mesh
 from aero_opt.mesh.templates.cmesh import CMeshSpec, build_cmesh
 from aero_opt.mesh.templates.hybrid import HybridSpec, build_hybrid
 from aero_opt.mesh.templates.triangular import TriSpec, build_triangular
+from aero_opt.registry import Registry
 
 TemplateBuilder = Callable[[], Mesh]
-_TEMPLATES: dict[str, tuple[TemplateBuilder, str]] = {}
+TEMPLATES: Registry[TemplateBuilder] = Registry("template")
 
 
 def register_template(name: str, description: str) -> Callable[[TemplateBuilder], TemplateBuilder]:
     """Decorator registering a zero-argument template builder under ``name``."""
-
-    def wrap(fn: TemplateBuilder) -> TemplateBuilder:
-        if name in _TEMPLATES:
-            raise ConfigError(f"template '{name}' is already registered")
-        _TEMPLATES[name] = (fn, description)
-        return fn
-
-    return wrap
+    return TEMPLATES.register(name, description=description)
 
 
 def template_names() -> tuple[str, ...]:
-    return tuple(_TEMPLATES)
+    return tuple(TEMPLATES.names())
 
 
 def describe_templates() -> dict[str, str]:
-    return {k: d for k, (_, d) in _TEMPLATES.items()}
+    return {k: TEMPLATES.meta(k)["description"] for k in TEMPLATES.names()}
 
 
 def build_template(name: str) -> Mesh:
     """Build the template mesh registered as ``name``."""
-    if name not in _TEMPLATES:
-        raise ConfigError(f"unknown template '{name}'; choose one of: {', '.join(_TEMPLATES)}")
-    return _TEMPLATES[name][0]()
+    return TEMPLATES.get(name)()
 
 
 @register_template("default", "structured C-mesh around NACA 0012 sized for CPU work (about 29k vertices)")
