@@ -59,3 +59,27 @@ def run_openfoam(args: list[str], case: Path, timeout: float = 3600.0) -> str:
         tail = (proc.stdout + proc.stderr).strip().splitlines()[-8:]
         raise CFDError(f"{args[0]} failed on {case} (exit {proc.returncode}): " + " | ".join(tail))
     return proc.stdout
+
+
+
+def with_parent_death_signal(cmd: list[str]) -> list[str]:
+    """``cmd`` wrapped so that Linux kills it when the process that started it dies.
+
+    A solver started by a dataset worker must not keep a core busy after the worker is gone
+    (SIGTERM or ``kill -9`` of the build). Uses util-linux ``setpriv --pdeathsig`` (exec-based,
+    safe from threads); where it is missing the command runs unwrapped.
+    """
+    setpriv = shutil.which("setpriv")
+    return [setpriv, "--pdeathsig", "KILL", "--", *cmd] if setpriv else list(cmd)
+
+
+def die_with_parent() -> None:
+    """Pool-worker initializer: SIGKILL this worker when the process that created the pool dies."""
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        pass

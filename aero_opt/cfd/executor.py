@@ -17,6 +17,7 @@ from pathlib import Path
 from tqdm.auto import tqdm
 
 from aero_opt.cfd.conditions import SolverControls, make_conditions
+from aero_opt.cfd.environment import die_with_parent
 from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.cfd.store import ResultStore
 from aero_opt.errors import ConfigError, MeshError
@@ -134,7 +135,7 @@ def execute(tasks: list[tuple[str, dict]], fn: Callable[[dict], str], on_done: C
         for key, payload in tasks:
             on_done(key, fn(payload))
         return
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with ProcessPoolExecutor(max_workers=workers, initializer=die_with_parent) as pool:
         pending = {pool.submit(fn, payload): key for key, payload in tasks}
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)

@@ -24,7 +24,7 @@ import numpy as np
 
 from aero_opt.cfd.case import write_case
 from aero_opt.cfd.conditions import Conditions, SolverControls
-from aero_opt.cfd.environment import openfoam_available, openfoam_env, run_openfoam
+from aero_opt.cfd.environment import openfoam_available, openfoam_env, run_openfoam, with_parent_death_signal
 from aero_opt.cfd.foam_files import (ForceCoefficientTail, openfoam_build, read_force_coefficients, read_internal_field,
                                      read_residuals, time_dirs, write_internal_field)
 from aero_opt.cfd.result import CFDResult, CFDStatus
@@ -154,7 +154,8 @@ def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Pat
     log_path = case / "log.solver"
     start = time.perf_counter()
     with open(log_path, "w") as log:
-        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=openfoam_env(), start_new_session=True)
+        proc = subprocess.Popen(with_parent_death_signal(cmd), stdout=log, stderr=subprocess.STDOUT, env=openfoam_env(),
+                                start_new_session=True)  # fmt: skip
     stopped_by_us = False
     failure = ""
     tail = ForceCoefficientTail(case)

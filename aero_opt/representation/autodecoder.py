@@ -45,6 +45,7 @@ class EncodeSettings:
 
     steps: int = 800
     lr: float = 3e-2
+    lr_final: float | None = None  # cosine decay from lr to lr_final over the steps (None: constant lr)
     init: str = "mean"  # "noise" (paper), "mean" (mean training code), "nearest" (best training code)
     seed: int = 0
     am_iterations: int = 240
@@ -167,6 +168,9 @@ class AutoDecoder(MeshRepresentation):
         targets = torch.as_tensor(pts, dtype=torch.float32, device=self.device).unsqueeze(0)
         z = self.initial_code(targets, settings).clone().requires_grad_(True)
         opt = torch.optim.Adam([z], lr=settings.lr)
+        sched = None
+        if settings.lr_final is not None and settings.steps > 1:
+            sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=settings.steps - 1, eta_min=settings.lr_final)
         w = settings.weights
         loss = torch.tensor(0.0)
         for step in range(settings.steps):
@@ -174,6 +178,8 @@ class AutoDecoder(MeshRepresentation):
             loss = w.dist * distance_loss(self.surface_fast(z), targets).mean() + w.z * z_loss(z.unsqueeze(0)).mean()
             loss.backward()
             opt.step()
+            if sched is not None:
+                sched.step()
             if progress is not None:
                 progress(step, float(loss))
         zf = z.detach()

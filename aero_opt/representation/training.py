@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,6 +41,7 @@ class TrainConfig:
     batch_size: int = 5
     lr_net: float = 5e-4
     lr_codes: float = 1e-3
+    lr_final_ratio: float = 1.0  # cosine decay of both learning rates to this fraction by the last step (1: constant)
     code_init_std: float = 0.01
     w_dist: float = 3e3
     w_reg: float = 1e3
@@ -70,6 +72,13 @@ def _resume_key(cfg: dict) -> dict:
 
 def _save(path: Path, obj: dict) -> None:
     atomic_write(path, lambda tmp: torch.save(obj, tmp))
+
+
+def _lr_factor(cfg: TrainConfig, step: int, total: int) -> float:
+    """Cosine from 1 to ``cfg.lr_final_ratio`` over ``total`` steps (a function of the step, so a resume needs no state)."""
+    if cfg.lr_final_ratio == 1.0 or total <= 1:
+        return 1.0
+    return cfg.lr_final_ratio + (1.0 - cfg.lr_final_ratio) * 0.5 * (1.0 + math.cos(math.pi * step / (total - 1)))
 
 
 def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
@@ -117,6 +126,9 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
         sums = {"total": 0.0, "dist": 0.0, "reg": 0.0, "dec": 0.0, "z": 0.0}
         bar = tqdm(range(n_batches), desc=f"epoch {epoch + 1}/{cfg.epochs}", unit="batch", disable=not progress)
         for b in bar:
+            factor = _lr_factor(cfg, epoch * n_batches + b, cfg.epochs * n_batches)
+            for group, lr in zip(opt.param_groups, (cfg.lr_net, cfg.lr_codes)):
+                group["lr"] = lr * factor
             idx = torch.as_tensor(perm[b * cfg.batch_size : (b + 1) * cfg.batch_size], device=device)
             z = codes(idx)
             d = net(z, graph.coords, graph.adj, graph.mask)

@@ -7,6 +7,7 @@ import sqlite3
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -127,3 +128,54 @@ def test_cli_cfd_writes_outputs(tmp_path, capsys):
     assert res["status"] == "max_iter" and res["iterations"] == 300 and len(res["cp"]) == 60
     assert "Cd = " in capsys.readouterr().out
     assert main(["cfd", "naca:0012", "--out", str(out)]) == 2
+
+
+def _descendants(pid: int) -> set[int]:
+    out, todo = set(), [pid]
+    while todo:
+        p = todo.pop()
+        kids = subprocess.run(["ps", "-o", "pid=", "--ppid", str(p)], capture_output=True, text=True).stdout.split()
+        for k in map(int, kids):
+            if k not in out:
+                out.add(k)
+                todo.append(k)
+    return out
+
+
+def _cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace")
+    except OSError:
+        return ""
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    stat = Path(f"/proc/{pid}/stat")
+    return stat.exists() and stat.read_text().split()[2] != "Z"
+
+
+def test_killed_batch_leaves_no_solver_running(tmp_path):
+    """kill -9 of the batch process (only it, not its group) also ends its workers and their solvers."""
+    jobs = tmp_path / "jobs.txt"
+    jobs.write_text("".join(f"template:tri-coarse alpha={k}.0 max_iter=200000 min_iter=200000 id=long{k}\n" for k in range(2)))
+    cmd = [sys.executable, "-m", "aero_opt.cli.main", "cfd-batch", str(jobs), "--case", "euler", "--workers", "2",
+           "--db", str(tmp_path / "cfd.sqlite")]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline, solvers = time.time() + 120, set()
+    while time.time() < deadline and not solvers:
+        time.sleep(0.5)
+        solvers = {p for p in _descendants(proc.pid) if "rhoCentralFoam" in _cmdline(p)}
+    assert solvers, "no solver started"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    deadline = time.time() + 20
+    while time.time() < deadline and any(_alive(p) for p in solvers):
+        time.sleep(0.5)
+    left = [p for p in solvers if _alive(p)]
+    for p in left:
+        os.kill(p, signal.SIGKILL)
+    assert not left, f"solver processes {left} outlived the killed batch"
