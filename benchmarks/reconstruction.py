@@ -19,6 +19,7 @@ from tqdm.auto import tqdm
 
 from aero_opt.airfoils import UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_split, resample
 from aero_opt.airfoils.cst import cst_eval, cst_fit
+from aero_opt.airfoils.sampling import OutlineSpline
 from aero_opt.representation import AutoDecoder, EncodeSettings
 from aero_opt.representation.losses import chamfer_distance
 
@@ -33,6 +34,25 @@ def outline_distance(points: np.ndarray, outline: np.ndarray) -> np.ndarray:
     t = np.clip((ap * ab[None]).sum(-1) / np.maximum((ab**2).sum(-1), 1e-30)[None], 0, 1)
     closest = a[None] + t[..., None] * ab[None]
     return np.sqrt(((points[:, None] - closest) ** 2).sum(-1)).min(1)
+
+
+def side_fractions_of(outline: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Arc-length fraction along each side (0 at the TE, 1 at the LE; lower side 1..2) of Selig-ordered points."""
+    seg = np.hypot(*np.diff(points, axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    le = int(np.argmin(points[:, 0]))
+    f = np.empty(len(points))
+    f[: le + 1] = s[: le + 1] / s[le]
+    f[le:] = 1.0 + (s[le:] - s[le]) / (s[-1] - s[le])
+    return f
+
+
+def at_template_spacing(foil, fractions: np.ndarray) -> np.ndarray:
+    """The exact outline of ``foil`` at the template's own surface-vertex spacing (per-side arc-length fractions)."""
+    spline = OutlineSpline(foil)
+    s_le, total = spline.arc_length_of(spline.leading_edge_parameter()), spline.length
+    s = np.where(fractions <= 1.0, fractions * s_le, s_le + (fractions - 1.0) * (total - s_le))
+    return spline.at_arc_length(s)
 
 
 def chamfer(a: np.ndarray, b: np.ndarray) -> float:
@@ -53,6 +73,8 @@ def main() -> int:
     ap.add_argument("--n", type=int, default=50, help="airfoils per family")
     ap.add_argument("--model", default=str(ROOT / "aero_opt/representation/weights/default.pt"))
     ap.add_argument("--steps", type=int, default=800)
+    ap.add_argument("--families", default="NACA,non-NACA", help="comma-separated subset of NACA,non-NACA")
+    ap.add_argument("--points", default="100,50", help="comma-separated target point counts")
     args = ap.parse_args()
     torch.set_num_threads(1)
     model = AutoDecoder.load(args.model, device="cpu")
@@ -60,12 +82,17 @@ def main() -> int:
     surf_t = model.template.surface_points()
     x_up = surf_t[: int(np.argmin(surf_t[:, 0])) + 1, 0]
     x_lo = surf_t[int(np.argmin(surf_t[:, 0])) :, 0]
+    closed = np.vstack([surf_t, surf_t[:1]])  # the loop from the upper TE vertex back to it
+    tmpl_fractions = side_fractions_of(closed, closed)[:-1]
     _, test = paper_split(seed=0)
     families = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]]}
     rows, per_airfoil = [], []
+    wanted = args.families.split(",")
     for fam, specs in families.items():
-        for n_pts in (100, 50):
-            stats = {k: [] for k in ("cd", "floor", "cst", "max_err", "mean_err", "cst_max_err", "seconds")}
+        if fam not in wanted:
+            continue
+        for n_pts in map(int, args.points.split(",")):
+            stats = {k: [] for k in ("cd", "floor", "floor_t", "cst", "max_err", "mean_err", "cst_max_err", "seconds")}
             for spec in tqdm(specs, desc=f"{fam} {n_pts} pts"):
                 foil = naca(spec[5:], 801) if spec.startswith("naca:") else load_airfoil(spec)
                 ref = resample(foil, 601).coords[:-1]
@@ -79,6 +106,7 @@ def main() -> int:
                 err = outline_distance(vs, dense)
                 stats["cd"].append(chamfer(vs, ref))
                 stats["floor"].append(chamfer(floor, ref))
+                stats["floor_t"].append(chamfer(at_template_spacing(foil, tmpl_fractions), ref))
                 stats["cst"].append(chamfer(cst, ref))
                 stats["max_err"].append(float(err.max()))
                 stats["mean_err"].append(float(err.mean()))
@@ -89,6 +117,9 @@ def main() -> int:
             rows.append({"airfoils": fam, "target points": n_pts, "n": len(specs),
                          "mean CD": np.mean(stats["cd"]), "max CD": np.max(stats["cd"]),
                          "floor CD (exact shape at template count)": np.mean(stats["floor"]),
+                         "mean CD / floor": np.mean(stats["cd"]) / np.mean(stats["floor"]),
+                         "floor CD at the template's own spacing": np.mean(stats["floor_t"]),
+                         "mean CD / that floor": np.mean(stats["cd"]) / np.mean(stats["floor_t"]),
                          "CST 8+8 CD": np.mean(stats["cst"]),
                          "mean of max dist (c)": np.mean(stats["max_err"]), "mean dist (c)": np.mean(stats["mean_err"]),
                          "CST mean of max dist (c)": np.mean(stats["cst_max_err"]),

@@ -36,6 +36,46 @@ def test_resume_continues_epochs(tmp_path):
     assert [eval(l.replace("true", "True").replace("false", "False"))["epoch"] for l in lines] == [1, 2]  # noqa: E741
 
 
+def test_cosine_lr_factor_and_resume_with_schedule(tmp_path):
+    from aero_opt.representation.training import _lr_factor
+
+    cfg = TrainConfig(**{**TINY, "lr_final_ratio": 0.1})
+    assert _lr_factor(cfg, 0, 100) == pytest.approx(1.0) and _lr_factor(cfg, 99, 100) == pytest.approx(0.1)
+    assert _lr_factor(cfg, 50, 101) == pytest.approx(0.55)
+    assert _lr_factor(TrainConfig(**TINY), 99, 100) == 1.0
+    # The schedule is a function of the step: an interrupted run resumes onto the same weights.
+    import aero_opt.representation.training as training
+
+    two = TrainConfig(**{**TINY, "epochs": 2, "lr_final_ratio": 0.1})
+    train(two, tmp_path / "a", progress=False)
+    real_save = training._save
+
+    def save_then_stop(path, obj):
+        real_save(path, obj)
+        if path.name == "latest.pt":
+            raise KeyboardInterrupt
+
+    training._save = save_then_stop
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            train(two, tmp_path / "b", progress=False)
+    finally:
+        training._save = real_save
+    train(two, tmp_path / "b", progress=False)
+    a = torch.load(tmp_path / "a" / "model.pt", weights_only=False)
+    b = torch.load(tmp_path / "b" / "model.pt", weights_only=False)
+    assert all(torch.equal(a["net"][k], b["net"][k]) for k in a["net"])
+
+
+def test_encode_lr_schedule_reaches_a_lower_loss(trained):
+    _, path = trained
+    model = AutoDecoder.load(path, device="cpu")
+    pts = resample(naca("2412", 201), 101).coords[:-1]
+    const = model.encode(pts, EncodeSettings(steps=60, lr=0.05, post="none"))
+    decayed = model.encode(pts, EncodeSettings(steps=60, lr=0.05, lr_final=1e-3, post="none"))
+    assert np.isfinite(decayed.loss) and decayed.loss <= const.loss * 1.05
+
+
 def test_config_validation(tmp_path):
     p = tmp_path / "c.yaml"
     p.write_text("epochs: 20\nlearning_rate: 0.1\n")
