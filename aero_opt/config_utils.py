@@ -10,6 +10,14 @@ import yaml
 from aero_opt.errors import ConfigError
 
 
+class YamlConfig:
+    """Mixin for config dataclasses: ``from_yaml(path)`` reads the file and hands it to ``from_dict``."""
+
+    @classmethod
+    def from_yaml(cls, path: str | Path):
+        return cls.from_dict(read_yaml_mapping(path), source=str(path))
+
+
 def read_yaml_mapping(path: str | Path) -> dict:
     """The top-level mapping of a YAML file; a missing file, bad YAML or a non-mapping is a ConfigError."""
     path = Path(path)

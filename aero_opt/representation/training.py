@@ -15,7 +15,7 @@ import yaml
 from tqdm.auto import tqdm
 
 from aero_opt.airfoils import naca_set, paper_split
-from aero_opt.config_utils import dataclass_from_mapping, read_yaml_mapping
+from aero_opt.config_utils import YamlConfig, dataclass_from_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
 from aero_opt.mesh.templates import build_template
@@ -27,7 +27,7 @@ from aero_opt.representation.subgraph import k_hop
 
 
 @dataclass(frozen=True)
-class TrainConfig:
+class TrainConfig(YamlConfig):
     """Training settings (paper Sec. III.D defaults); read from YAML by :meth:`from_yaml`."""
 
     template: str = "default"
@@ -51,10 +51,6 @@ class TrainConfig:
     seed: int = 0
     device: str = "auto"
     threads: int = 0  # torch intra-op threads; 0 keeps torch's default
-
-    @classmethod
-    def from_yaml(cls, path: str | Path) -> "TrainConfig":
-        return cls.from_dict(read_yaml_mapping(path), source=str(path))
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "TrainConfig":

@@ -18,14 +18,14 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
-from aero_opt.config_utils import dataclass_from_mapping, read_yaml_mapping
+from aero_opt.config_utils import YamlConfig, dataclass_from_mapping
 from aero_opt.errors import AeroOptError, CFDError, ConfigError
 from aero_opt.io_utils import atomic_write
 from surrogates.dataset.store import Sample, SampleStore
 
 
 @dataclass(frozen=True)
-class DatasetConfig:
+class DatasetConfig(YamlConfig):
     """What to simulate and how (read from YAML by :meth:`from_yaml`).
 
     Attributes:
@@ -52,10 +52,6 @@ class DatasetConfig:
     warm_start: bool = True
     workers: int = 1
     seed: int = 0
-
-    @classmethod
-    def from_yaml(cls, path: str | Path) -> "DatasetConfig":
-        return cls.from_dict(read_yaml_mapping(path), source=str(path))
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "DatasetConfig":

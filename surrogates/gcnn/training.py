@@ -20,7 +20,7 @@ import torch
 import yaml
 from tqdm.auto import tqdm
 
-from aero_opt.config_utils import dataclass_from_mapping, read_yaml_mapping
+from aero_opt.config_utils import YamlConfig, dataclass_from_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
 from surrogates.dataset.store import Sample, SampleStore
@@ -31,7 +31,7 @@ CHECKPOINT_FORMAT = "aero-opt-pressure-surrogate"
 
 
 @dataclass(frozen=True)
-class SurrogateTrainConfig:
+class SurrogateTrainConfig(YamlConfig):
     """Training settings; read from YAML by :meth:`from_yaml`.
 
     Attributes:
@@ -66,10 +66,6 @@ class SurrogateTrainConfig:
     device: str = "auto"
     threads: int = 0
     checkpoint_every: int = 25
-
-    @classmethod
-    def from_yaml(cls, path: str | Path) -> "SurrogateTrainConfig":
-        return cls.from_dict(read_yaml_mapping(path), source=str(path))
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "SurrogateTrainConfig":
