@@ -1,6 +1,7 @@
 """Reconstruction accuracy (paper IV.A, Fig. 7) of the shipped auto-decoder, with a floor and a CST baseline.
 
-Run: .venv/bin/python benchmarks/reconstruction.py [--n 50] [--model PATH]
+Run: .venv/bin/python benchmarks/reconstruction.py [--n 50] [--model PATH] [--checkmesh]
+(--checkmesh also applies the AM layer to every decoded mesh and runs the real OpenFOAM checkMesh on it.)
 Writes benchmarks/results/reconstruction.{md,json}.
 """
 
@@ -20,6 +21,7 @@ from tqdm.auto import tqdm
 from aero_opt.airfoils import UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_split, resample
 from aero_opt.airfoils.cst import cst_eval, cst_fit
 from aero_opt.airfoils.sampling import OutlineSpline
+from aero_opt.mesh.checkmesh import run_checkmesh
 from aero_opt.representation import AutoDecoder, EncodeSettings
 from aero_opt.representation.losses import chamfer_distance
 
@@ -73,6 +75,8 @@ def main() -> int:
     ap.add_argument("--n", type=int, default=50, help="airfoils per family")
     ap.add_argument("--model", default=str(ROOT / "aero_opt/representation/weights/default.pt"))
     ap.add_argument("--steps", type=int, default=800)
+    ap.add_argument("--name", default="reconstruction", help="results file stem under benchmarks/results/")
+    ap.add_argument("--checkmesh", action="store_true", help="AM layer + real checkMesh on every decoded mesh")
     ap.add_argument("--families", default="NACA,non-NACA", help="comma-separated subset of NACA,non-NACA")
     ap.add_argument("--points", default="100,50", help="comma-separated target point counts")
     args = ap.parse_args()
@@ -92,7 +96,7 @@ def main() -> int:
         if fam not in wanted:
             continue
         for n_pts in map(int, args.points.split(",")):
-            stats = {k: [] for k in ("cd", "floor", "floor_t", "cst", "max_err", "mean_err", "cst_max_err", "seconds")}
+            stats = {k: [] for k in ("mesh_ok", "cd", "floor", "floor_t", "cst", "max_err", "mean_err", "cst_max_err", "seconds")}
             for spec in tqdm(specs, desc=f"{fam} {n_pts} pts"):
                 foil = naca(spec[5:], 801) if spec.startswith("naca:") else load_airfoil(spec)
                 ref = resample(foil, 601).coords[:-1]
@@ -101,6 +105,13 @@ def main() -> int:
                 targets = ordered[:-1][np.random.default_rng(1).permutation(n_pts)]  # an unordered cloud
                 enc = model.encode(targets, EncodeSettings(steps=args.steps, init="nearest", post="none"))
                 vs = enc.mesh.surface_points()
+                if args.checkmesh:
+                    raw = torch.as_tensor(enc.mesh.vertices, dtype=torch.float32)[None]
+                    am = model.post_layer("am")(raw)[0].double().numpy()
+                    report = run_checkmesh(enc.mesh.with_vertices(am))
+                    stats["mesh_ok"].append(bool(report.mesh_ok))
+                    if not report.mesh_ok:
+                        print(f"{spec} ({n_pts} points): checkMesh fails ({report.failed_checks} checks)", flush=True)
                 floor = resample(foil, n_surf + 1).coords[:-1]
                 cst = cst_surface(ordered, x_up, x_lo)
                 err = outline_distance(vs, dense)
@@ -113,7 +124,8 @@ def main() -> int:
                 stats["cst_max_err"].append(float(outline_distance(cst, dense).max()))
                 stats["seconds"].append(enc.seconds)
                 per_airfoil.append({"family": fam, "points": n_pts, "spec": spec, "chamfer": stats["cd"][-1],
-                                    "max_err": stats["max_err"][-1], "seconds": enc.seconds})  # fmt: skip
+                                    "max_err": stats["max_err"][-1], "seconds": enc.seconds,
+                                    "mesh_ok": stats["mesh_ok"][-1] if args.checkmesh else None})  # fmt: skip
             rows.append({"airfoils": fam, "target points": n_pts, "n": len(specs),
                          "mean CD": np.mean(stats["cd"]), "max CD": np.max(stats["cd"]),
                          "floor CD (exact shape at template count)": np.mean(stats["floor"]),
@@ -123,19 +135,20 @@ def main() -> int:
                          "CST 8+8 CD": np.mean(stats["cst"]),
                          "mean of max dist (c)": np.mean(stats["max_err"]), "mean dist (c)": np.mean(stats["mean_err"]),
                          "CST mean of max dist (c)": np.mean(stats["cst_max_err"]),
-                         "median encode s": statistics.median(stats["seconds"])})  # fmt: skip
+                         "median encode s": statistics.median(stats["seconds"]),
+                         "checkMesh OK (AM layer)": f"{sum(stats['mesh_ok'])}/{len(stats['mesh_ok'])}" if args.checkmesh else "not run"})  # fmt: skip
     cols = list(rows[0])
     fmt = lambda v: f"{v:.3g}" if isinstance(v, float) else str(v)  # noqa: E731
     table = "\n".join(["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
                       + ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for r in rows])  # fmt: skip
     machine = f"{platform.machine()}, 2 cores (1 torch thread), Python {platform.python_version()}"
-    md = (f"# Reconstruction (paper IV.A)\n\nCommand: `.venv/bin/python benchmarks/reconstruction.py --n {args.n}`; "
+    md = (f"# Reconstruction (paper IV.A)\n\nCommand: `.venv/bin/python benchmarks/reconstruction.py {' '.join(sys.argv[1:])}`; "
           f"model {Path(args.model).name}; {args.steps} Adam steps (lr {EncodeSettings().lr:g}) from the nearest training code; machine: {machine}.\n\n"
           "Paper (TM-A, V100): mean CD 8.9e-6 / 9.3e-6 (NACA, 100/50 pts), 8.3e-6 / 8.7e-6 (non-NACA); 30.1 s per airfoil.\n\n"
           + table + "\n")  # fmt: skip
     out = ROOT / "benchmarks" / "results"
-    (out / "reconstruction.md").write_text(md)
-    (out / "reconstruction.json").write_text(json.dumps({"machine": machine, "rows": rows, "airfoils": per_airfoil}, indent=2) + "\n")
+    (out / f"{args.name}.md").write_text(md)
+    (out / f"{args.name}.json").write_text(json.dumps({"machine": machine, "rows": rows, "airfoils": per_airfoil}, indent=2) + "\n")
     print(md)
     return 0
 
