@@ -16,6 +16,7 @@ import argparse
 import json
 import platform
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -23,6 +24,7 @@ from pathlib import Path
 from aero_opt.airfoils import naca
 import numpy as np
 
+from aero_opt.cfd.foam_files import latest_fields
 from aero_opt.cfd.conditions import EulerConditions, RansConditions, SolverControls
 from aero_opt.cfd.mapping import map_cell_fields
 from aero_opt.cfd.references import neuralfoil_polar
@@ -59,6 +61,49 @@ def euler_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
     return rows
 
 
+FIELDS = ["U", "p", "T"]
+
+
+def segmented_run(mesh, ctl: SolverControls, key: str, init: dict | None) -> CFDResult:
+    """``run_cfd`` that survives the end of a session: the case lives in runs/bench-cfd-cases/KEY/segment-N.
+
+    A rerun after an interruption starts a new segment from the last solution the previous segment
+    wrote (every ``write_interval`` iterations). The stop rule applies within a segment; the reported
+    iterations and wall time add up all segments.
+    """
+    root = ROOT / "runs" / "bench-cfd-cases" / key
+    root.mkdir(parents=True, exist_ok=True)
+    done_its, done_wall, segments = 0, 0.0, sorted(root.glob("segment-*"), key=lambda p: int(p.name.split("-")[1]))
+    for seg in segments:
+        last = latest_fields(seg, FIELDS, mesh.n_cells)
+        if last is not None:
+            init = last[1]
+            done_its += int(last[0])
+            meta = seg / "wall_s"
+            done_wall += float(meta.read_text()) if meta.exists() else 0.0
+    seg = root / f"segment-{len(segments)}"
+    if segments:
+        print(f"{key}: resuming after {done_its} iterations in {len(segments)} segment(s)", flush=True)
+    t0 = time.perf_counter()
+    stop = threading.Event()
+
+    def heartbeat():
+        while not stop.wait(60):
+            (seg / "wall_s").write_text(f"{time.perf_counter() - t0:.1f}\n") if seg.exists() else None
+
+    threading.Thread(target=heartbeat, daemon=True).start()
+    try:
+        r = run_cfd(mesh, EulerConditions(), ctl, case_dir=seg, keep_case="on_failure", initial_fields=init,
+                    return_fields=True)  # fmt: skip
+    finally:
+        stop.set()
+    r.iterations += done_its
+    r.wall_time += done_wall
+    if segments:
+        r.reason = f"{r.reason} ({len(segments) + 1} segments)"
+    return r
+
+
 def sequenced_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
     """coarse from uniform flow, then default and tm-a each from the previous mesh's mapped solution."""
     fields_dir = ROOT / "runs" / "bench-cfd-fields"
@@ -74,7 +119,7 @@ def sequenced_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
         ctl = SolverControls(**{**base, "max_iter": 120_000, "wall_time": 4 * 3600.0})
 
         def run():
-            r = run_cfd(mesh, EulerConditions(), ctl, keep_case="never", initial_fields=init, return_fields=True)
+            r = segmented_run(mesh, ctl, key, init)
             if r.cell_fields:
                 tmp = npz.with_suffix(".tmp.npz")
                 np.savez(tmp, **r.cell_fields)

@@ -157,3 +157,18 @@ def openfoam_build(log: str) -> str:
     """The OpenFOAM build string from a log header (e.g. ``OPENFOAM=1912``)."""
     m = re.search(r"Build\s*:\s*(.+)", log)
     return m.group(1).strip() if m else "unknown"
+
+
+def latest_fields(case: Path, names: list[str], n_cells: int) -> tuple[float, dict[str, np.ndarray]] | None:
+    """The last written solution of a case (time > 0): ``(time, {name: cell values})``, or None.
+
+    A time folder is used only when every field in ``names`` is in it (a run killed while writing leaves
+    a partial folder, which is skipped for the previous one).
+    """
+    for t, folder in reversed(time_dirs(case) if case.is_dir() else []):
+        if t > 0 and all((folder / n).is_file() for n in names):
+            try:
+                return t, {n: read_internal_field(folder / n, n_cells) for n in names}
+            except CFDError:
+                continue
+    return None

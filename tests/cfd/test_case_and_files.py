@@ -119,3 +119,16 @@ def test_missing_openfoam_gives_install_hint(monkeypatch, templates):
     monkeypatch.setenv("WM_PROJECT_DIR", "/nonexistent")
     with pytest.raises(CFDError, match="apt-get install -y openfoam"):
         run_cfd(templates["tri-coarse"], EulerConditions())
+
+
+def test_latest_fields_skips_partial_time_folders(tmp_path):
+    from aero_opt.cfd.foam_files import latest_fields
+
+    assert latest_fields(tmp_path / "missing", ["p"], 3) is None
+    for t, names in (("0", ("p", "T")), ("500", ("p", "T")), ("1000", ("p",))):  # 1000: killed while writing
+        (tmp_path / t).mkdir()
+        for n in names:
+            (tmp_path / t / n).write_text(f"internalField   uniform {t}.5;\n")
+    t, fields = latest_fields(tmp_path, ["p", "T"], 3)
+    assert t == 500 and np.allclose(fields["p"], 500.5) and fields["T"].shape == (3,)
+    assert latest_fields(tmp_path, ["U"], 3) is None  # time 0 never counts as a solution
