@@ -17,6 +17,15 @@ def test_shipped_weights_come_with_their_config():
     ck = torch.load(default_model_path(), map_location="cpu", weights_only=False)
     assert ck["template"] == "default" and ck["config"]["epochs"] == 20
     assert ck["codes"].shape == (1000, 256) and ck["code_surfaces"].shape[0] == 1000
+    # The weights were trained from the shipped config (aero-opt train CONFIG reproduces them).
+    import dataclasses
+    from pathlib import Path
+
+    from aero_opt.representation import TrainConfig
+
+    shipped = Path(__file__).parents[2] / "aero_opt" / "representation" / "configs" / "default.yaml"
+    want = dataclasses.asdict(TrainConfig.from_yaml(shipped))
+    assert {k: v for k, v in ck["config"].items() if k != "device"} == {k: v for k, v in want.items() if k != "device"}
 
 
 @pytest.mark.slow

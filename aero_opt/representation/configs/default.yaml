@@ -3,6 +3,10 @@
 #   1e3 the wall-layer strain dominated so the surface barely moved in 120 steps (measured: L_dist
 #   1.13e-3 vs 5.1e-4 with 10 on 50 airfoils, 12 epochs); the exact energy solve restores mesh quality.
 # - lr_codes 1e-2 and code_init_std 0.1 (paper 1e-3, small): each code gets only 20 updates in 20 epochs.
+# - lr_final_ratio 0.05 (paper: constant rates): both rates decay by a cosine to 5 % by the last step.
+#   Measured with everything else equal: final-epoch L_dist 1.43e-5 against 5.37e-5 at constant rates (it had
+#   plateaued from epoch 13), and on 50 UIUC test airfoils at 100 points the mean of the max surface error fell
+#   from 2.14e-3 c to 1.74e-3 c (benchmarks/results/reconstruction.md).
 # Reproduce the shipped weights: aero-opt train aero_opt/representation/configs/default.yaml --out runs/train-default
 template: default
 latent_dim: 256
@@ -23,4 +27,5 @@ w_z: 0.0001
 use_reg: true
 seed: 0
 device: auto
+lr_final_ratio: 0.05
 threads: 1  # leaves the second core to OpenFOAM
