@@ -23,4 +23,5 @@ w_z: 0.0001
 use_reg: false
 seed: 0
 device: auto
+lr_final_ratio: 0.05  # as default.yaml
 threads: 1  # leaves the second core to OpenFOAM
