@@ -24,7 +24,7 @@ from pathlib import Path
 from aero_opt.airfoils import naca
 import numpy as np
 
-from aero_opt.cfd.foam_files import latest_fields
+from aero_opt.cfd.foam_files import latest_fields, read_force_coefficients, time_dirs
 from aero_opt.cfd.conditions import EulerConditions, RansConditions, SolverControls
 from aero_opt.cfd.mapping import map_cell_fields
 from aero_opt.cfd.references import neuralfoil_polar
@@ -102,6 +102,26 @@ def segmented_run(mesh, ctl: SolverControls, key: str, init: dict | None) -> CFD
     if segments:
         r.reason = f"{r.reason} ({len(segments) + 1} segments)"
     return r
+
+
+def unfinished_runs(store: ResultStore) -> str:
+    """A line per segmented run that has started but has no result yet (it resumes when the command reruns)."""
+    lines = []
+    for root in sorted((ROOT / "runs" / "bench-cfd-cases").glob("*")):
+        if store.get(root.name) is not None:
+            continue
+        its, cd = 0, float("nan")
+        segments = sorted(root.glob("segment-*"), key=lambda q: int(q.name.split("-")[1]))
+        for i, seg in enumerate(segments):
+            hist = read_force_coefficients(seg) if (seg / "postProcessing").exists() else {}
+            if i < len(segments) - 1:  # the next segment restarted from this one's last written time
+                times = [t for t, _ in time_dirs(seg) if t > 0]
+                its += int(max(times)) if times else 0
+            elif len(hist.get("Cd", [])):
+                its, cd = its + len(hist["Cd"]), float(hist["Cd"][-1])
+        lines.append(f"- `{root.name}`: not converged yet; {its} iterations so far, Cd {cd:.5f} at the last one "
+                     "(the run continues from its last written solution when the command is rerun).")
+    return ("\nIn progress:\n\n" + "\n".join(lines) + "\n") if lines else ""
 
 
 def sequenced_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
@@ -195,6 +215,7 @@ def main() -> int:
             data["euler"] = euler_rows(store, args.skip_tm_a)
         if args.only in (None, "sequenced"):
             data["sequenced"] = sequenced_rows(store, args.skip_tm_a)
+        in_progress = unfinished_runs(store)
         if args.only in (None, "rans"):
             data["rans"] = rans_rows(store)
     if args.only in (None, "parallel"):
@@ -207,7 +228,7 @@ def main() -> int:
           + table(data["euler"])
           + "\n### Grid-sequenced: each mesh starts from the previous mesh's converged solution, mapped\n\n"
           "Same stop rule; the start does not change the steady answer, only the iteration count.\n\n"
-          + table(data["sequenced"])
+          + table(data["sequenced"]) + in_progress
           + "\n## RANS k-omega SST, NACA 0012, Re 1e5, simpleFoam on `default`, vs NeuralFoil (xxxlarge)\n\n"
           "OpenFOAM is fully turbulent; NeuralFoil is trained on XFoil (free transition, Ncrit 9), so laminar runs "
           "and separation bubbles at Re 1e5 explain part of the difference.\n\n"
