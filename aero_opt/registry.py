@@ -49,6 +49,16 @@ class Registry(Generic[T]):
 
         return wrap
 
+    def register_class(self, name: str) -> Callable[[T], T]:
+        """Class decorator: register the class under ``name`` and set its ``name`` attribute to it."""
+
+        def wrap(cls: T) -> T:
+            self.add(name, cls)
+            cls.name = name
+            return cls
+
+        return wrap
+
     def add(self, name: str, entry: T, **meta) -> None:
         if not isinstance(name, str) or not name:
             raise ConfigError(f"a {self.kind} needs a non-empty string name (got {name!r})")

@@ -31,13 +31,7 @@ CONSTRAINTS: Registry[type[Constraint]] = Registry("constraint", _builtin_module
 
 def register_constraint(name: str):
     """Class decorator registering a :class:`Constraint` under its YAML ``name``; a second registration fails."""
-
-    def wrap(cls: type[Constraint]) -> type[Constraint]:
-        CONSTRAINTS.add(name, cls)
-        cls.name = name
-        return cls
-
-    return wrap
+    return CONSTRAINTS.register_class(name)
 
 
 def constraint_names() -> list[str]:

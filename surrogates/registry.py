@@ -16,13 +16,7 @@ SURROGATES: Registry[Callable[..., Surrogate]] = Registry(
 
 def register_surrogate(name: str):
     """Class decorator: register a :class:`Surrogate` factory under ``name``; a second registration fails."""
-
-    def wrap(cls):
-        SURROGATES.add(name, cls)
-        cls.name = name
-        return cls
-
-    return wrap
+    return SURROGATES.register_class(name)
 
 
 def surrogate_names() -> list[str]:

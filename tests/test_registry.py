@@ -38,3 +38,13 @@ def test_builtins_are_imported_lazily():
     assert "json.tool" not in sys.modules
     reg.names()
     assert "json.tool" in sys.modules
+
+
+def test_register_class_sets_the_name():
+    reg: Registry = Registry("kind")
+
+    @reg.register_class("nice")
+    class Thing:
+        pass
+
+    assert Thing.name == "nice" and reg.get("nice") is Thing
