@@ -16,7 +16,6 @@ import argparse
 import json
 import platform
 import sys
-import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -64,6 +63,26 @@ def euler_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
 FIELDS = ["U", "p", "T"]
 
 
+def _segments(root: Path) -> list[Path]:
+    return sorted(root.glob("segment-*"), key=lambda q: int(q.name.split("-")[1]))
+
+
+def _written_progress(segments: list[Path]) -> tuple[int, float]:
+    """Iterations and wall seconds up to each segment's last complete written solution, summed.
+
+    A segment's wall time is derived from the files: from writing its case (``system/controlDict``)
+    to writing that solution, so a segment killed with the session needs no bookkeeping of its own.
+    """
+    its, wall = 0, 0.0
+    for seg in segments:
+        for t, folder in reversed(time_dirs(seg)):
+            if t > 0 and all((folder / n).is_file() for n in FIELDS):
+                its += int(t)
+                wall += folder.stat().st_mtime - (seg / "system" / "controlDict").stat().st_mtime
+                break
+    return its, wall
+
+
 def segmented_run(mesh, ctl: SolverControls, key: str, init: dict | None) -> CFDResult:
     """``run_cfd`` that survives the end of a session: the case lives in runs/bench-cfd-cases/KEY/segment-N.
 
@@ -73,30 +92,17 @@ def segmented_run(mesh, ctl: SolverControls, key: str, init: dict | None) -> CFD
     """
     root = ROOT / "runs" / "bench-cfd-cases" / key
     root.mkdir(parents=True, exist_ok=True)
-    done_its, done_wall, segments = 0, 0.0, sorted(root.glob("segment-*"), key=lambda p: int(p.name.split("-")[1]))
-    for seg in segments:
+    segments = _segments(root)
+    done_its, done_wall = _written_progress(segments)
+    for seg in reversed(segments):  # the newest segment with a readable solution
         last = latest_fields(seg, FIELDS, mesh.n_cells)
         if last is not None:
             init = last[1]
-            done_its += int(last[0])
-            meta = seg / "wall_s"
-            done_wall += float(meta.read_text()) if meta.exists() else 0.0
-    seg = root / f"segment-{len(segments)}"
+            break
     if segments:
         print(f"{key}: resuming after {done_its} iterations in {len(segments)} segment(s)", flush=True)
-    t0 = time.perf_counter()
-    stop = threading.Event()
-
-    def heartbeat():
-        while not stop.wait(60):
-            (seg / "wall_s").write_text(f"{time.perf_counter() - t0:.1f}\n") if seg.exists() else None
-
-    threading.Thread(target=heartbeat, daemon=True).start()
-    try:
-        r = run_cfd(mesh, EulerConditions(), ctl, case_dir=seg, keep_case="on_failure", initial_fields=init,
-                    return_fields=True)  # fmt: skip
-    finally:
-        stop.set()
+    r = run_cfd(mesh, EulerConditions(), ctl, case_dir=root / f"segment-{len(segments)}", keep_case="on_failure",
+                initial_fields=init, return_fields=True)  # fmt: skip
     r.iterations += done_its
     r.wall_time += done_wall
     if segments:
@@ -110,17 +116,13 @@ def unfinished_runs(store: ResultStore) -> str:
     for root in sorted((ROOT / "runs" / "bench-cfd-cases").glob("*")):
         if store.get(root.name) is not None:
             continue
-        its, cd = 0, float("nan")
-        segments = sorted(root.glob("segment-*"), key=lambda q: int(q.name.split("-")[1]))
-        for i, seg in enumerate(segments):
-            hist = read_force_coefficients(seg) if (seg / "postProcessing").exists() else {}
-            if i < len(segments) - 1:  # the next segment restarted from this one's last written time
-                times = [t for t, _ in time_dirs(seg) if t > 0]
-                its += int(max(times)) if times else 0
-            elif len(hist.get("Cd", [])):
-                its, cd = its + len(hist["Cd"]), float(hist["Cd"][-1])
-        lines.append(f"- `{root.name}`: not converged yet; {its} iterations so far, Cd {cd:.5f} at the last one "
-                     "(the run continues from its last written solution when the command is rerun).")
+        segments = _segments(root)
+        its, _ = _written_progress(segments[:-1])  # the last segment restarted from these
+        hist = read_force_coefficients(segments[-1]) if segments and (segments[-1] / "postProcessing").exists() else {}
+        cd = hist.get("Cd", [])
+        its += len(cd)
+        lines.append(f"- `{root.name}`: not converged yet; {its} iterations so far, Cd {cd[-1] if len(cd) else float('nan'):.5f} "
+                     "at the last one (the run continues from its last written solution when the command is rerun).")  # fmt: skip
     return ("\nIn progress:\n\n" + "\n".join(lines) + "\n") if lines else ""
 
 
@@ -146,10 +148,9 @@ def sequenced_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
                 tmp.replace(npz)
             return r
 
-        if not npz.exists() and store.get(key) is not None and store.get(key).ok:
-            store.put(key + "-without-fields", store.get(key))  # the next mesh needs the fields: rerun
-            r = run()
-            store.put(key, r)
+        prior = store.get(key)
+        if not npz.exists() and prior is not None and prior.ok:
+            store.put(key, run())  # a cached result without its saved fields: the next mesh needs them
         r = cached(store, key, run)
         rows.append({"mesh": name, "cells": mesh.n_cells, "start": f"mapped from {prev_name}" if prev_name else "uniform",
                      "status": r.status.value, "iterations": r.iterations, "wall_s": round(r.wall_time, 1),

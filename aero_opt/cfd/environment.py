@@ -61,7 +61,6 @@ def run_openfoam(args: list[str], case: Path, timeout: float = 3600.0) -> str:
     return proc.stdout
 
 
-
 def with_parent_death_signal(cmd: list[str]) -> list[str]:
     """``cmd`` wrapped so that Linux kills it when the process that started it dies.
 
