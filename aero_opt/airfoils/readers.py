@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from aero_opt.airfoils.airfoil import Airfoil
-from aero_opt.airfoils.validation import check_points, self_intersections
+from aero_opt.airfoils.validation import check_outline, check_points
 from aero_opt.errors import GeometryError
 
 _SPLIT = re.compile(r"[,\s;]+")
@@ -100,15 +100,8 @@ def read_dat(path: str | Path, stop_at_text: bool = False) -> Airfoil:
 
 def _check_crossing(path: Path, coords: np.ndarray, line_of: np.ndarray) -> None:
     closed = np.allclose(coords[0], coords[-1], rtol=0, atol=1e-12)
-    loop = coords[:-1] if closed else coords
-    hits = self_intersections(loop)
-    if hits:
-        i, j = hits[0]
-        raise GeometryError(
-            f"{path}:{line_of[j]}: the outline intersects itself: segment from line {line_of[j]} "
-            f"({loop[j, 0]:.6g}, {loop[j, 1]:.6g}) crosses segment from line {line_of[i]} "
-            f"({loop[i, 0]:.6g}, {loop[i, 1]:.6g})"
-        )
+    n = len(coords) - 1 if closed else len(coords)
+    check_outline(coords[:n], source=str(path), line_of=line_of[:n])
 
 
 def _lednicer(

@@ -69,12 +69,20 @@ def self_intersections(loop: np.ndarray) -> list[tuple[int, int]]:
     return hits
 
 
-def check_outline(loop: np.ndarray, source: str) -> None:
-    """Reject a self-intersecting closed outline."""
+def check_outline(loop: np.ndarray, source: str, line_of: np.ndarray | None = None) -> None:
+    """Reject a self-intersecting closed outline ``loop`` (n, 2).
+
+    ``line_of`` (n,), when given, holds the file line of every point, so the error names the
+    lines of the two crossing segments instead of their indices.
+    """
     hits = self_intersections(loop)
-    if hits:
-        i, j = hits[0]
-        raise GeometryError(
-            f"{source}: the outline intersects itself (segment {i} "
-            f"({loop[i, 0]:.6g}, {loop[i, 1]:.6g}) crosses segment {j} ({loop[j, 0]:.6g}, {loop[j, 1]:.6g}))"
-        )
+    if not hits:
+        return
+    i, j = hits[0]
+
+    def segment(k: int) -> str:
+        label = f"segment {k}" if line_of is None else f"segment from line {line_of[k]}"
+        return f"{label} ({loop[k, 0]:.6g}, {loop[k, 1]:.6g})"
+
+    where = source if line_of is None else f"{source}:{line_of[j]}"
+    raise GeometryError(f"{where}: the outline intersects itself: {segment(j)} crosses {segment(i)}")
