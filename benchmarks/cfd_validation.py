@@ -27,7 +27,7 @@ from aero_opt.cfd.foam_files import latest_fields, read_force_coefficients, time
 from aero_opt.cfd.conditions import EulerConditions, RansConditions, SolverControls
 from aero_opt.cfd.mapping import map_cell_fields
 from aero_opt.cfd.references import neuralfoil_polar
-from aero_opt.cfd.result import CFDResult
+from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.cfd.runner import run_cfd
 from aero_opt.cfd.store import ResultStore
 from aero_opt.mesh.templates import build_template
@@ -101,10 +101,17 @@ def segmented_run(mesh, ctl: SolverControls, key: str, init: dict | None) -> CFD
             break
     if segments:
         print(f"{key}: resuming after {done_its} iterations in {len(segments)} segment(s)", flush=True)
-    r = run_cfd(mesh, EulerConditions(), ctl, case_dir=root / f"segment-{len(segments)}", keep_case="on_failure",
+    # ctl.max_iter caps the iterations of all segments together (at least one stop-rule window more).
+    remaining = max(ctl.max_iter - done_its, ctl.window + 1)
+    seg_ctl = SolverControls(**{**ctl.__dict__, "max_iter": remaining, "min_iter": min(ctl.min_iter, remaining)})
+    r = run_cfd(mesh, EulerConditions(), seg_ctl, case_dir=root / f"segment-{len(segments)}", keep_case="on_failure",
                 initial_fields=init, return_fields=True)  # fmt: skip
     r.iterations += done_its
     r.wall_time += done_wall
+    cd = np.asarray(r.history.get("Cd", []), dtype=float)[-ctl.window :]
+    if r.status is CFDStatus.MAX_ITER and len(cd):
+        r.reason = (f"{r.reason}: over the last {len(cd):,} iterations Cd has mean {cd.mean():.5f} "
+                    f"and range {100 * np.ptp(cd) / abs(cd.mean()):.1f} % of it")  # fmt: skip
     if segments:
         r.reason = f"{r.reason} ({len(segments) + 1} segments)"
     return r
@@ -138,7 +145,9 @@ def sequenced_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
         key, npz = f"seq-euler-{name}", fields_dir / f"seq-euler-{name}.npz"
         init = map_cell_fields(prev_mesh, prev_fields, mesh) if prev_fields is not None else None
         base = EulerConditions.default_controls().__dict__
-        ctl = SolverControls(**{**base, "max_iter": 120_000, "wall_time": 4 * 3600.0})
+        # 70,000 iterations in all: the default mesh's uniform-start run was capped at 60,000; tm-a
+        # stopped settling (Cd range 5-7 % over every 9,000-iteration window from 45,000 to 60,000).
+        ctl = SolverControls(**{**base, "max_iter": 70_000, "wall_time": 4 * 3600.0})
 
         def run():
             r = segmented_run(mesh, ctl, key, init)
@@ -155,7 +164,7 @@ def sequenced_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
         rows.append({"mesh": name, "cells": mesh.n_cells, "start": f"mapped from {prev_name}" if prev_name else "uniform",
                      "status": r.status.value, "iterations": r.iterations, "wall_s": round(r.wall_time, 1),
                      "Cd": r.cd, "Cl": r.cl, "Cd_ref": CD_REF_EULER,
-                     "Cd_err_%": 100 * (r.cd - CD_REF_EULER) / CD_REF_EULER})  # fmt: skip
+                     "Cd_err_%": 100 * (r.cd - CD_REF_EULER) / CD_REF_EULER, "stop": r.reason})  # fmt: skip
         if not npz.exists():
             break
         prev_mesh, prev_name = mesh, name
@@ -229,7 +238,9 @@ def main() -> int:
           + table(data["euler"])
           + "\n### Grid-sequenced: each mesh starts from the previous mesh's converged solution, mapped\n\n"
           "Same stop rule; the start does not change the steady answer, only the iteration count.\n\n"
-          + table(data["sequenced"]) + in_progress
+          + table(data["sequenced"])
+          + "\nA run that did not settle gives, under `stop`, the mean and range of Cd over its last 9,000 "
+          "iterations: its last-iteration Cd is one sample of that band.\n" + in_progress
           + "\n## RANS k-omega SST, NACA 0012, Re 1e5, simpleFoam on `default`, vs NeuralFoil (xxxlarge)\n\n"
           "OpenFOAM is fully turbulent; NeuralFoil is trained on XFoil (free transition, Ncrit 9), so laminar runs "
           "and separation bubbles at Re 1e5 explain part of the difference.\n\n"
