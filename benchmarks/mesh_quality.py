@@ -6,13 +6,15 @@ decoded surface displacements, thin-plate spline). Models #1/#2 need a model tra
 (`use_reg: false`); pass it with --no-reg-model to add those rows. The real checkMesh runs on every
 model #4 mesh.
 
-Run: .venv/bin/python benchmarks/mesh_quality.py [--n 50] [--no-reg-model PATH]
+Run: .venv/bin/python benchmarks/mesh_quality.py [--n 50] [--no-reg-model PATH] [--noreg-am-iterations 8000]
+Every finished airfoil is cached in runs/bench-mesh-quality/, so an interrupted run resumes.
 Writes benchmarks/results/mesh_quality.{md,json}.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import platform
 import sys
@@ -25,6 +27,7 @@ from tqdm.auto import tqdm
 
 from aero_opt.airfoils import UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_split, resample
 from aero_opt.cfd.environment import openfoam_available
+from aero_opt.io_utils import atomic_write_text
 from aero_opt.mesh.checkmesh import run_checkmesh
 from aero_opt.mesh.quality import mesh_quality
 from aero_opt.representation import AutoDecoder, EncodeSettings
@@ -52,11 +55,54 @@ def rbf_morph(template, surface_new: np.ndarray) -> np.ndarray:
     return v
 
 
+def _train_command(path: str) -> str:
+    """The command that trains the checkpoint at ``path``, from the config stored in it."""
+    ck = torch.load(path, map_location="cpu", weights_only=False)
+    cfg = ck.get("config") or {}
+    return (f"{Path(path).relative_to(ROOT) if Path(path).is_relative_to(ROOT) else path}: {cfg.get('epochs', '?')} epochs, "
+            f"use_reg {cfg.get('use_reg', '?')}, lr_final_ratio {cfg.get('lr_final_ratio', 1.0)}")
+
+
+def _cache_path(args) -> Path:
+    """One JSONL file per benchmark setting: a line per finished airfoil, so an interrupted run resumes."""
+    stamp = json.dumps({"model": args.model, "noreg": args.no_reg_model, "steps": args.steps,
+                        "am_noreg": args.noreg_am_iterations,
+                        "mtimes": [Path(m).stat().st_mtime for m in (args.model, args.no_reg_model) if m]})  # fmt: skip
+    return ROOT / "runs" / "bench-mesh-quality" / f"{hashlib.sha1(stamp.encode()).hexdigest()[:16]}.jsonl"
+
+
+def measure_airfoil(spec: str, models: dict, steps: int, noreg_am: int) -> dict:
+    """The eight metrics of every row for one airfoil, and the real checkMesh verdict of model #4."""
+    template = models["reg"].template
+    foil = naca(spec[5:], 801) if spec.startswith("naca:") else load_airfoil(spec)
+    pts = resample(foil, 101).coords[:-1]
+    rows, mesh_ok = {}, None
+    for key, model in models.items():
+        enc = model.encode(pts, EncodeSettings(steps=steps, init="nearest", post="none"))
+        raw = torch.tensor(enc.mesh.vertices[None], dtype=torch.float32)
+        with torch.no_grad():
+            variants = {"no AM": raw[0].double().numpy(),
+                        "AM layer (240 Jacobi steps)": model.post_layer("am")(raw)[0].double().numpy()}  # fmt: skip
+            if key == "reg":
+                variants["exact energy solve"] = model.post_layer("exact")(raw)[0].double().numpy()
+                variants["RBF morphing baseline"] = rbf_morph(template, enc.mesh.surface_points())
+            elif noreg_am != 240:
+                variants[f"AM layer ({noreg_am} Jacobi steps)"] = model.post_layer("am", noreg_am)(raw)[0].double().numpy()
+        for name, v in variants.items():
+            mesh = template.with_vertices(v)
+            rows[f"{'L_reg' if key == 'reg' else 'no L_reg'}, {name}"] = mesh_quality(mesh).to_dict()
+            if key == "reg" and name.startswith("AM layer") and openfoam_available():
+                mesh_ok = bool(run_checkmesh(mesh).mesh_ok)
+    return {"spec": spec, "rows": rows, "mesh_ok": mesh_ok}
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=50, help="airfoils per family (NACA and non-NACA)")
     ap.add_argument("--model", default=str(ROOT / "aero_opt/representation/weights/default.pt"))
     ap.add_argument("--no-reg-model", default=None)
+    ap.add_argument("--noreg-am-iterations", type=int, default=8000,
+                    help="AM iterations for the model trained without L_reg (paper model #2: over 8,000)")
     ap.add_argument("--steps", type=int, default=800)
     args = ap.parse_args()
     torch.set_num_threads(1)
@@ -66,28 +112,31 @@ def main() -> int:
     template = models["reg"].template
     _, test = paper_split(seed=0)
     specs = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]]}
+    cache = _cache_path(args)
+    cache.parent.mkdir(parents=True, exist_ok=True)
+    done = {}
+    if cache.is_file():
+        for line in cache.read_text().splitlines():
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:  # a line cut by a kill: measured again
+                continue
+            done[rec["spec"]] = rec
     acc: dict[tuple[str, str], list[dict]] = {}
     checkmesh_ok = checkmesh_total = 0
-    for fam, names in specs.items():
-        for spec in tqdm(names, desc=fam):
-            foil = naca(spec[5:], 801) if spec.startswith("naca:") else load_airfoil(spec)
-            pts = resample(foil, 101).coords[:-1]
-            for key, model in models.items():
-                enc = model.encode(pts, EncodeSettings(steps=args.steps, init="nearest", post="none"))
-                raw = torch.tensor(enc.mesh.vertices[None], dtype=torch.float32)
-                with torch.no_grad():
-                    variants = {"no AM": raw[0].double().numpy(),
-                                "AM layer (240 Jacobi steps)": model.post_layer("am")(raw)[0].double().numpy()}  # fmt: skip
-                    if key == "reg":
-                        variants["exact energy solve"] = model.post_layer("exact")(raw)[0].double().numpy()
-                        variants["RBF morphing baseline"] = rbf_morph(template, enc.mesh.surface_points())
-                for name, v in variants.items():
-                    mesh = template.with_vertices(v)
-                    q = mesh_quality(mesh).to_dict()
-                    acc.setdefault((fam, f"{'L_reg' if key == 'reg' else 'no L_reg'}, {name}"), []).append(q)
-                    if key == "reg" and name.startswith("AM layer") and openfoam_available():
-                        checkmesh_total += 1
-                        checkmesh_ok += int(run_checkmesh(mesh).mesh_ok)
+    with open(cache, "a") as log:
+        for fam, names in specs.items():
+            for spec in tqdm(names, desc=fam):
+                rec = done.get(spec)
+                if rec is None:
+                    rec = measure_airfoil(spec, models, args.steps, args.noreg_am_iterations)
+                    log.write(json.dumps(rec) + "\n")
+                    log.flush()
+                for name, q in rec["rows"].items():
+                    acc.setdefault((fam, name), []).append(q)
+                if rec["mesh_ok"] is not None:
+                    checkmesh_total += 1
+                    checkmesh_ok += int(rec["mesh_ok"])
     tq = mesh_quality(template).to_dict()
     rows = [{"airfoils": "NACA 0012", "model": "template", **{m: tq[m] for m in METRICS}}]
     for (fam, name), qs in acc.items():
@@ -98,14 +147,17 @@ def main() -> int:
                       + ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for r in rows])  # fmt: skip
     machine = f"{platform.machine()}, 2 cores, Python {platform.python_version()}"
     noreg = f" --no-reg-model {args.no_reg_model}" if args.no_reg_model else ""
-    md = (f"# Decoded-mesh quality (paper IV.C.1, Table 2)\n\nCommand: `.venv/bin/python benchmarks/mesh_quality.py --n {args.n}{noreg}`"
-          " (the no-L_reg model: `aero-opt train aero_opt/representation/configs/no-reg.yaml --out runs/train-noreg --epochs 10`); "
-          f"template `{template.name}`; {args.n} NACA test + {args.n} UIUC airfoils at 100 points; machine: {machine}.\n\n"
-          + table + f"\n\nReal checkMesh on the AM-layer meshes: {checkmesh_ok} of {checkmesh_total} say \"Mesh OK\".\n")  # fmt: skip
+    trained = "; ".join(_train_command(m) for m in (args.model, args.no_reg_model) if m)
+    md = (f"# Decoded-mesh quality (paper IV.C.1, Table 2)\n\nCommand: `.venv/bin/python benchmarks/mesh_quality.py --n {args.n}{noreg}`; "
+          f"models: {trained}; template `{template.name}`; {args.n} NACA test + {args.n} UIUC airfoils at 100 points, "
+          f"{args.steps} encoding steps; machine: {machine}.\n\n"
+          "Paper rows: #1 = no L_reg, no AM; #2 = no L_reg, AM layer (paper: over 8,000 iterations); "
+          "#3 = L_reg, no AM; #4 = L_reg, AM layer (240 iterations, the default).\n\n"
+          + table + f"\n\nReal checkMesh on the model #4 meshes: {checkmesh_ok} of {checkmesh_total} say \"Mesh OK\".\n")  # fmt: skip
     out = ROOT / "benchmarks" / "results"
-    (out / "mesh_quality.md").write_text(md)
-    (out / "mesh_quality.json").write_text(json.dumps({"machine": machine, "rows": rows, "checkmesh_ok": checkmesh_ok,
-                                                       "checkmesh_total": checkmesh_total}, indent=2) + "\n")  # fmt: skip
+    atomic_write_text(out / "mesh_quality.md", md)
+    atomic_write_text(out / "mesh_quality.json", json.dumps({"machine": machine, "rows": rows, "checkmesh_ok": checkmesh_ok,
+                                                             "checkmesh_total": checkmesh_total}, indent=2) + "\n")  # fmt: skip
     print(md)
     return 0
 
