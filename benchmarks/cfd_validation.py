@@ -1,6 +1,6 @@
 """OpenFOAM validation: Euler (ADODG case 1) with mesh refinement, RANS vs NeuralFoil, parallel throughput.
 
-Run: .venv/bin/python benchmarks/cfd_validation.py [--only euler|sequenced|rans|parallel] [--skip-tm-a]
+Run: .venv/bin/python benchmarks/cfd_validation.py [--only euler|sequenced|decoded|rans|parallel] [--skip-tm-a]
 Finished runs are cached in runs/bench-cfd.sqlite (their final fields in runs/bench-cfd-fields/), so an
 interrupted run resumes.
 
@@ -83,6 +83,16 @@ def _written_progress(segments: list[Path]) -> tuple[int, float]:
     return its, wall
 
 
+def with_window_stats(r: CFDResult, window: int) -> CFDResult:
+    """Append Cd's mean and range over the last ``window`` iterations to ``r.reason`` (the stored
+    result keeps no force history)."""
+    cd = np.asarray(r.history.get("Cd", []), dtype=float)[-window:]
+    if len(cd):
+        r.reason = (f"{r.reason}: over the last {len(cd):,} iterations Cd has mean {cd.mean():.5f} "
+                    f"and range {100 * np.ptp(cd) / abs(cd.mean()):.2f} % of it")  # fmt: skip
+    return r
+
+
 def segmented_run(mesh, ctl: SolverControls, key: str, init: dict | None) -> CFDResult:
     """``run_cfd`` that survives the end of a session: the case lives in runs/bench-cfd-cases/KEY/segment-N.
 
@@ -108,10 +118,8 @@ def segmented_run(mesh, ctl: SolverControls, key: str, init: dict | None) -> CFD
                 initial_fields=init, return_fields=True)  # fmt: skip
     r.iterations += done_its
     r.wall_time += done_wall
-    cd = np.asarray(r.history.get("Cd", []), dtype=float)[-ctl.window :]
-    if r.status is CFDStatus.MAX_ITER and len(cd):
-        r.reason = (f"{r.reason}: over the last {len(cd):,} iterations Cd has mean {cd.mean():.5f} "
-                    f"and range {100 * np.ptp(cd) / abs(cd.mean()):.1f} % of it")  # fmt: skip
+    if r.status is CFDStatus.MAX_ITER:
+        with_window_stats(r, ctl.window)
     if segments:
         r.reason = f"{r.reason} ({len(segments) + 1} segments)"
     return r
@@ -172,6 +180,36 @@ def sequenced_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
     return rows
 
 
+DECODED = ("naca:0012", "uiuc:clarky", "uiuc:rae2822", "naca:4412")
+
+
+def decoded_rows(store: ResultStore) -> list[dict]:
+    """Euler from uniform flow on meshes decoded by the shipped auto-decoder on ``coarse`` (200 random
+    surface points encoded, AM layer), next to the ``coarse`` template itself: same controls, same stop rule."""
+    import torch
+
+    from aero_opt.airfoils import load_airfoil
+    from aero_opt.airfoils.sampling import random_points
+    from aero_opt.representation import AutoDecoder, EncodeSettings
+
+    torch.set_num_threads(1)
+    model = AutoDecoder.load(ROOT / "aero_opt/representation/weights/default.pt", template="coarse", device="cpu")
+    ctl = EulerConditions.default_controls()
+    rows = []
+    for spec in ("template", *DECODED):
+        if spec == "template":
+            mesh = model.template
+        else:
+            enc = model.encode(random_points(load_airfoil(spec), 200, seed=0), EncodeSettings(init="nearest"))
+            mesh = enc.mesh
+        run = lambda: with_window_stats(run_cfd(mesh, EulerConditions(), ctl, keep_case="never"), ctl.window)  # noqa: E731
+        r = cached(store, f"decoded-euler-{spec}", run)
+        rows.append({"mesh": "coarse template (NACA 0012)" if spec == "template" else f"{spec}, decoded",
+                     "status": r.status.value, "iterations": r.iterations, "wall_s": round(r.wall_time, 1),
+                     "Cd": r.cd, "Cl": r.cl, "stop": r.reason})  # fmt: skip
+    return rows
+
+
 def rans_rows(store: ResultStore) -> list[dict]:
     mesh = build_template("default")
     ref = neuralfoil_polar(naca("0012", 201).coords, 1e5, [0.0, 4.0, 8.0])
@@ -213,19 +251,21 @@ def table(rows: list[dict]) -> str:
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--only", choices=("euler", "sequenced", "rans", "parallel"))
+    ap.add_argument("--only", choices=("euler", "sequenced", "decoded", "rans", "parallel"))
     ap.add_argument("--skip-tm-a", action="store_true")
     args = ap.parse_args()
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
     previous = json.loads((out / "cfd_validation.json").read_text()) if (out / "cfd_validation.json").exists() else {}
-    data = {k: previous.get(k, []) for k in ("euler", "sequenced", "rans", "parallel")}
+    data = {k: previous.get(k, []) for k in ("euler", "sequenced", "decoded", "rans", "parallel")}
     with ResultStore(ROOT / "runs" / "bench-cfd.sqlite") as store:
         if args.only in (None, "euler"):
             data["euler"] = euler_rows(store, args.skip_tm_a)
         if args.only in (None, "sequenced"):
             data["sequenced"] = sequenced_rows(store, args.skip_tm_a)
         in_progress = unfinished_runs(store)
+        if args.only in (None, "decoded"):
+            data["decoded"] = decoded_rows(store)
         if args.only in (None, "rans"):
             data["rans"] = rans_rows(store)
     if args.only in (None, "parallel"):
@@ -241,6 +281,10 @@ def main() -> int:
           + table(data["sequenced"])
           + "\nA run that did not settle gives, under `stop`, the mean and range of Cd over its last 9,000 "
           "iterations: its last-iteration Cd is one sample of that band.\n" + in_progress
+          + "\n### Decoded meshes: the same Euler case from uniform flow on meshes decoded by the latent representation\n\n"
+          "The shipped auto-decoder (trained on `default`) encodes 200 random surface points of each airfoil and decodes "
+          "on `coarse` (Eq. 19, AM layer), as the CFD dataset does. Same controls and stop rule as the template row.\n\n"
+          + table(data["decoded"])
           + "\n## RANS k-omega SST, NACA 0012, Re 1e5, simpleFoam on `default`, vs NeuralFoil (xxxlarge)\n\n"
           "OpenFOAM is fully turbulent; NeuralFoil is trained on XFoil (free transition, Ncrit 9), so laminar runs "
           "and separation bubbles at Re 1e5 explain part of the difference.\n\n"
