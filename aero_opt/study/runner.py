@@ -13,6 +13,7 @@ import dataclasses
 import json
 import re
 import shutil
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -188,8 +189,11 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
            "constraints": result.constraints, "message": result.message,
            "cd_cfd_initial": None, "cd_cfd_optimized": None, "cfd": {}}  # fmt: skip
     if cfg.verify == "openfoam":
-        r0 = _verify(ctx, _decoded_mesh(ctx, z0), folder / "cfd-initial.json")
-        r1 = _verify(ctx, mesh1, folder / "cfd-optimized.json")
+        # The two runs are independent subprocesses: with 2 workers they run side by side.
+        with ThreadPoolExecutor(max(1, min(2, cfg.verify_workers))) as pool:
+            f0 = pool.submit(_verify, ctx, _decoded_mesh(ctx, z0), folder / "cfd-initial.json")
+            f1 = pool.submit(_verify, ctx, mesh1, folder / "cfd-optimized.json")
+            r0, r1 = f0.result(), f1.result()
         row["cfd"] = {"initial": r0.summary(), "optimized": r1.summary()}
         row["cd_cfd_initial"] = r0.cd if r0.ok else None
         row["cd_cfd_optimized"] = r1.cd if r1.ok else None
@@ -248,7 +252,8 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
     if final.exists() and not force:
         raise ConfigError(f"{final} already exists; remove it or pass --force to overwrite it")
     ctx = prepare(cfg)
-    stamp = json.dumps(dataclasses.asdict(cfg), sort_keys=True, default=str)
+    settings = {k: v for k, v in dataclasses.asdict(cfg).items() if k != "verify_workers"}  # resources, not results
+    stamp = json.dumps(settings, sort_keys=True, default=str)
     marker = work / "study.json"
     if work.exists() and marker.is_file() and marker.read_text() != stamp:
         raise ConfigError(f"{work} holds an interrupted run of another configuration; remove it to start afresh")

@@ -44,6 +44,7 @@ class StudyConfig:
     latent_weight: float = 0.0
     verify: str = "none"
     verify_controls: dict = field(default_factory=dict)
+    verify_workers: int = 2
     device: str = "auto"
     threads: int = 1
     seed: int = 0
@@ -216,13 +217,16 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     _expect(_is_num(lw) and lw >= 0, f"{w}latent_weight", "a non-negative number", lw)
     verify = raw.get("verify", "none")
     if isinstance(verify, dict):
-        bad = sorted(set(verify) - {"solver", "controls"})
+        bad = sorted(set(verify) - {"solver", "controls", "workers"})
         if bad:
-            raise ConfigError(f"{w}verify: unknown key(s) {bad}; expected some of ['controls', 'solver']")
+            raise ConfigError(f"{w}verify: unknown key(s) {bad}; expected some of ['controls', 'solver', 'workers']")
         vcontrols = verify.get("controls", {}) or {}
+        vworkers = verify.get("workers", 2)
         verify = verify.get("solver", "openfoam")
     else:
-        vcontrols = {}
+        vcontrols, vworkers = {}, 2
+    _expect(isinstance(vworkers, int) and not isinstance(vworkers, bool) and vworkers >= 1, f"{w}verify.workers",
+            "a positive integer (CFD runs at once: the initial and the optimised shape)", vworkers)  # fmt: skip
     _expect(verify in ("none", "openfoam"), f"{w}verify", "none or openfoam", verify)
     _expect(isinstance(vcontrols, dict), f"{w}verify.controls", "a mapping of solver controls", vcontrols)
     from aero_opt.cfd.conditions import SolverControls
@@ -240,7 +244,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     return StudyConfig(name=name, initial=tuple(initial), out=raw["out"], points=points, model=model, template=template,
                        surrogate=sname, surrogate_options=dict(sopts), conditions=dict(cond), objective=objective,
                        constraints=tuple(cons), optimizer=dict(opt), latent_weight=float(lw), verify=verify,
-                       verify_controls=dict(vcontrols), device=device, threads=threads, seed=seed,
+                       verify_controls=dict(vcontrols), verify_workers=vworkers, device=device, threads=threads, seed=seed,
                        source=source)  # fmt: skip
 
 

@@ -139,3 +139,48 @@ def test_fast_shipped_studies_run_with_few_iterations(path, tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["iterations"] == 5 and np.isfinite(s["cd_optimized"])
     assert (out / "optimized.dat").is_file() and (out / "mesh" / "mesh.vtu").is_file()
+
+
+@pytest.mark.slow
+def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_checkpoint, openfoam, monkeypatch):
+    """verify: openfoam runs the real solver on the initial and the optimised mesh, two at once."""
+    import threading
+    import time
+
+    from aero_opt.study import runner
+    from aero_opt.study.runner import run_study
+
+    real, active, peak = runner._verify, {"n": 0}, {"n": 0}
+    lock = threading.Lock()
+
+    def counted(*args):
+        with lock:
+            active["n"] += 1
+            peak["n"] = max(peak["n"], active["n"])
+        time.sleep(0.5)  # both submitted before either finishes
+        try:
+            return real(*args)
+        finally:
+            with lock:
+                active["n"] -= 1
+
+    monkeypatch.setattr(runner, "_verify", counted)
+    controls = {"max_iter": 1500, "min_iter": 1500, "window": 500, "cd_tol": 1e-12}
+    raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "controls": controls, "workers": 2})
+    raw["optimizer"]["max_iter"] = 10
+    out = run_study(parse_study(raw, "test"), progress=False)
+    s = json.loads((out / "summary.json").read_text())
+    assert peak["n"] == 2
+    for k in ("initial", "optimized"):
+        c = s["cfd"][k]
+        assert c["status"] == "max_iter" and c["iterations"] == 1500, c
+        assert 0.01 < s[f"cd_cfd_{k}"] < 0.2
+    assert (out / "cfd-initial.json").is_file() and (out / "cfd-optimized.json").is_file()
+    assert "Cd (OpenFOAM)" in (out / "summary.md").read_text()
+
+
+def test_verify_workers_must_be_a_positive_integer(tmp_path, gcnn_checkpoint):
+    raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "workers": 0})
+    with pytest.raises(ConfigError, match=r"verify.workers: expected a positive integer"):
+        parse_study(raw, "test")
+    assert parse_study(_study(tmp_path, gcnn_checkpoint), "test").verify_workers == 2
