@@ -7,7 +7,8 @@ decoded surface displacements, thin-plate spline). Models #1/#2 need a model tra
 model #4 mesh.
 
 Run: .venv/bin/python benchmarks/mesh_quality.py [--n 50] [--no-reg-model PATH] [--noreg-am-iterations 8000]
-Every finished airfoil is cached in runs/bench-mesh-quality/, so an interrupted run resumes.
+Every finished airfoil is cached in runs/bench-mesh-quality/, so an interrupted run resumes; a second process
+with --reverse shares the work.
 Writes benchmarks/results/mesh_quality.{md,json}.
 """
 
@@ -71,6 +72,18 @@ def _cache_path(args) -> Path:
     return ROOT / "runs" / "bench-mesh-quality" / f"{hashlib.sha1(stamp.encode()).hexdigest()[:16]}.jsonl"
 
 
+def _read_cache(cache: Path) -> dict[str, dict]:
+    records = {}
+    if cache.is_file():
+        for line in cache.read_text().splitlines():
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:  # a line cut by a kill: measured again
+                continue
+            records[rec["spec"]] = rec
+    return records
+
+
 def measure_airfoil(spec: str, models: dict, steps: int, noreg_am: int) -> dict:
     """The eight metrics of every row for one airfoil, and the real checkMesh verdict of model #4."""
     template = models["reg"].template
@@ -104,6 +117,8 @@ def main() -> int:
     ap.add_argument("--noreg-am-iterations", type=int, default=8000,
                     help="AM iterations for the model trained without L_reg (paper model #2: over 8,000)")
     ap.add_argument("--steps", type=int, default=800)
+    ap.add_argument("--reverse", action="store_true",
+                    help="take the airfoils from the end: a second process shares the work (and the cache)")
     args = ap.parse_args()
     torch.set_num_threads(1)
     models = {"reg": AutoDecoder.load(args.model, device="cpu")}
@@ -114,29 +129,27 @@ def main() -> int:
     specs = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]]}
     cache = _cache_path(args)
     cache.parent.mkdir(parents=True, exist_ok=True)
-    done = {}
-    if cache.is_file():
-        for line in cache.read_text().splitlines():
-            try:
-                rec = json.loads(line)
-            except json.JSONDecodeError:  # a line cut by a kill: measured again
-                continue
-            done[rec["spec"]] = rec
+    order = [(fam, spec) for fam, names in specs.items() for spec in names]
+    if args.reverse:
+        order.reverse()
+    records: dict[str, dict] = {}
+    with open(cache, "a") as log:
+        for fam, spec in tqdm(order, desc="airfoils"):
+            records.update(_read_cache(cache))  # another process (--reverse) may have done it meanwhile
+            if spec not in records:
+                records[spec] = measure_airfoil(spec, models, args.steps, args.noreg_am_iterations)
+                log.write(json.dumps(records[spec]) + "\n")
+                log.flush()
     acc: dict[tuple[str, str], list[dict]] = {}
     checkmesh_ok = checkmesh_total = 0
-    with open(cache, "a") as log:
-        for fam, names in specs.items():
-            for spec in tqdm(names, desc=fam):
-                rec = done.get(spec)
-                if rec is None:
-                    rec = measure_airfoil(spec, models, args.steps, args.noreg_am_iterations)
-                    log.write(json.dumps(rec) + "\n")
-                    log.flush()
-                for name, q in rec["rows"].items():
-                    acc.setdefault((fam, name), []).append(q)
-                if rec["mesh_ok"] is not None:
-                    checkmesh_total += 1
-                    checkmesh_ok += int(rec["mesh_ok"])
+    for fam, names in specs.items():
+        for spec in names:
+            rec = records[spec]
+            for name, q in rec["rows"].items():
+                acc.setdefault((fam, name), []).append(q)
+            if rec["mesh_ok"] is not None:
+                checkmesh_total += 1
+                checkmesh_ok += int(rec["mesh_ok"])
     tq = mesh_quality(template).to_dict()
     rows = [{"airfoils": "NACA 0012", "model": "template", **{m: tq[m] for m in METRICS}}]
     for (fam, name), qs in acc.items():
