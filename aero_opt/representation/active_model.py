@@ -41,6 +41,24 @@ def _to_torch_sparse(m: sp.spmatrix, dtype, device) -> Tensor:
     return t.coalesce().to_sparse_csr()  # CSR products are about 15x faster than COO here (measured)
 
 
+class _SparseMatmul(torch.autograd.Function):
+    """``a @ x`` for a constant sparse ``a`` with the backward ``a^T @ g`` written out.
+
+    torch's own backward of a CSR product is about 170x slower than the product here (measured:
+    240 AM steps took 40 s backward against 0.23 s forward), so the AM layer would be unusable in
+    a gradient pipeline without this.
+    """
+
+    @staticmethod
+    def forward(ctx, a: Tensor, a_t: Tensor, x: Tensor) -> Tensor:  # noqa: D401 - autograd API
+        ctx.a_t = a_t
+        return a @ x
+
+    @staticmethod
+    def backward(ctx, grad: Tensor):
+        return None, None, ctx.a_t @ grad
+
+
 def _split(mesh: Mesh, k: RegularisationMatrix) -> tuple[np.ndarray, np.ndarray, sp.csr_matrix, sp.csr_matrix]:
     com = com_vertices(mesh)
     free = np.zeros(2 * mesh.n_vertices, bool)
@@ -83,8 +101,9 @@ class ActiveModelLayer(nn.Module):
         self.register_buffer("lam_vec", torch.as_tensor(lam_vec, dtype=dtype).unsqueeze(1))
         self.register_buffer("m_idx", torch.as_tensor(m_idx))
         self.register_buffer("f_idx", torch.as_tensor(f_idx))
-        self._a_mm = _to_torch_sparse(a_mm, dtype, None)
+        self._a_mm = _to_torch_sparse(a_mm, dtype, None)  # symmetric: its own transpose
         self._a_mf = _to_torch_sparse(a_mf, dtype, None)
+        self._a_mf_t = _to_torch_sparse(a_mf.T.tocsr(), dtype, None)
 
     def _apply_inverse(self, x: Tensor) -> Tensor:
         # (A + L)^-1 x ~ sum_n (-L^-1 A)^n L^-1 x
@@ -92,19 +111,20 @@ class ActiveModelLayer(nn.Module):
         term = x / lam
         acc = term
         for _ in range(self.neumann_terms - 1):
-            term = -(self._a_mm @ term) / lam
+            term = -_SparseMatmul.apply(self._a_mm, self._a_mm, term) / lam
             acc = acc + term
         return acc
 
     def forward(self, vertices: Tensor) -> Tensor:
         b, n, _ = vertices.shape
-        a_mm, a_mf = self._a_mm.to(vertices.device, vertices.dtype), self._a_mf.to(vertices.device, vertices.dtype)
-        self._a_mm, self._a_mf = a_mm, a_mf
+        to = dict(device=vertices.device, dtype=vertices.dtype)
+        self._a_mm, self._a_mf, self._a_mf_t = self._a_mm.to(**to), self._a_mf.to(**to), self._a_mf_t.to(**to)
+        a_mm = self._a_mm
         flat = vertices.reshape(b, 2 * n).T  # (2N, B)
         vm, vf = flat[self.m_idx], flat[self.f_idx]
-        rhs_fixed = a_mf @ vf
+        rhs_fixed = _SparseMatmul.apply(self._a_mf, self._a_mf_t, vf)
         for _ in range(self.iterations):
-            vm = vm - self._apply_inverse(a_mm @ vm + rhs_fixed)
+            vm = vm - self._apply_inverse(_SparseMatmul.apply(a_mm, a_mm, vm) + rhs_fixed)
         out = flat.index_copy(0, self.m_idx, vm)
         return out.T.reshape(b, n, 2)
 
@@ -132,12 +152,13 @@ class ExactEnergySolve(nn.Module):
         self.register_buffer("m_idx", torch.as_tensor(m_idx))
         self.register_buffer("f_idx", torch.as_tensor(f_idx))
         self._a_mf = _to_torch_sparse(a_mf, dtype, None)
+        self._a_mf_t = _to_torch_sparse(a_mf.T.tocsr(), dtype, None)
 
     def forward(self, vertices: Tensor) -> Tensor:
         b, n, _ = vertices.shape
-        a_mf = self._a_mf.to(vertices.device, vertices.dtype)
-        self._a_mf = a_mf
+        to = dict(device=vertices.device, dtype=vertices.dtype)
+        self._a_mf, self._a_mf_t = self._a_mf.to(**to), self._a_mf_t.to(**to)
         flat = vertices.reshape(b, 2 * n).T
-        rhs = -(a_mf @ flat[self.f_idx])
+        rhs = -_SparseMatmul.apply(self._a_mf, self._a_mf_t, flat[self.f_idx])
         vm = _FactorSolve.apply(rhs, self._lu)
         return flat.index_copy(0, self.m_idx, vm).T.reshape(b, n, 2)

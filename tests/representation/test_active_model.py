@@ -63,3 +63,19 @@ def test_jacobi_step_converges_faster_than_scalar(setup):
     e = {s: k.energy(ActiveModelLayer(mesh, k, iterations=100, step=s, dtype=torch.float64)(v)[0].numpy())
          for s in ("scalar", "jacobi")}  # fmt: skip
     assert e["jacobi"] < 0.5 * e["scalar"]
+
+
+def test_am_layer_gradient_matches_finite_differences(setup):
+    mesh, k = setup
+    am = ActiveModelLayer(mesh, k, iterations=20, dtype=torch.float64)
+    v = torch.tensor(_bent(mesh, seed=3)[None], requires_grad=True)
+    w = torch.tensor(np.random.default_rng(4).normal(size=mesh.vertices.shape)[None])
+    (g,) = torch.autograd.grad((am(v) * w).sum(), v)
+    h = 1e-6
+    for i in (int(mesh.surface[7]), int(com_vertices(mesh)[11])):  # a held vertex and a moved one
+        for d in range(2):
+            vp, vm = v.detach().clone(), v.detach().clone()
+            vp[0, i, d] += h
+            vm[0, i, d] -= h
+            fd = ((am(vp) * w).sum() - (am(vm) * w).sum()).item() / (2 * h)
+            assert g[0, i, d].item() == pytest.approx(fd, rel=1e-5, abs=1e-8)
