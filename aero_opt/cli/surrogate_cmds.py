@@ -25,12 +25,24 @@ def _cmd_cfd_dataset(args: argparse.Namespace) -> int:
 def _cmd_merge_samples(args: argparse.Namespace) -> int:
     from surrogates.dataset.store import SampleStore
 
+    from surrogates.dataset.from_study import study_samples
+
+    studies = {}
     for src in args.sources:
-        if not Path(src).is_file():
-            raise ConfigError(f"{src}: no such CFD dataset")
+        if Path(src).is_dir():
+            studies[src] = study_samples(src)  # checked (and decoded) before the dataset is touched
+        elif not Path(src).is_file():
+            raise ConfigError(f"{src}: no such CFD dataset or study folder")
     with SampleStore(args.db) as store:
         for src in args.sources:
-            n = store.merge_from(src, source_prefix=args.source_prefix)
+            if src in studies:
+                have = store.keys()
+                new = [s for s in studies[src] if s.key not in have and s.source.startswith(args.source_prefix)]
+                for smp in new:
+                    store.put(smp)
+                n = len(new)
+            else:
+                n = store.merge_from(src, source_prefix=args.source_prefix)
             print(f"{src}: {n} new samples merged into {args.db}")
         print(f"{args.db} now holds {store.counts()}")
     return 0
@@ -124,8 +136,8 @@ def add_parsers(sub) -> None:
     d.add_argument("--limit", type=int, default=None, help="only the first N airfoils of the config")
     d.set_defaults(func=_cmd_cfd_dataset)
 
-    m = sub.add_parser("merge-samples", help="copy CFD samples (e.g. an SBO loop's new ones) into a dataset")
-    m.add_argument("sources", nargs="+", help="SQLite datasets to copy from")
+    m = sub.add_parser("merge-samples", help="copy CFD samples (an SBO loop's, or a verified study's runs) into a dataset")
+    m.add_argument("sources", nargs="+", help="SQLite datasets, or finished study folders run with verify: openfoam")
     m.add_argument("--db", required=True, help="the dataset to add them to")
     m.add_argument("--source-prefix", default="", help="only samples whose source starts with this (e.g. sbo-)")
     m.set_defaults(func=_cmd_merge_samples)

@@ -178,9 +178,36 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
     assert (out / "cfd-initial.json").is_file() and (out / "cfd-optimized.json").is_file()
     assert "Cd (OpenFOAM)" in (out / "summary.md").read_text()
 
+    # Both runs become CFD samples of a dataset (Algorithm 1's new data), surface in mesh order.
+    from aero_opt.mesh.model import load_mesh
+    from surrogates.dataset.store import SampleStore
+
+    db = tmp_path / "data.sqlite"
+    assert main(["merge-samples", str(out), "--db", str(db)]) == 0
+    assert main(["merge-samples", str(out), "--db", str(db)]) == 0  # nothing twice
+    with SampleStore(db, readonly=True) as store:
+        got = {smp.spec: smp for smp in store.samples(status=None)}
+    assert sorted(got) == ["naca:0012@naca0012-bounding-initial", "naca:0012@naca0012-bounding-optimized"]
+    opt = got["naca:0012@naca0012-bounding-optimized"]
+    mesh = load_mesh(out / "mesh" / "mesh.npz")
+    np.testing.assert_allclose(opt.surface, mesh.vertices[mesh.surface], atol=1e-6)
+    assert opt.cd == pytest.approx(s["cd_cfd_optimized"]) and opt.cp.shape == (len(mesh.surface),)
+    assert opt.conditions == {"mach": 0.85, "alpha": 0.0} and opt.template == "coarse"
+
 
 def test_verify_workers_must_be_a_positive_integer(tmp_path, gcnn_checkpoint):
     raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "workers": 0})
     with pytest.raises(ConfigError, match=r"verify.workers: expected a positive integer"):
         parse_study(raw, "test")
     assert parse_study(_study(tmp_path, gcnn_checkpoint), "test").verify_workers == 2
+
+
+def test_only_a_verified_study_gives_samples(tmp_path, gcnn_checkpoint):
+    from aero_opt.study.runner import run_study
+    from surrogates.dataset.from_study import study_samples
+
+    out = run_study(parse_study(_study(tmp_path, gcnn_checkpoint), "test"), progress=False)
+    with pytest.raises(ConfigError, match="not verified with OpenFOAM"):
+        study_samples(out)
+    with pytest.raises(ConfigError, match="not a finished study folder"):
+        study_samples(tmp_path)

@@ -1,0 +1,68 @@
+"""CFD samples from a finished study's OpenFOAM verification (``verify: openfoam``).
+
+A verified study has run the real solver on the decoded initial and optimised meshes of every
+airfoil; those runs are exactly the samples Algorithm 1 adds to the surrogate's data. Each one
+becomes a :class:`Sample` with the decoded surface (re-decoded from the stored latent code with
+the study's model and template, in mesh order), the per-vertex pressure and Cp, Cd, Cl and the
+run's convergence info.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from aero_opt.errors import ConfigError
+from surrogates.dataset.build import sample_key
+from surrogates.dataset.store import Sample
+
+WHICH = ("initial", "optimized")
+
+
+def _airfoil_folders(study: Path) -> list[Path]:
+    if (study / "summary.json").is_file() and (study / "latent_initial.npy").is_file():
+        return [study]  # a single-airfoil study
+    return sorted(p.parent for p in study.glob("*/summary.json"))
+
+
+def study_samples(study: str | Path) -> list[Sample]:
+    """Every verified CFD run of the finished study folder ``study`` as a sample.
+
+    Raises:
+        ConfigError: ``study`` is not a finished study folder, or was not verified with OpenFOAM.
+    """
+    import torch
+
+    from aero_opt.cfd.result import CFDResult
+    from aero_opt.representation.autodecoder import DEFAULT_MODEL, AutoDecoder
+
+    study = Path(study)
+    marker = study / "study.json"
+    if not marker.is_file():
+        raise ConfigError(f"{study}: not a finished study folder (no study.json)")
+    cfg = json.loads(marker.read_text())
+    if cfg.get("verify") != "openfoam":
+        raise ConfigError(f"{study}: the study was not verified with OpenFOAM (verify: {cfg.get('verify')!r})")
+    model_path = DEFAULT_MODEL if cfg["model"] == "default" else Path(cfg["model"])
+    model = AutoDecoder.load(model_path, template=cfg["template"], device="cpu")
+    surface_idx = torch.tensor(np.array(model.template.surface))
+    out = []
+    for folder in _airfoil_folders(study):
+        spec = json.loads((folder / "summary.json").read_text())["spec"]
+        for which in WHICH:
+            cfd, latent = folder / f"cfd-{which}.json", folder / f"latent_{which}.npy"
+            if not (cfd.is_file() and latent.is_file()):
+                continue
+            r = CFDResult.from_json(cfd.read_text())
+            z = np.load(latent)
+            with torch.no_grad():
+                surface = model.decode(torch.as_tensor(z, dtype=torch.float32), post="none")[surface_idx]
+            name = f"{spec}@{cfg['name']}-{which}"
+            out.append(Sample(key=sample_key(name, cfg["conditions"]), spec=name, source=f"study-{cfg['name']}",
+                              status=r.status.value, conditions=dict(cfg["conditions"]), template=cfg["template"],
+                              reason=r.reason, cd=r.cd, cl=r.cl, iterations=r.iterations, wall_time=r.wall_time,
+                              openfoam=r.openfoam or "", surface=surface.double().numpy(), cp=np.asarray(r.cp),
+                              p=np.asarray(r.p_surface), latent=np.asarray(z, dtype=float)))  # fmt: skip
+    return out
