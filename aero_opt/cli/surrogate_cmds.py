@@ -36,11 +36,7 @@ def _cmd_merge_samples(args: argparse.Namespace) -> int:
     with SampleStore(args.db) as store:
         for src in args.sources:
             if src in studies:
-                have = store.keys()
-                new = [s for s in studies[src] if s.key not in have and s.source.startswith(args.source_prefix)]
-                for smp in new:
-                    store.put(smp)
-                n = len(new)
+                n = store.add_new(studies[src], source_prefix=args.source_prefix)
             else:
                 n = store.merge_from(src, source_prefix=args.source_prefix)
             print(f"{src}: {n} new samples merged into {args.db}")

@@ -148,13 +148,19 @@ class SampleStore:
     def merge_from(self, other: str | Path, source_prefix: str = "") -> int:
         """Copy the samples of another store whose key is not here yet (e.g. an SBO loop's new samples);
         only sources starting with ``source_prefix``. Returns how many were added."""
+        with SampleStore(other, readonly=True) as src:
+            return self.add_new(src.samples(status=None, order="finished"), source_prefix)
+
+    def add_new(self, samples, source_prefix: str = "") -> int:
+        """Store the samples whose key is not here yet and whose source starts with ``source_prefix``;
+        returns how many were added."""
         have = self.keys()
         added = 0
-        with SampleStore(other, readonly=True) as src:
-            for smp in src.samples(status=None, order="finished"):
-                if smp.key not in have and smp.source.startswith(source_prefix):
-                    self.put(smp)
-                    added += 1
+        for smp in samples:
+            if smp.key not in have and smp.source.startswith(source_prefix):
+                self.put(smp)
+                have.add(smp.key)
+                added += 1
         return added
 
     def counts(self) -> dict[str, int]:

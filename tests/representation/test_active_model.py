@@ -20,6 +20,18 @@ def _bent(mesh, seed=0, scale=2e-3):
     return v
 
 
+def _assert_gradient_matches_fd(layer, v, w, vertices, h=1e-6):
+    """Autograd gradient of sum(layer(v) * w) equals central differences at the given vertices."""
+    (g,) = torch.autograd.grad((layer(v) * w).sum(), v)
+    for i in vertices:
+        for d in range(2):
+            vp, vm = v.detach().clone(), v.detach().clone()
+            vp[0, i, d] += h
+            vm[0, i, d] -= h
+            fd = ((layer(vp) * w).sum() - (layer(vm) * w).sum()).item() / (2 * h)
+            assert g[0, i, d].item() == pytest.approx(fd, rel=1e-5, abs=1e-8)
+
+
 def test_template_is_a_fixed_point(setup):
     mesh, k = setup
     v = torch.tensor(mesh.vertices[None])
@@ -46,15 +58,7 @@ def test_exact_solve_gradient_matches_finite_differences(setup):
     solve = ExactEnergySolve(mesh, k, torch.float64)
     v = torch.tensor(mesh.vertices[None], requires_grad=True)
     w = torch.tensor(np.random.default_rng(1).normal(size=mesh.vertices.shape)[None])
-    (g,) = torch.autograd.grad((solve(v) * w).sum(), v)
-    i = int(mesh.surface[5])
-    h = 1e-6
-    for d in range(2):
-        vp, vm = v.detach().clone(), v.detach().clone()
-        vp[0, i, d] += h
-        vm[0, i, d] -= h
-        fd = ((solve(vp) * w).sum() - (solve(vm) * w).sum()).item() / (2 * h)
-        assert g[0, i, d].item() == pytest.approx(fd, rel=1e-5, abs=1e-8)
+    _assert_gradient_matches_fd(solve, v, w, [int(mesh.surface[5])])
 
 
 def test_jacobi_step_converges_faster_than_scalar(setup):
@@ -70,12 +74,4 @@ def test_am_layer_gradient_matches_finite_differences(setup):
     am = ActiveModelLayer(mesh, k, iterations=20, dtype=torch.float64)
     v = torch.tensor(_bent(mesh, seed=3)[None], requires_grad=True)
     w = torch.tensor(np.random.default_rng(4).normal(size=mesh.vertices.shape)[None])
-    (g,) = torch.autograd.grad((am(v) * w).sum(), v)
-    h = 1e-6
-    for i in (int(mesh.surface[7]), int(com_vertices(mesh)[11])):  # a held vertex and a moved one
-        for d in range(2):
-            vp, vm = v.detach().clone(), v.detach().clone()
-            vp[0, i, d] += h
-            vm[0, i, d] -= h
-            fd = ((am(vp) * w).sum() - (am(vm) * w).sum()).item() / (2 * h)
-            assert g[0, i, d].item() == pytest.approx(fd, rel=1e-5, abs=1e-8)
+    _assert_gradient_matches_fd(am, v, w, [int(mesh.surface[7]), int(com_vertices(mesh)[11])])  # held, moved
