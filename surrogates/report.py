@@ -85,15 +85,19 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
         rows.append(f"| {r['name']} | {r['network']} | {m['n']} | {m['cd_mae_counts']:.1f} | {m['cd_max_err_counts']:.1f} | "
                     f"{100 * m['cd_rel_err']:.1f} % | {m['cd_r2']:.3f} | {m['cl_mae']:.4f} | {m['cp_rmse']:.4f} | "
                     f"{r['inference_ms']:.1f} |")  # fmt: skip
+    cfd_s = float(np.median([s.wall_time for s in samples]))
+    speed = [f"- {r['name']}: {r['inference_ms']:.1f} ms per airfoil, {1e3 * cfd_s / r['inference_ms']:,.0f} times faster than "
+             f"the median OpenFOAM run of these samples ({cfd_s:.0f} s)." for r in results]  # fmt: skip
     text = "\n".join(["# Pressure-surrogate accuracy on held-out CFD samples", "",
                       f"Dataset `{data}`: {len(samples)} held-out converged Euler samples (Mach/alpha "
                       f"{samples[0].conditions}), Cd {cd.min():.4f}-{cd.max():.4f}.", "", *rows, "",
                       "The floor row integrates the CFD Cp at the surface vertices with the same trapezoidal rule the "
                       "surrogates use and compares with OpenFOAM's forceCoeffs Cd: no surrogate can beat it.", "",
+                      "Inference (median of 20 calls, one thread, no gradient) against the real solver:", "", *speed, "",
                       "Plots: `cd_parity.png`, `cp_best.png`, `cp_median.png`, `cp_worst.png` (cases ranked by the first "
                       "model's |Cd error|).", ""])  # fmt: skip
     atomic_write_text(out / "report.md", text)
-    js = {"data": str(data), "n_holdout": len(samples), "floor": floor,
+    js = {"data": str(data), "n_holdout": len(samples), "floor": floor, "cfd_median_wall_s": cfd_s,
           "models": [{k: v for k, v in r.items() if k not in ("cd", "cl", "cp")} for r in results]}  # fmt: skip
     atomic_write_text(out / "report.json", json.dumps(js, indent=2) + "\n")
     return out / "report.md"
