@@ -1,44 +1,122 @@
 """A local design of experiments around each initial airfoil: the SBO loop's round 0.
 
-Random perturbations of the encoded latent code, each moved back into the feasible set of the
-study's geometric constraints by Adam on their penalties alone (no surrogate is involved), so that
-the first surrogate has seen real CFD of feasible shapes near the baseline before it is asked for
-gradients there.
+Two kinds (``doe`` in the SBO YAML):
+
+- ``latent``: random perturbations of the encoded latent code;
+- ``bumps``: the initial outline thickened by random Hicks-Henne bumps (the classic shape
+  perturbation of aerodynamic design), each encoded into a latent code. Near a thin baseline
+  under a containing constraint (``bounding``) these are the feasible directions that change the
+  shock, which random latent steps rarely find.
+
+Either way each code is then moved into the feasible set of the study's geometric constraints by
+Adam on their penalties alone (no surrogate is involved), so that the first surrogate has seen
+real CFD of feasible shapes near the baseline before it is asked for gradients there.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 import numpy as np
 import torch
 
+from aero_opt.airfoils.airfoil import Airfoil
 from constraints.base import ConstraintContext
+
+DOE_KINDS = ("latent", "bumps")
+
+
+def hicks_henne(x: np.ndarray, centre: float, width: float = 3.0) -> np.ndarray:
+    """The Hicks-Henne bump ``sin(pi x^(ln 0.5 / ln centre))^width``: 1 at ``x = centre``, 0 at x = 0 and 1."""
+    if not 0.0 < centre < 1.0:
+        raise ValueError(f"expected a bump centre in (0, 1) (got {centre})")
+    e = math.log(0.5) / math.log(centre)
+    return np.sin(math.pi * np.clip(x, 0.0, 1.0) ** e) ** width
+
+
+def thickened(airfoil: Airfoil, bumps: list[tuple[float, float]], width: float = 3.0) -> Airfoil:
+    """``airfoil`` with bumps ``(centre, height)`` added outward: up on the upper surface, down on the lower.
+
+    The outline is in Selig order (trailing edge, upper surface, leading edge, lower surface), so
+    the points up to the leading edge (smallest x) are the upper surface.
+    """
+    c = np.array(airfoil.coords, dtype=float)
+    le = int(np.argmin(c[:, 0]))
+    dy = sum(h * hicks_henne(c[:, 0], xc, width) for xc, h in bumps)
+    sign = np.where(np.arange(len(c)) <= le, 1.0, -1.0)
+    c[:, 1] += sign * dy
+    return Airfoil(f"{airfoil.name} +{len(bumps)} bump(s)", c)
+
+
+def bump_designs(airfoil: Airfoil, n: int, height: float, seed: int = 0) -> list[Airfoil]:
+    """``n`` thickened variants of ``airfoil``: one or two bumps, centres uniform in [0.2, 0.95] of the chord,
+    heights uniform in [0.2, 1] x ``height`` (chords)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        k = int(rng.integers(1, 3))
+        bumps = [(float(rng.uniform(0.2, 0.95)), float(rng.uniform(0.2, 1.0) * height)) for _ in range(k)]
+        out.append(thickened(airfoil, bumps))
+    return out
+
+
+def project_feasible(surface_fn: Callable[[torch.Tensor], torch.Tensor], z: torch.Tensor, initial: torch.Tensor,
+                     terms: list, steps: int = 200, lr: float = 5e-3, tol: float = 1e-4) -> np.ndarray | None:  # fmt: skip
+    """Penalty descent from ``z`` ``(d,)`` until every geometric constraint's max value is <= ``tol``.
+
+    ``initial`` is the baseline surface ``(S, 2)`` the constraints compare with. Returns the feasible
+    code, or None when it stays infeasible after ``steps`` steps. Aerodynamic constraints
+    (``needs_prediction``) are left to the optimiser.
+    """
+    geo = [t for t in terms if not t.constraint.needs_prediction]
+    surf = lambda z: surface_fn(z).reshape(-1, 2).to(torch.float64)  # noqa: E731
+    z = z.detach().clone().requires_grad_(True)
+    opt = torch.optim.Adam([z], lr=lr)
+    for _ in range(steps + 1):
+        ctx = ConstraintContext(surface=surf(z), initial=initial)
+        worst = max((float(t.constraint.values(ctx).detach().max()) for t in geo), default=-1.0)
+        if worst <= tol:
+            return z.detach().cpu().double().numpy()
+        pen = sum(t.weight * t.constraint.penalty(ctx) for t in geo)
+        opt.zero_grad()
+        pen.backward()
+        opt.step()
+    return None
 
 
 def feasible_perturbations(surface_fn: Callable[[torch.Tensor], torch.Tensor], z0: torch.Tensor, terms: list, n: int,
                            radius: float, seed: int = 0, steps: int = 200, lr: float = 5e-3,
                            tol: float = 1e-4) -> list[np.ndarray]:  # fmt: skip
-    """Up to ``n`` latent codes ``(d,)``: z0 + radius * N(0, I), then penalty descent until every geometric
-    constraint's max value is <= ``tol``; codes that stay infeasible are dropped. Aerodynamic
-    constraints (``needs_prediction``) are left to the optimiser."""
-    geo = [t for t in terms if not t.constraint.needs_prediction]
-    surf = lambda z: surface_fn(z).reshape(-1, 2).to(torch.float64)  # noqa: E731
+    """Up to ``n`` latent codes ``(d,)``: z0 + radius * N(0, I), each projected by :func:`project_feasible`;
+    codes that stay infeasible are dropped."""
     with torch.no_grad():
-        initial = surf(z0)
+        initial = surface_fn(z0).reshape(-1, 2).to(torch.float64)
     g = torch.Generator().manual_seed(seed)
     out = []
     for _ in range(n):
-        z = (z0 + radius * torch.randn(z0.shape, generator=g).to(z0)).clone().requires_grad_(True)
-        opt = torch.optim.Adam([z], lr=lr)
-        for _ in range(steps + 1):
-            ctx = ConstraintContext(surface=surf(z), initial=initial)
-            worst = max((float(t.constraint.values(ctx).detach().max()) for t in geo), default=-1.0)
-            if worst <= tol:
-                out.append(z.detach().cpu().double().numpy())
-                break
-            pen = sum(t.weight * t.constraint.penalty(ctx) for t in geo)
-            opt.zero_grad()
-            pen.backward()
-            opt.step()
+        z = z0 + radius * torch.randn(z0.shape, generator=g).to(z0)
+        zf = project_feasible(surface_fn, z, initial, terms, steps, lr, tol)
+        if zf is not None:
+            out.append(zf)
+    return out
+
+
+def feasible_bump_codes(model, airfoil: Airfoil, z0: torch.Tensor, terms: list, n: int, height: float, points: int,
+                        seed: int = 0, settings=None, progress: bool = False) -> list[np.ndarray]:  # fmt: skip
+    """Up to ``n`` codes ``(d,)`` of :func:`bump_designs` variants: each encoded from ``points`` surface points
+    (seeded, with ``settings`` or a study's encoding settings), then projected by :func:`project_feasible`."""
+    from tqdm.auto import tqdm
+
+    from aero_opt.airfoils.sampling import random_points
+    from aero_opt.representation.autodecoder import EncodeSettings
+
+    with torch.no_grad():
+        initial = model.surface_fast(z0).reshape(-1, 2).to(torch.float64)
+    out = []
+    for design in tqdm(bump_designs(airfoil, n, height, seed), desc="encode bump designs", disable=not progress):
+        enc = model.encode(random_points(design, points, seed=seed), settings or EncodeSettings(init="nearest", seed=seed))
+        zf = project_feasible(model.surface_fast, enc.z.to(z0), initial, terms)
+        if zf is not None:
+            out.append(zf)
     return out

@@ -34,8 +34,10 @@ class SBOConfig:
         initial: Airfoil specs to optimise from in every round.
         workers / scheduler: CFD executor (local processes, or a dask.distributed scheduler address).
         controls: Solver-control overrides for the new CFD runs (e.g. ``{max_iter: 40000}``).
-        doe_samples / doe_radius: Round 0, a local design of experiments: this many feasible random
-            perturbations (latent radius) of each initial airfoil are simulated before the first training.
+        doe_samples: Round 0, a local design of experiments: this many feasible variants of each initial
+            airfoil are simulated before the first training.
+        doe: ``latent`` (random latent perturbations of radius ``doe_radius``) or ``bumps`` (the outline
+            thickened by one or two random Hicks-Henne bumps up to ``doe_height`` chords, then encoded).
     """
 
     name: str
@@ -51,6 +53,8 @@ class SBOConfig:
     controls: dict = dataclasses.field(default_factory=dict)
     doe_samples: int = 0
     doe_radius: float = 0.1
+    doe: str = "latent"
+    doe_height: float = 0.02
     source: str = "sbo"
 
 
@@ -82,6 +86,14 @@ def load_sbo(path: str | Path) -> SBOConfig:
     radius = raw.get("doe_radius", 0.1)
     if not isinstance(radius, (int, float)) or isinstance(radius, bool) or not radius > 0:
         raise ConfigError(f"{w}doe_radius: expected a positive number (got {radius!r})")
+    from aero_opt.sbo.doe import DOE_KINDS
+
+    doe = raw.get("doe", "latent")
+    if doe not in DOE_KINDS:
+        raise ConfigError(f"{w}doe: unknown design of experiments {doe!r}; choose one of: {', '.join(DOE_KINDS)}")
+    height = raw.get("doe_height", 0.02)
+    if not isinstance(height, (int, float)) or isinstance(height, bool) or not 0 < height <= 0.1:
+        raise ConfigError(f"{w}doe_height: expected a bump height in (0, 0.1] chords (got {height!r})")
     sched = raw.get("scheduler")
     if sched is not None and not isinstance(sched, str):
         raise ConfigError(f"{w}scheduler: expected a scheduler address such as tcp://host:8786 (got {sched!r})")
@@ -94,7 +106,7 @@ def load_sbo(path: str | Path) -> SBOConfig:
                      surrogate_config=raw["surrogate_config"], out=str(raw["out"]), initial=tuple(init),
                      rounds=raw.get("rounds", 2), epochs=raw.get("epochs", 0), workers=raw.get("workers", 1),
                      scheduler=sched, controls=dict(controls), doe_samples=raw.get("doe_samples", 0),
-                     doe_radius=float(radius), source=str(path))  # fmt: skip
+                     doe_radius=float(radius), doe=doe, doe_height=float(height), source=str(path))  # fmt: skip
 
 
 class _State:
@@ -122,7 +134,8 @@ def _copy_db(src: Path, dst: Path) -> None:
 
 def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress: bool) -> None:
     from aero_opt.representation.autodecoder import AutoDecoder
-    from aero_opt.sbo.doe import feasible_perturbations
+    from aero_opt.airfoils.spec import load_airfoil
+    from aero_opt.sbo.doe import feasible_bump_codes, feasible_perturbations
     from aero_opt.study.runner import StudyContext, encode_initial, slug
     from surrogates.dataset.build import payloads, run_samples
     from surrogates.dataset.store import SampleStore
@@ -131,15 +144,19 @@ def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress:
     ctx = StudyContext(study, model, None, study.build_terms(), study.optimizer_settings(), study.flow_conditions())
     latents: dict[str, np.ndarray] = {}
     for spec in cfg.initial:
-        f = Path(cfg.out) / "doe" / f"{slug(spec)}.npz"
+        f = Path(cfg.out) / "doe" / f"{slug(spec)}{'' if cfg.doe == 'latent' else '-bumps'}.npz"
         if not f.is_file():
             z0 = encode_initial(ctx, spec, f.parent / slug(spec))
-            zs = feasible_perturbations(model.surface_fast, z0, ctx.terms, cfg.doe_samples, cfg.doe_radius, seed=study.seed)
+            if cfg.doe == "bumps":
+                zs = feasible_bump_codes(model, load_airfoil(spec), z0, ctx.terms, cfg.doe_samples, cfg.doe_height,
+                                         study.points, seed=study.seed, progress=progress)  # fmt: skip
+            else:
+                zs = feasible_perturbations(model.surface_fast, z0, ctx.terms, cfg.doe_samples, cfg.doe_radius, seed=study.seed)
             f.parent.mkdir(parents=True, exist_ok=True)
             atomic_write(f, lambda tmp, zs=zs: np.savez(open(tmp, "wb"), z=np.array(zs).reshape(len(zs), -1)))
         with np.load(f) as d:
             for i, z in enumerate(d["z"]):
-                latents[f"{spec}@doe{i}"] = z
+                latents[f"{spec}@{'doe' if cfg.doe == 'latent' else 'bump'}{i}"] = z  # bump keys never meet old doe keys
     tasks = payloads(dcfg, [("sbo-doe", key) for key in latents], warm, db, latents=latents)
     with SampleStore(db) as store:
         run_samples(store, tasks, workers=cfg.workers, scheduler=cfg.scheduler, progress=progress, desc="SBO design of experiments")
@@ -172,7 +189,8 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
 
         torch.set_num_threads(study.threads)  # small graphs: one thread; more only oversubscribe next to CFD
     tcfg = SurrogateTrainConfig.from_yaml(cfg.surrogate_config)
-    tcfg = dataclasses.replace(tcfg, data=str(db), **({"epochs": cfg.epochs} if cfg.epochs else {}))
+    # every sample of the loop's dataset: a shipped config's max_samples pins the shipped checkpoint, not a round's
+    tcfg = dataclasses.replace(tcfg, data=str(db), max_samples=0, **({"epochs": cfg.epochs} if cfg.epochs else {}))
     rows = state.data.get("rows", [])
     dcfg = DatasetConfig(db=str(db), template=study.template, model=study.model if study.model != "default" else "",
                          conditions={kk: v for kk, v in study.conditions.items() if kk in ("mach", "alpha")},
