@@ -123,6 +123,19 @@ class _State:
         atomic_write_text(self.path, json.dumps(self.data, indent=2) + "\n")
 
 
+def shape_name(spec: str, stage: str, index: int, z: np.ndarray) -> str:
+    """``SPEC@STAGEINDEX-HASH``: the sample name of a decoded shape, with a hash of its latent code.
+
+    The hash makes the name (and so the sample key) content-addressed: a base dataset that already
+    holds another run's ``naca:0012@sbo1`` (merged from an earlier loop) does not pass that sample off
+    as this round's, while the very same code is still recognised as done after a restart.
+    """
+    import hashlib
+
+    h = hashlib.sha1(np.ascontiguousarray(np.asarray(z, dtype=np.float64)).tobytes()).hexdigest()[:10]
+    return f"{spec}@{stage}{index}-{h}"
+
+
 def _copy_db(src: Path, dst: Path) -> None:
     """A consistent copy of a live SQLite database (its WAL included)."""
     tmp = dst.with_suffix(".copying")
@@ -156,7 +169,7 @@ def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress:
             atomic_write(f, lambda tmp, zs=zs: np.savez(open(tmp, "wb"), z=np.array(zs).reshape(len(zs), -1)))
         with np.load(f) as d:
             for i, z in enumerate(d["z"]):
-                latents[f"{spec}@{'doe' if cfg.doe == 'latent' else 'bump'}{i}"] = z  # bump keys never meet old doe keys
+                latents[shape_name(spec, "doe" if cfg.doe == "latent" else "bump", i, z)] = z
     tasks = payloads(dcfg, [("sbo-doe", key) for key in latents], warm, db, latents=latents)
     with SampleStore(db) as store:
         run_samples(store, tasks, workers=cfg.workers, scheduler=cfg.scheduler, progress=progress, desc="SBO design of experiments")
@@ -225,8 +238,9 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
                 atomic_write(f, lambda tmp, r=res: np.savez(open(tmp, "wb"), z=r.z, cd=r.cd, cl=r.cl,
                                                             cd0=r.history[0]["cd"]))  # fmt: skip
             with np.load(f) as d:
-                latents[f"{spec}@sbo{k}"] = d["z"]
-                predicted[f"{spec}@sbo{k}"] = float(d["cd"])
+                name = shape_name(spec, "sbo", k, d["z"])
+                latents[name] = d["z"]
+                predicted[name] = float(d["cd"])
         items = [(f"sbo-round-{k}", key) for key in latents]
         tasks = payloads(dcfg, items, warm if warm.is_file() else None, db, latents=latents)
         with SampleStore(db) as store:

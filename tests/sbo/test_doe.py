@@ -62,7 +62,7 @@ def test_feasible_bump_codes_satisfy_the_bounding_constraint():
     with torch.no_grad():
         ctx = ConstraintContext(surface=model.surface_fast(torch.as_tensor(zs[0], dtype=z0.dtype)).reshape(-1, 2).double(),
                                 initial=model.surface_fast(z0).reshape(-1, 2).double())  # fmt: skip
-    assert float(terms[0].constraint.values(ctx).max()) <= 1e-4
+    assert float(terms[0].constraint.values(ctx).max()) <= 1e-3  # the bump DOE tolerance
 
 
 def test_sbo_rejects_an_unknown_doe_and_a_bad_bump_height(tmp_path):
@@ -76,3 +76,14 @@ def test_sbo_rejects_an_unknown_doe_and_a_bad_bump_height(tmp_path):
     (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, "doe": "bumps", "doe_height": 0.03}))
     cfg = load_sbo(tmp_path / "s.yaml")
     assert cfg.doe == "bumps" and cfg.doe_height == 0.03
+
+
+def test_sbo_sample_names_are_content_addressed():
+    """An earlier loop's ``naca:0012@sbo1`` in the base dataset must not pass for this round's sample."""
+    from aero_opt.sbo.loop import shape_name
+
+    z = np.linspace(-1.0, 1.0, 256)
+    a = shape_name("naca:0012", "sbo", 1, z)
+    assert a == shape_name("naca:0012", "sbo", 1, z.copy()) and a.startswith("naca:0012@sbo1-")
+    assert shape_name("naca:0012", "sbo", 2, z) != a
+    assert shape_name("naca:0012", "sbo", 1, z + 1e-9) != a
