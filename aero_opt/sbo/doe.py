@@ -49,14 +49,18 @@ def thickened(airfoil: Airfoil, bumps: list[tuple[float, float]], width: float =
     return Airfoil(f"{airfoil.name} +{len(bumps)} bump(s)", c)
 
 
-def bump_designs(airfoil: Airfoil, n: int, height: float, seed: int = 0) -> list[Airfoil]:
-    """``n`` thickened variants of ``airfoil``: one or two bumps, centres uniform in [0.2, 0.95] of the chord,
+def bump_designs(airfoil: Airfoil, n: int, height: float, seed: int = 0,
+                 centres: tuple[float, float] = (0.2, 0.95)) -> list[Airfoil]:  # fmt: skip
+    """``n`` thickened variants of ``airfoil``: one or two bumps, centres uniform in ``centres`` (x/c),
     heights uniform in [0.2, 1] x ``height`` (chords)."""
+    lo, hi = centres
+    if not 0.0 < lo < hi < 1.0:
+        raise ValueError(f"expected bump centres 0 < lo < hi < 1 (got {centres})")
     rng = np.random.default_rng(seed)
     out = []
     for _ in range(n):
         k = int(rng.integers(1, 3))
-        bumps = [(float(rng.uniform(0.2, 0.95)), float(rng.uniform(0.2, 1.0) * height)) for _ in range(k)]
+        bumps = [(float(rng.uniform(lo, hi)), float(rng.uniform(0.2, 1.0) * height)) for _ in range(k)]
         out.append(thickened(airfoil, bumps))
     return out
 
@@ -103,7 +107,8 @@ def feasible_perturbations(surface_fn: Callable[[torch.Tensor], torch.Tensor], z
 
 
 def feasible_bump_codes(model, airfoil: Airfoil, z0: torch.Tensor, terms: list, n: int, height: float, points: int,
-                        seed: int = 0, settings=None, tol: float = 1e-3, progress: bool = False) -> list[np.ndarray]:  # fmt: skip
+                        seed: int = 0, settings=None, tol: float = 1e-3, centres: tuple[float, float] = (0.2, 0.95),
+                        progress: bool = False) -> list[np.ndarray]:  # fmt: skip
     """Up to ``n`` codes ``(d,)`` of :func:`bump_designs` variants: each encoded from ``points`` surface points
     (seeded, with ``settings`` or a study's encoding settings), then projected by :func:`project_feasible`.
 
@@ -119,7 +124,7 @@ def feasible_bump_codes(model, airfoil: Airfoil, z0: torch.Tensor, terms: list, 
     with torch.no_grad():
         initial = model.surface_fast(z0).reshape(-1, 2).to(torch.float64)
     out = []
-    for design in tqdm(bump_designs(airfoil, n, height, seed), desc="encode bump designs", disable=not progress):
+    for design in tqdm(bump_designs(airfoil, n, height, seed, centres), desc="encode bump designs", disable=not progress):
         enc = model.encode(random_points(design, points, seed=seed), settings or EncodeSettings(init="nearest", seed=seed))
         zf = project_feasible(model.surface_fast, enc.z.to(z0), initial, terms, tol=tol)
         if zf is not None:

@@ -37,7 +37,8 @@ class SBOConfig:
         doe_samples: Round 0, a local design of experiments: this many feasible variants of each initial
             airfoil are simulated before the first training.
         doe: ``latent`` (random latent perturbations of radius ``doe_radius``) or ``bumps`` (the outline
-            thickened by one or two random Hicks-Henne bumps up to ``doe_height`` chords, then encoded).
+            thickened by one or two random Hicks-Henne bumps up to ``doe_height`` chords, centred in
+            ``doe_centres`` (x/c), then encoded).
     """
 
     name: str
@@ -55,6 +56,7 @@ class SBOConfig:
     doe_radius: float = 0.1
     doe: str = "latent"
     doe_height: float = 0.02
+    doe_centres: tuple[float, float] = (0.2, 0.95)
     source: str = "sbo"
 
 
@@ -94,6 +96,10 @@ def load_sbo(path: str | Path) -> SBOConfig:
     height = raw.get("doe_height", 0.02)
     if not isinstance(height, (int, float)) or isinstance(height, bool) or not 0 < height <= 0.1:
         raise ConfigError(f"{w}doe_height: expected a bump height in (0, 0.1] chords (got {height!r})")
+    centres = raw.get("doe_centres", [0.2, 0.95])
+    if (not isinstance(centres, list) or len(centres) != 2 or not all(isinstance(c, (int, float)) for c in centres)
+            or not 0 < centres[0] < centres[1] < 1):  # fmt: skip
+        raise ConfigError(f"{w}doe_centres: expected [lo, hi] with 0 < lo < hi < 1 (x/c of the bump centres; got {centres!r})")
     sched = raw.get("scheduler")
     if sched is not None and not isinstance(sched, str):
         raise ConfigError(f"{w}scheduler: expected a scheduler address such as tcp://host:8786 (got {sched!r})")
@@ -106,7 +112,8 @@ def load_sbo(path: str | Path) -> SBOConfig:
                      surrogate_config=raw["surrogate_config"], out=str(raw["out"]), initial=tuple(init),
                      rounds=raw.get("rounds", 2), epochs=raw.get("epochs", 0), workers=raw.get("workers", 1),
                      scheduler=sched, controls=dict(controls), doe_samples=raw.get("doe_samples", 0),
-                     doe_radius=float(radius), doe=doe, doe_height=float(height), source=str(path))  # fmt: skip
+                     doe_radius=float(radius), doe=doe, doe_height=float(height),
+                     doe_centres=(float(centres[0]), float(centres[1])), source=str(path))  # fmt: skip
 
 
 class _State:
@@ -162,7 +169,7 @@ def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress:
             z0 = encode_initial(ctx, spec, f.parent / slug(spec))
             if cfg.doe == "bumps":
                 zs = feasible_bump_codes(model, load_airfoil(spec), z0, ctx.terms, cfg.doe_samples, cfg.doe_height,
-                                         study.points, seed=study.seed, progress=progress)  # fmt: skip
+                                         study.points, seed=study.seed, centres=cfg.doe_centres, progress=progress)  # fmt: skip
             else:
                 zs = feasible_perturbations(model.surface_fast, z0, ctx.terms, cfg.doe_samples, cfg.doe_radius, seed=study.seed)
             f.parent.mkdir(parents=True, exist_ok=True)

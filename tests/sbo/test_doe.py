@@ -37,6 +37,10 @@ def test_bump_designs_are_seeded_and_bounded():
     foil = load_airfoil("naca:0012")
     a, b = bump_designs(foil, 4, 0.02, seed=3), bump_designs(foil, 4, 0.02, seed=3)
     assert all(np.array_equal(x.coords, y.coords) for x, y in zip(a, b))
+    for d in bump_designs(foil, 4, 0.02, seed=3, centres=(0.6, 0.9)):
+        dy = np.abs(np.asarray(d.coords)[:, 1]) - np.abs(np.asarray(foil.coords)[:, 1])
+        x = np.asarray(d.coords)[:, 0]
+        assert dy[x < 0.15].max() < 0.01 * dy.max()  # next to nothing near the nose
     for d in a:
         dy = np.abs(np.asarray(d.coords)[:, 1]) - np.abs(np.asarray(foil.coords)[:, 1])
         assert dy.min() > -1e-12 and 0.0 < dy.max() <= 2 * 0.02 + 1e-12  # at most two bumps
@@ -69,7 +73,8 @@ def test_sbo_rejects_an_unknown_doe_and_a_bad_bump_height(tmp_path):
     base = {"name": "x", "study": "studies/naca0012-bounding.yaml", "dataset": "data/cfd-dataset.sqlite",
             "surrogate_config": "surrogates/gcnn/configs/default.yaml", "out": str(tmp_path / "o"), "initial": ["naca:0012"]}  # fmt: skip
     for extra, match in (({"doe": "sobol"}, "doe: unknown design of experiments 'sobol'; choose one of: latent, bumps"),
-                         ({"doe": "bumps", "doe_height": 0.5}, "doe_height")):  # fmt: skip
+                         ({"doe": "bumps", "doe_height": 0.5}, "doe_height"),
+                         ({"doe": "bumps", "doe_centres": [0.9, 0.5]}, "doe_centres: expected \\[lo, hi\\]")):  # fmt: skip
         (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, **extra}))
         with pytest.raises(ConfigError, match=match):
             load_sbo(tmp_path / "s.yaml")
