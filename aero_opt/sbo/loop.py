@@ -253,7 +253,8 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
         with SampleStore(db) as store:
             run_samples(store, tasks, workers=cfg.workers, scheduler=cfg.scheduler, progress=progress,
                         desc=f"SBO round {k} CFD")  # fmt: skip
-            new = {s.spec: s for s in store.samples(status=None, source=f"sbo-round-{k}")}
+            # this loop's shapes only: the base dataset may hold another loop's samples of the same source
+            new = {s.spec: s for s in store.samples(status=None, source=f"sbo-round-{k}") if s.spec in latents}
         ok = [s for s in new.values() if s.status == "converged"]
         errs = [abs(predicted[s.spec] - s.cd) for s in ok]
         best = min(ok, key=lambda s: s.cd) if ok else None

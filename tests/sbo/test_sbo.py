@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
@@ -21,6 +22,9 @@ def _setup(tmp_path, scheduler=None):
     db = tmp_path / "base.sqlite"
     build_dataset(DatasetConfig(specs=("naca:0012", "naca:2412", "naca:4412", "naca:0015", "naca:6409", "naca:2415"),
                                 controls=FAST, warm_start=False, points=80), db=db, progress=False)  # fmt: skip
+    with SampleStore(db) as store:  # an earlier loop's sample, merged into the base: not this loop's round 1
+        old = store.samples(status="converged")[0]
+        store.put(dataclasses.replace(old, key="old-loop-sample", spec="naca:0012@sbo1", source="sbo-round-1"))
     study = yaml.safe_load(open("studies/naca0012-bounding.yaml"))
     study.update(optimizer={"algorithm": "adam", "max_iter": 5}, out=str(tmp_path / "unused"), verify="none")
     (tmp_path / "study.yaml").write_text(yaml.safe_dump(study))
@@ -41,8 +45,9 @@ def test_sbo_two_rounds_grow_the_dataset_and_resume(tmp_path):
     assert "| 1 | 2 |" in table and "| 2 | 2 |" in table
     with SampleStore(tmp_path / "sbo" / "dataset.sqlite", readonly=True) as s:
         rows = s.samples(status=None)
-        new = [r for r in rows if r.source.startswith("sbo-")]
+        new = [r for r in rows if r.source.startswith("sbo-") and r.key != "old-loop-sample"]
         assert len(rows) == n_base + len(new) and 4 <= len(new) <= 6  # 2 per round, up to 2 feasible DOE samples
+        assert all(r.spec != "naca:0012@sbo1" for r in new)  # names carry the latent hash
         assert {r.source for r in rows} >= {"sbo-round-1", "sbo-round-2"}
     with SampleStore(base, readonly=True) as s:
         assert len(s.samples(status=None)) == n_base  # the base dataset is never modified
