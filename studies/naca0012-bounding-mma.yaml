@@ -9,6 +9,7 @@ objective: cd
 constraints:
   - {name: bounding, weight: 1000000.0, mode: native}
 optimizer: {algorithm: LD_MMA, max_iter: 300}
+starts: {doe: bumps, samples: 12, height: 0.03, centres: [0.5, 0.95]}
 verify: {solver: openfoam}
 out: runs/studies/naca0012-bounding-mma
 seed: 0

@@ -241,7 +241,12 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
                 z0 = encode_initial(ctx, spec, rdir / "optimised" / slug(spec))
                 prob = DesignProblem(ctx.model.surface_fast, ctx.surrogate, ctx.conditions, z0, scfg.objective, ctx.terms,
                                      scfg.latent_weight)  # fmt: skip
-                res = minimize(prob, ctx.settings)
+                if scfg.starts is not None:  # the study's multi-start: its best feasible start goes to CFD
+                    from aero_opt.study.runner import multi_start
+
+                    res = multi_start(ctx, prob, spec, z0, rdir / "optimised" / slug(spec), progress)[0]
+                else:
+                    res = minimize(prob, ctx.settings)
                 atomic_write(f, lambda tmp, r=res: np.savez(open(tmp, "wb"), z=r.z, cd=r.cd, cl=r.cl,
                                                             cd0=r.history[0]["cd"]))  # fmt: skip
             with np.load(f) as d:

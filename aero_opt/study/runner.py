@@ -156,8 +156,12 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
             atomic_write(state_path, lambda tmp: torch.save(st, tmp))
         return False
 
+    start_rows, winner = None, "initial"
     try:
-        if ctx.settings.algorithm == "adam":
+        if cfg.starts is not None:
+            bar.close()
+            result, winner, start_rows = multi_start(ctx, problem, spec, z0, folder, progress)
+        elif ctx.settings.algorithm == "adam":
             result = minimize(problem, ctx.settings, state=None if (state or {}).get("nlopt") else state,
                               callback=adam_callback)  # fmt: skip
         else:
@@ -179,7 +183,8 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
     export_all(mesh1, folder / "mesh")
     plot_mesh(mesh1, folder / "mesh_zoom.png", zoom=(-0.05, 0.35, -0.14, 0.14),
               title=f"{spec} optimised: decoded mesh near the leading edge")  # fmt: skip
-    plot_shape_evolution(result.snapshots, s0, s1, folder / "shapes.png", title=f"{cfg.name}: {spec}")
+    title = f"{cfg.name}: {spec}" + ("" if winner == "initial" else f" (best start: {winner})")
+    plot_shape_evolution(result.snapshots, s0, s1, folder / "shapes.png", title=title)
     plot_history(result.history, folder / "cd_history.png", title=f"{cfg.name}: {spec} ({result.algorithm})")
     cp0, cp1 = p0.cp[0].detach().cpu().numpy(), p1.cp[0].detach().cpu().numpy()
     curves = [(f"initial, {cfg.surrogate}", s0, cp0), (f"optimised, {cfg.surrogate}", s1, cp1)]
@@ -188,6 +193,9 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
            "cd_optimized": result.cd, "cl_optimized": result.cl, "feasible": result.feasible,
            "constraints": result.constraints, "message": result.message,
            "cd_cfd_initial": None, "cd_cfd_optimized": None, "cfd": {}}  # fmt: skip
+    if start_rows is not None:
+        row["start"], row["starts"] = winner, start_rows
+    row["surrogate_checkpoint"] = _checkpoint_id(ctx.surrogate)
     if cfg.verify == "openfoam":
         # The two runs are independent subprocesses: with 2 workers they run side by side.
         with ThreadPoolExecutor(max(1, min(2, cfg.verify_workers))) as pool:
@@ -209,6 +217,51 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
     return row
 
 
+def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder: Path, progress: bool):
+    """The study's optimiser from the initial code and from every extra start (``starts`` in the YAML).
+
+    Returns ``(result, winner, rows)``: the feasible result with the lowest objective (the least
+    violating one when none is feasible), its start's name, and one summary row per start. Each
+    finished start is kept in ``folder/starts/NAME.pt``, so a resumed run skips it.
+    """
+    from aero_opt.optimize import minimize
+    from aero_opt.study.starts import start_codes
+
+    codes = [("initial", z0.detach().cpu().numpy())]
+    codes += [(f"start{i + 1}", z) for i, z in enumerate(start_codes(ctx, spec, z0, folder, progress=progress))]
+    keep = folder / "starts"
+    keep.mkdir(exist_ok=True)
+    results = []
+    for name, z in tqdm(codes, desc=f"{ctx.settings.algorithm} {spec}: {len(codes)} starts", unit="start",
+                        disable=not progress):  # fmt: skip
+        path = keep / f"{name}.pt"
+        if path.is_file():
+            r = torch.load(path, weights_only=False)
+        else:
+            r = minimize(problem, ctx.settings, z_start=torch.as_tensor(z, dtype=torch.float32).to(ctx.model.device))
+            atomic_write(path, lambda tmp, r=r: torch.save(r, tmp))
+        results.append((name, r))
+    pool = [nr for nr in results if nr[1].feasible]
+    if pool:
+        winner, best = min(pool, key=lambda nr: nr[1].objective)
+    else:
+        winner, best = min(results, key=lambda nr: max(c["max_value"] for c in nr[1].constraints.values()))
+    rows = [{"start": n, "objective": r.objective, "cd": r.cd, "cl": r.cl, "feasible": r.feasible,
+             "max_violation": max((c["max_value"] for c in r.constraints.values()), default=0.0),
+             "iterations": r.iterations, "seconds": r.seconds} for n, r in results]  # fmt: skip
+    return best, winner, rows
+
+
+def _checkpoint_id(surrogate) -> str | None:
+    """``NAME sha1 HASH12`` of a trained surrogate's checkpoint (a batch resumed after a retrain shows it), else None."""
+    import hashlib
+
+    path = getattr(surrogate, "path", None)
+    if path is None or not Path(path).is_file():
+        return None
+    return f"{Path(path).name} sha1 {hashlib.sha1(Path(path).read_bytes()).hexdigest()[:12]}"
+
+
 def _pct(a, b) -> str:
     return f"{100 * (b - a) / a:+.1f} %" if (a and b is not None) else "n/a"
 
@@ -216,7 +269,8 @@ def _pct(a, b) -> str:
 def _airfoil_markdown(cfg: StudyConfig, row: dict, result) -> str:
     lines = [f"# {cfg.name}: {row['spec']}", "",
              f"Optimiser {row['algorithm']}: {row['status']} after {row['iterations']} iterations in {row['seconds']:.2f} s "
-             f"({row['message']}). Surrogate `{cfg.surrogate}`, conditions {cfg.conditions}, objective `{cfg.objective}`.", "",
+             f"({row['message']}). Surrogate `{cfg.surrogate}` ({row.get('surrogate_checkpoint') or 'no checkpoint'}), "
+             f"conditions {cfg.conditions}, objective `{cfg.objective}`.", "",
              "| | initial | optimised | change |", "|---|---|---|---|",
              f"| Cd (surrogate) | {row['cd_initial']:.5f} | {row['cd_optimized']:.5f} | {_pct(row['cd_initial'], row['cd_optimized'])} |",
              f"| Cl (surrogate) | {row['cl_initial']:.4f} | {row['cl_optimized']:.4f} | |"]  # fmt: skip
@@ -228,6 +282,17 @@ def _airfoil_markdown(cfg: StudyConfig, row: dict, result) -> str:
             c = row["cfd"][k]
             lines.append(f"\nOpenFOAM {k}: {c['status']} ({c['reason']}), {c['iterations']} iterations, {c['wall_time']:.0f} s.")
     lines += ["", "## Constraints", "", "```", result.constraint_table(), "```", ""]
+    if row.get("starts"):
+        lines += ["## Starts", "",
+                  f"{len(row['starts'])} starts ({cfg.starts.doe} design of experiments around the initial airfoil); "
+                  f"the best feasible one, **{row['start']}**, is the optimum above.", "",
+                  f"| start | {cfg.objective} (surrogate) | Cd (surrogate) | max constraint value | feasible | s |",
+                  "|---|---|---|---|---|---|"]  # fmt: skip
+        for r in row["starts"]:
+            mark = "**" if r["start"] == row["start"] else ""
+            lines.append(f"| {mark}{r['start']}{mark} | {r['objective']:.5f} | {r['cd']:.5f} | {r['max_violation']:.2e} "
+                         f"| {'yes' if r['feasible'] else 'no'} | {r['seconds']:.1f} |")  # fmt: skip
+        lines.append("")
     return "\n".join(lines)
 
 
@@ -240,6 +305,10 @@ def _batch_markdown(cfg: StudyConfig, rows: list[dict]) -> str:
         lines.append(f"| {r['spec']} | {r['cd_initial']:.5f} | {r['cd_optimized']:.5f} | {_pct(r['cd_initial'], r['cd_optimized'])} "
                      f"| {f(r['cd_cfd_initial'])} | {f(r['cd_cfd_optimized'])} | {_pct(r['cd_cfd_initial'], r['cd_cfd_optimized'])} "
                      f"| {'yes' if r['feasible'] else 'no'} | {r['seconds']:.1f} |")  # fmt: skip
+    ids = sorted({str(r.get("surrogate_checkpoint")) for r in rows})
+    if len(ids) > 1:  # resumed across a retrain of the shipped surrogate: say which rows used which
+        lines += ["", "The rows used more than one surrogate checkpoint:", ""]
+        lines += [f"- {i}: {', '.join(r['spec'] for r in rows if str(r.get('surrogate_checkpoint')) == i)}" for i in ids]
     return "\n".join(lines) + "\n"
 
 
@@ -253,6 +322,8 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
         raise ConfigError(f"{final} already exists; remove it or pass --force to overwrite it")
     ctx = prepare(cfg)
     settings = {k: v for k, v in dataclasses.asdict(cfg).items() if k != "verify_workers"}  # resources, not results
+    if settings.get("starts") is None:
+        settings.pop("starts", None)  # a single-start study keeps the stamp it had before the key existed
     stamp = json.dumps(settings, sort_keys=True, default=str)
     marker = work / "study.json"
     if work.exists() and marker.is_file() and marker.read_text() != stamp:

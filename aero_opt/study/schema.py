@@ -42,6 +42,7 @@ class StudyConfig:
     constraints: tuple[ConstraintSpec, ...] = ()
     optimizer: dict = field(default_factory=dict)
     latent_weight: float = 0.0
+    starts: object = None  # aero_opt.study.starts.StartsSpec, or None: one start (the encoded initial airfoil)
     verify: str = "none"
     verify_controls: dict = field(default_factory=dict)
     verify_workers: int = 2
@@ -82,7 +83,7 @@ class StudyConfig:
 
 
 _TOP = {"name", "initial", "out", "points", "representation", "surrogate", "conditions", "objective", "constraints",
-        "optimizer", "latent_weight", "verify", "device", "threads", "seed"}  # fmt: skip
+        "optimizer", "latent_weight", "starts", "verify", "device", "threads", "seed"}  # fmt: skip
 
 
 def _expect(cond: bool, where: str, what: str, got: Any) -> None:
@@ -215,6 +216,9 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
 
     lw = raw.get("latent_weight", 0.0)
     _expect(_is_num(lw) and lw >= 0, f"{w}latent_weight", "a non-negative number", lw)
+    from aero_opt.study.starts import parse_starts
+
+    starts = parse_starts(raw.get("starts"), f"{w}starts")
     verify = raw.get("verify", "none")
     if isinstance(verify, dict):
         bad = sorted(set(verify) - {"solver", "controls", "workers"})
@@ -243,7 +247,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     _expect(isinstance(seed, int) and not isinstance(seed, bool) and seed >= 0, f"{w}seed", "a non-negative integer", seed)
     return StudyConfig(name=name, initial=tuple(initial), out=raw["out"], points=points, model=model, template=template,
                        surrogate=sname, surrogate_options=dict(sopts), conditions=dict(cond), objective=objective,
-                       constraints=tuple(cons), optimizer=dict(opt), latent_weight=float(lw), verify=verify,
+                       constraints=tuple(cons), optimizer=dict(opt), latent_weight=float(lw), starts=starts, verify=verify,
                        verify_controls=dict(vcontrols), verify_workers=vworkers, device=device, threads=threads, seed=seed,
                        source=source)  # fmt: skip
 

@@ -26,7 +26,8 @@ def _setup(tmp_path, scheduler=None):
         old = store.samples(status="converged")[0]
         store.put(dataclasses.replace(old, key="old-loop-sample", spec="naca:0012@sbo1", source="sbo-round-1"))
     study = yaml.safe_load(open("studies/naca0012-bounding.yaml"))
-    study.update(optimizer={"algorithm": "adam", "max_iter": 5}, out=str(tmp_path / "unused"), verify="none")
+    study.update(optimizer={"algorithm": "adam", "max_iter": 5}, out=str(tmp_path / "unused"), verify="none",
+                 starts={"doe": "latent", "samples": 1, "radius": 0.05})  # the rounds' multi-start, kept cheap
     (tmp_path / "study.yaml").write_text(yaml.safe_dump(study))
     (tmp_path / "gcnn.yaml").write_text(yaml.safe_dump({"data": "x", "hidden": 8, "blocks": 2, "layers_per_block": 2,
                                                          "epochs": 3, "batch_size": 4, "holdout": 0.0, "device": "cpu"}))  # fmt: skip

@@ -50,6 +50,7 @@ def test_adam_and_mma_differ_by_one_setting_line():
 def _study(tmp_path, ck, **changes) -> dict:
     raw = yaml.safe_load(Path("studies/naca0012-bounding.yaml").read_text())
     raw.update(out=str(tmp_path / "out"), verify="none", surrogate={"name": "gcnn", "options": {"checkpoint": str(ck)}})
+    raw.pop("starts", None)  # one start; tests/study/test_starts.py covers the multi-start
     raw["optimizer"] = {**raw["optimizer"], "max_iter": 30}
     raw.update(changes)
     return raw

@@ -1,0 +1,96 @@
+"""Multi-start optimisation: extra feasible starting codes around the initial airfoil.
+
+From the encoded initial airfoil alone, Adam under the ``bounding`` constraint moves slowly: every
+surface vertex starts on the constraint (margin 0), so each step has to keep all of them outside.
+Starting also from thickened variants of the initial airfoil (``doe: bumps``; each contains it up to
+the encoding error and is projected into the feasible set), or from random latent perturbations
+(``doe: latent``), lets the same optimiser reach designs the single start does not (measured on the
+flagship: README, results). Every start is optimised with the study's optimiser; the feasible result
+with the best objective wins and is the study's optimum.
+
+Study YAML::
+
+    starts: {doe: bumps, samples: 12, height: 0.03, centres: [0.5, 0.95]}
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from aero_opt.errors import ConfigError
+from aero_opt.io_utils import atomic_write
+
+STARTS_KEYS = ("doe", "samples", "height", "centres", "radius")
+
+
+@dataclass(frozen=True)
+class StartsSpec:
+    """Attributes:
+        doe: ``bumps`` (the initial outline thickened by one or two Hicks-Henne bumps, encoded) or
+            ``latent`` (the initial code plus Gaussian noise of ``radius``).
+        samples: Extra starts besides the initial code (designs that stay infeasible after the projection are dropped).
+        height: Largest bump height (chords), ``bumps`` only.
+        centres: ``(lo, hi)``: range of the bump centres (x/c), ``bumps`` only.
+        radius: Noise radius on z, ``latent`` only.
+    """
+
+    doe: str = "bumps"
+    samples: int = 8
+    height: float = 0.03
+    centres: tuple[float, float] = (0.5, 0.95)
+    radius: float = 0.1
+
+
+def parse_starts(raw, where: str) -> StartsSpec | None:
+    """``raw`` from the study's ``starts`` key (None or a mapping); errors name ``where``."""
+    from aero_opt.sbo.doe import DOE_KINDS
+
+    if raw is None:
+        return None
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{where}: expected a mapping such as {{doe: bumps, samples: 8}} (got {raw!r})")
+    bad = sorted(set(raw) - set(STARTS_KEYS))
+    if bad:
+        raise ConfigError(f"{where}: unknown key(s) {bad}; expected some of {sorted(STARTS_KEYS)}")
+    doe = raw.get("doe", "bumps")
+    if doe not in DOE_KINDS:
+        raise ConfigError(f"{where}.doe: unknown kind {doe!r}; choose one of: {', '.join(DOE_KINDS)}")
+    n = raw.get("samples", 8)
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise ConfigError(f"{where}.samples: expected a positive integer (got {n!r})")
+    h = raw.get("height", 0.03)
+    if not isinstance(h, (int, float)) or isinstance(h, bool) or not 0 < h <= 0.1:
+        raise ConfigError(f"{where}.height: expected a bump height in (0, 0.1] chords (got {h!r})")
+    c = raw.get("centres", [0.5, 0.95])
+    ok = isinstance(c, (list, tuple)) and len(c) == 2 and all(isinstance(v, (int, float)) for v in c)
+    if not ok or not 0 < c[0] < c[1] < 1:
+        raise ConfigError(f"{where}.centres: expected [lo, hi] with 0 < lo < hi < 1 (x/c; got {c!r})")
+    r = raw.get("radius", 0.1)
+    if not isinstance(r, (int, float)) or isinstance(r, bool) or not r > 0:
+        raise ConfigError(f"{where}.radius: expected a positive number (got {r!r})")
+    return StartsSpec(doe, n, float(h), (float(c[0]), float(c[1])), float(r))
+
+
+def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool = False) -> list[np.ndarray]:
+    """The extra starting codes ``(d,)`` for ``spec`` (cached in ``folder/starts.npz``, so a resumed run reuses them)."""
+    from aero_opt.airfoils.spec import load_airfoil
+    from aero_opt.sbo.doe import feasible_bump_codes, feasible_perturbations
+
+    st: StartsSpec = ctx.cfg.starts
+    path = folder / "starts.npz"
+    if path.is_file():
+        with np.load(path) as d:
+            return list(d["z"])
+    if st.doe == "bumps":
+        zs = feasible_bump_codes(ctx.model, load_airfoil(spec), z0.to(ctx.model.device), ctx.terms, st.samples, st.height,
+                                 ctx.cfg.points, seed=ctx.cfg.seed, centres=st.centres, progress=progress)  # fmt: skip
+    else:
+        zs = feasible_perturbations(ctx.model.surface_fast, z0.to(ctx.model.device), ctx.terms, st.samples, st.radius,
+                                    seed=ctx.cfg.seed)  # fmt: skip
+    arr = np.array(zs, dtype=np.float32).reshape(len(zs), -1)
+    atomic_write(path, lambda tmp: np.savez(open(tmp, "wb"), z=arr))
+    return list(arr)

@@ -1,0 +1,81 @@
+"""Multi-start studies (``starts`` in the study YAML): validation, the best feasible start wins, resume."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from aero_opt.errors import ConfigError
+from aero_opt.study.schema import parse_study
+from aero_opt.study.starts import StartsSpec, parse_starts
+from tests.study.test_studies import _study, gcnn_checkpoint  # noqa: F401 - the module's fixture
+
+
+def test_no_starts_key_means_one_start():
+    assert parse_starts(None, "s: starts") is None
+    assert parse_starts({}, "s: starts") == StartsSpec()
+
+
+@pytest.mark.parametrize("raw,message", [
+    ([1, 2], "s: starts: expected a mapping"),
+    ({"sample": 3}, "s: starts: unknown key(s) ['sample']"),
+    ({"doe": "sobol"}, "s: starts.doe: unknown kind 'sobol'; choose one of: latent, bumps"),
+    ({"samples": 0}, "s: starts.samples: expected a positive integer (got 0)"),
+    ({"height": 0.5}, "s: starts.height: expected a bump height in (0, 0.1] chords (got 0.5)"),
+    ({"centres": [0.9, 0.5]}, "s: starts.centres: expected [lo, hi] with 0 < lo < hi < 1"),
+    ({"radius": -1}, "s: starts.radius: expected a positive number (got -1)"),
+])  # fmt: skip
+def test_bad_starts_are_explained(raw, message):
+    with pytest.raises(ConfigError) as err:
+        parse_starts(raw, "s: starts")
+    assert message in str(err.value)
+
+
+def test_multi_start_study_keeps_the_best_feasible_start_and_resumes(tmp_path, gcnn_checkpoint, monkeypatch):  # noqa: F811
+    import aero_opt.optimize as optimize
+    from aero_opt.study.runner import run_study
+
+    raw = _study(tmp_path / "a", gcnn_checkpoint, starts={"doe": "latent", "samples": 2, "radius": 0.2})
+    raw["optimizer"]["max_iter"] = 10
+    cfg = parse_study(raw, "test")
+    out = run_study(cfg, progress=False)
+    s = json.loads((out / "summary.json").read_text())
+    rows = s["starts"]
+    assert [r["start"] for r in rows][0] == "initial" and 2 <= len(rows) <= 3
+    feasible = [r for r in rows if r["feasible"]]
+    assert feasible, rows
+    best = min(feasible, key=lambda r: r["objective"])
+    assert s["start"] == best["start"] and s["cd_optimized"] == pytest.approx(best["cd"])
+    assert "## Starts" in (out / "summary.md").read_text()
+
+    # Interrupted after the first start: the rerun optimises only the starts not yet finished.
+    cfg_b = parse_study({**raw, "out": str(tmp_path / "b" / "out")}, "test")
+    real, calls = optimize.minimize, {"n": 0}
+
+    def flaky(*a, **k):
+        calls["n"] += 1
+        if calls["n"] == 2:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr(optimize, "minimize", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        run_study(cfg_b, progress=False)
+    assert (tmp_path / "b" / "out.partial" / "starts" / "initial.pt").is_file()
+    calls["n"] = 10
+    out_b = run_study(cfg_b, progress=False)
+    assert calls["n"] == 10 + len(rows) - 1
+    s_b = json.loads((out_b / "summary.json").read_text())
+    assert s_b["start"] == s["start"] and s_b["cd_optimized"] == pytest.approx(s["cd_optimized"], rel=1e-6)
+
+
+@pytest.mark.slow
+def test_bump_starts_contain_the_initial_airfoil(tmp_path, gcnn_checkpoint):  # noqa: F811
+    from aero_opt.study.runner import run_study
+
+    raw = _study(tmp_path, gcnn_checkpoint, starts={"doe": "bumps", "samples": 2, "height": 0.02})
+    raw["optimizer"]["max_iter"] = 5
+    s = json.loads((run_study(parse_study(raw, "test"), progress=False) / "summary.json").read_text())
+    assert len(s["starts"]) >= 2
+    assert s["feasible"] and s["constraints"]["bounding"]["holds"]
