@@ -86,3 +86,21 @@ def plot_batch(rows: list[dict], path: Path, title: str = "") -> Path:
     ax.legend(fontsize=8)
     ax.set_title(title)
     return _save(fig, path)
+
+
+def plot_starts(rows: list[dict], winner: str, path: Path, title: str = "") -> Path:
+    """Each start's optimised objective (multi-start studies); infeasible ones hatched, the winner marked."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(max(6, 0.45 * len(rows)), 3.8), dpi=110)
+    x = np.arange(len(rows))
+    for i, r in enumerate(rows):
+        colour = "#d62728" if r["start"] == winner else ("#1f77b4" if r["feasible"] else "#c7c7c7")
+        ax.bar(i, r["objective"], color=colour, hatch="" if r["feasible"] else "//", edgecolor="#404040", linewidth=0.5)
+    ax.set_xticks(x)
+    ax.set_xticklabels([r["start"] for r in rows], rotation=90, fontsize=8)
+    lo = min(r["objective"] for r in rows)
+    ax.set_ylim(0.9 * lo if lo > 0 else None, None)
+    ax.set_ylabel("objective after optimisation (surrogate)")
+    ax.grid(alpha=0.3, axis="y")
+    ax.set_title(title or "optimised objective per start (red: best feasible; hatched: infeasible)", fontsize=10)
+    return _save(fig, path)

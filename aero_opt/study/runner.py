@@ -194,7 +194,11 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
            "constraints": result.constraints, "message": result.message,
            "cd_cfd_initial": None, "cd_cfd_optimized": None, "cfd": {}}  # fmt: skip
     if start_rows is not None:
+        from aero_opt.study.plots import plot_starts
+
         row["start"], row["starts"] = winner, start_rows
+        plot_starts(start_rows, winner, folder / "starts.png",
+                    title=f"{cfg.name}: {spec}\noptimised {cfg.objective} per start (red: best feasible; hatched: infeasible)")  # fmt: skip
     row["surrogate_checkpoint"] = _checkpoint_id(ctx.surrogate)
     if cfg.verify == "openfoam":
         # The two runs are independent subprocesses: with 2 workers they run side by side.
@@ -285,7 +289,7 @@ def _airfoil_markdown(cfg: StudyConfig, row: dict, result) -> str:
     if row.get("starts"):
         lines += ["## Starts", "",
                   f"{len(row['starts'])} starts ({cfg.starts.doe} design of experiments around the initial airfoil); "
-                  f"the best feasible one, **{row['start']}**, is the optimum above.", "",
+                  f"the best feasible one, **{row['start']}**, is the optimum above (`starts.png`).", "",
                   f"| start | {cfg.objective} (surrogate) | Cd (surrogate) | max constraint value | feasible | s |",
                   "|---|---|---|---|---|---|"]  # fmt: skip
         for r in row["starts"]:

@@ -47,7 +47,7 @@ def test_multi_start_study_keeps_the_best_feasible_start_and_resumes(tmp_path, g
     assert feasible, rows
     best = min(feasible, key=lambda r: r["objective"])
     assert s["start"] == best["start"] and s["cd_optimized"] == pytest.approx(best["cd"])
-    assert "## Starts" in (out / "summary.md").read_text()
+    assert "## Starts" in (out / "summary.md").read_text() and (out / "starts.png").is_file()
 
     # Interrupted after the first start: the rerun optimises only the starts not yet finished.
     cfg_b = parse_study({**raw, "out": str(tmp_path / "b" / "out")}, "test")
