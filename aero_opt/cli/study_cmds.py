@@ -33,6 +33,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
               f"({r['algorithm']}, {r['iterations']} it, {r['seconds']:.1f} s){cfd}")  # fmt: skip
         for name, c in r["constraints"].items():
             print(f"  {name:<24} max c(x) = {c['max_value']:+.3e}  {'holds' if c['holds'] else 'VIOLATED'}")
+        for w in r.get("warnings", []):
+            print(f"  warning: {w}")
     print(f"wrote {out}")
     return 0
 

@@ -200,6 +200,11 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
         plot_starts(start_rows, winner, folder / "starts.png",
                     title=f"{cfg.name}: {spec}\noptimised {cfg.objective} per start (red: best feasible; hatched: infeasible)")  # fmt: skip
     row["surrogate_checkpoint"] = _checkpoint_id(ctx.surrogate)
+    row["warnings"] = []
+    if result.cd <= 0:
+        row["warnings"].append(f"the surrogate predicts Cd = {result.cd:.5f} <= 0 at the optimum: it extrapolates beyond its "
+                               "training data; check with verify: openfoam, bound the design (constraints, latent_weight) "
+                               "or refine the surrogate with the SBO loop (aero-opt sbo)")  # fmt: skip
     if cfg.verify == "openfoam":
         # The two runs are independent subprocesses: with 2 workers they run side by side.
         with ThreadPoolExecutor(max(1, min(2, cfg.verify_workers))) as pool:
@@ -285,6 +290,7 @@ def _airfoil_markdown(cfg: StudyConfig, row: dict, result) -> str:
         for k in ("initial", "optimized"):
             c = row["cfd"][k]
             lines.append(f"\nOpenFOAM {k}: {c['status']} ({c['reason']}), {c['iterations']} iterations, {c['wall_time']:.0f} s.")
+    lines += [f"\n**Warning:** {w}." for w in row.get("warnings", [])]
     lines += ["", "## Constraints", "", "```", result.constraint_table(), "```", ""]
     if row.get("starts"):
         lines += ["## Starts", "",

@@ -212,3 +212,19 @@ def test_only_a_verified_study_gives_samples(tmp_path, gcnn_checkpoint):
         study_samples(out)
     with pytest.raises(ConfigError, match="not a finished study folder"):
         study_samples(tmp_path)
+
+
+def test_a_negative_surrogate_drag_is_flagged(tmp_path, capsys, gcnn_checkpoint, monkeypatch):
+    import dataclasses
+
+    import aero_opt.optimize as optimize
+
+    real = optimize.minimize
+    monkeypatch.setattr(optimize, "minimize", lambda *a, **k: dataclasses.replace(real(*a, **k), cd=-0.002))
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(_study(tmp_path, gcnn_checkpoint)))
+    assert main(["run", str(path), "--max-iter", "5"]) == 0
+    assert "warning: the surrogate predicts Cd = -0.00200 <= 0" in capsys.readouterr().out
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert len(s["warnings"]) == 1 and "extrapolates" in s["warnings"][0]
+    assert "**Warning:**" in (tmp_path / "out" / "summary.md").read_text()
