@@ -29,6 +29,7 @@ from aero_opt.cfd.foam_files import (ForceCoefficientTail, openfoam_build, read_
                                      read_residuals, time_dirs, write_internal_field)
 from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.errors import CFDError
+from aero_opt.io_utils import atomic_write_text
 from aero_opt.mesh.model import Mesh
 from aero_opt.mesh.polymesh import extrude
 
@@ -63,9 +64,15 @@ def surface_values(mesh: Mesh, cell_values: np.ndarray) -> np.ndarray:
 
 
 def _set_stop_now(case: Path) -> None:
+    """Switch the running case to ``stopAt writeNow``.
+
+    The file is replaced atomically: the solver re-reads ``controlDict`` when its time stamp changes,
+    and a plain rewrite (truncate, then write) let it read an empty file once ("problem while reading
+    header for object controlDict ... at line 1"), failing a run that had already settled.
+    """
     cd = case / "system" / "controlDict"
     text = re.sub(r"stopAt\s+\w+\s*;", "stopAt          writeNow;", cd.read_text(), count=1)
-    cd.write_text(text)
+    atomic_write_text(cd, text)
 
 
 def _kill(proc: subprocess.Popen) -> None:

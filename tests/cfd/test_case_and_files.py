@@ -132,3 +132,19 @@ def test_latest_fields_skips_partial_time_folders(tmp_path):
     t, fields = latest_fields(tmp_path, ["p", "T"], 3)
     assert t == 500 and np.allclose(fields["p"], 500.5) and fields["T"].shape == (3,)
     assert latest_fields(tmp_path, ["U"], 3) is None  # time 0 never counts as a solution
+
+
+def test_stop_now_replaces_control_dict_atomically(tmp_path):
+    # the solver re-reads controlDict while it runs: it must never see the file truncated
+    import os
+
+    from aero_opt.cfd.runner import _set_stop_now
+
+    (tmp_path / "system").mkdir()
+    cd = tmp_path / "system" / "controlDict"
+    cd.write_text("application rhoCentralFoam;\nstopAt          endTime;\nendTime 60000;\n")
+    inode = os.stat(cd).st_ino
+    _set_stop_now(tmp_path)
+    assert "stopAt          writeNow;" in cd.read_text() and "endTime 60000;" in cd.read_text()
+    assert os.stat(cd).st_ino != inode  # a new file renamed into place, not the old one rewritten
+    assert sorted(p.name for p in (tmp_path / "system").iterdir()) == ["controlDict"]
