@@ -15,7 +15,8 @@ def _cmd_cfd_dataset(args: argparse.Namespace) -> int:
 
     cfg = DatasetConfig.from_yaml(args.config)
     db = Path(args.db or cfg.db)
-    counts = build_dataset(cfg, db=db, workers=args.workers, scheduler=args.scheduler, limit=args.limit)
+    counts = build_dataset(cfg, db=db, workers=args.workers, scheduler=args.scheduler, limit=args.limit,
+                           retry_failed=args.retry_failed)  # fmt: skip
     with SampleStore(db, readonly=True) as store:
         total = store.counts()
     print(f"this run: {counts}; {db} now holds {total}")
@@ -130,6 +131,8 @@ def add_parsers(sub) -> None:
     d.add_argument("--workers", type=int, default=None, help="local worker processes (default: the config's)")
     d.add_argument("--scheduler", default=None, help="dask.distributed scheduler address to run on instead")
     d.add_argument("--limit", type=int, default=None, help="only the first N airfoils of the config")
+    d.add_argument("--retry-failed", action="store_true",
+                   help="run again the samples whose solver crashed (not checkMesh failures or iteration caps)")
     d.set_defaults(func=_cmd_cfd_dataset)
 
     m = sub.add_parser("merge-samples", help="copy CFD samples (an SBO loop's, or a verified study's runs) into a dataset")

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -248,8 +249,10 @@ def warm_start_fields(cfg: DatasetConfig, path: Path, progress: bool = True) -> 
 
 
 def build_dataset(cfg: DatasetConfig, db: str | Path | None = None, workers: int | None = None,
-                  scheduler=None, limit: int | None = None, progress: bool = True) -> dict[str, int]:  # fmt: skip
-    """Simulate every airfoil of ``cfg`` not yet in the database; returns counts by outcome."""
+                  scheduler=None, limit: int | None = None, progress: bool = True,
+                  retry_failed: bool = False) -> dict[str, int]:  # fmt: skip
+    """Simulate every airfoil of ``cfg`` not yet in the database (and, with ``retry_failed``, solver
+    crashes again); returns counts by outcome."""
     db = Path(db or cfg.db)
     items = cfg.airfoils()
     if limit is not None:
@@ -261,7 +264,7 @@ def build_dataset(cfg: DatasetConfig, db: str | Path | None = None, workers: int
     with SampleStore(db) as store:
         warm = warm_start_fields(cfg, db.with_suffix(".warmstart.npz"), progress=progress)
         return run_samples(store, payloads(cfg, items, warm, db), workers=workers or cfg.workers, scheduler=scheduler,
-                           progress=progress)  # fmt: skip
+                           progress=progress, retry_failed=retry_failed)  # fmt: skip
 
 
 def payloads(cfg: DatasetConfig, items: list[tuple[str, str]], warm: Path | None, db: Path | None = None,
@@ -281,13 +284,27 @@ def payloads(cfg: DatasetConfig, items: list[tuple[str, str]], warm: Path | None
     return out
 
 
+SOLVER_CRASH = re.compile(r"^(rhoCentralFoam|simpleFoam) failed \(exit code")
+
+
+def pending(store: SampleStore, tasks: list[tuple[str, dict]], retry_failed: bool = False) -> list[tuple[str, dict]]:
+    """The tasks without a sample in ``store``; with ``retry_failed`` also those whose solver crashed.
+
+    A crash can be transient (before the runner replaced controlDict atomically, a settled run could
+    read it half-written). Meshes that fail checkMesh, unreadable airfoils and iteration caps are not retried.
+    """
+    done = store.keys()
+    if retry_failed:
+        done -= {s.key for s in store.samples(status="failed") if SOLVER_CRASH.match(s.reason or "")}
+    return [t for t in tasks if t[0] not in done]
+
+
 def run_samples(store: SampleStore, tasks: list[tuple[str, dict]], workers: int = 1, scheduler=None,
-                progress: bool = True, desc: str = "CFD dataset") -> dict[str, int]:  # fmt: skip
-    """Run the tasks not yet in ``store``, committing each sample as it ends; counts by outcome."""
+                progress: bool = True, desc: str = "CFD dataset", retry_failed: bool = False) -> dict[str, int]:  # fmt: skip
+    """Run the tasks not yet in ``store`` (see :func:`pending`), committing each sample as it ends; counts by outcome."""
     from aero_opt.cfd.executor import execute
 
-    done = store.keys()
-    todo = [t for t in tasks if t[0] not in done]
+    todo = pending(store, tasks, retry_failed)
     counts = {"converged": 0, "max_iter": 0, "failed": 0, "skipped": len(tasks) - len(todo)}
     bar = tqdm(total=len(todo), desc=desc, unit="case", disable=not progress)
 

@@ -117,3 +117,18 @@ def test_merge_samples_adds_only_new_keys(tmp_path):
     with SampleStore(tmp_path / "a.sqlite") as st:
         assert st.merge_from(tmp_path / "b.sqlite", source_prefix="sbo-") == 1
         assert st.keys() == {"x", "y", "z"}
+
+
+def test_retry_failed_reruns_only_solver_crashes(tmp_path):
+    from surrogates.dataset.build import pending
+
+    reasons = {"crash": "rhoCentralFoam failed (exit code 1); started from naca:0012",
+               "mesh": "mesh fails checkMesh (3 failed checks: E1=9 E2=52 E3=0 E4=8)", "cap": None}  # fmt: skip
+    with SampleStore(tmp_path / "d.sqlite") as store:
+        for key, reason in reasons.items():
+            store.put(Sample(key=key, spec=key, source="t", status="max_iter" if key == "cap" else "failed", reason=reason,
+                             conditions={}, template="coarse"))  # fmt: skip
+        store.put(Sample(key="ok", spec="ok", source="t", status="converged", conditions={}, template="coarse", cd=0.1))
+        tasks = [(k, {}) for k in ("crash", "mesh", "cap", "ok", "new")]
+        assert [k for k, _ in pending(store, tasks)] == ["new"]
+        assert [k for k, _ in pending(store, tasks, retry_failed=True)] == ["crash", "new"]
