@@ -27,6 +27,19 @@ from constraints.base import ConstraintContext
 DOE_KINDS = ("latent", "bumps")
 
 
+def check_bumps(height, centres, where_height: str, where_centres: str) -> tuple[float, tuple[float, float]]:
+    """The validated largest bump height (chords) and range of bump centres (x/c) of a bump design of
+    experiments; a ConfigError names the field (``where_height``, ``where_centres``)."""
+    from aero_opt.errors import ConfigError
+
+    if not isinstance(height, (int, float)) or isinstance(height, bool) or not 0 < height <= 0.1:
+        raise ConfigError(f"{where_height}: expected a bump height in (0, 0.1] chords (got {height!r})")
+    if (not isinstance(centres, list) or len(centres) != 2 or not all(isinstance(c, (int, float)) for c in centres)
+            or not 0 < centres[0] < centres[1] < 1):  # fmt: skip
+        raise ConfigError(f"{where_centres}: expected [lo, hi] with 0 < lo < hi < 1 (x/c of the bump centres; got {centres!r})")
+    return float(height), (float(centres[0]), float(centres[1]))
+
+
 def hicks_henne(x: np.ndarray, centre: float, width: float = 3.0) -> np.ndarray:
     """The Hicks-Henne bump ``sin(pi x^(ln 0.5 / ln centre))^width``: 1 at ``x = centre``, 0 at x = 0 and 1."""
     if not 0.0 < centre < 1.0:

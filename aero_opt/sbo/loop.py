@@ -88,18 +88,13 @@ def load_sbo(path: str | Path) -> SBOConfig:
     radius = raw.get("doe_radius", 0.1)
     if not isinstance(radius, (int, float)) or isinstance(radius, bool) or not radius > 0:
         raise ConfigError(f"{w}doe_radius: expected a positive number (got {radius!r})")
-    from aero_opt.sbo.doe import DOE_KINDS
+    from aero_opt.sbo.doe import DOE_KINDS, check_bumps
 
     doe = raw.get("doe", "latent")
     if doe not in DOE_KINDS:
         raise ConfigError(f"{w}doe: unknown design of experiments {doe!r}; choose one of: {', '.join(DOE_KINDS)}")
-    height = raw.get("doe_height", 0.02)
-    if not isinstance(height, (int, float)) or isinstance(height, bool) or not 0 < height <= 0.1:
-        raise ConfigError(f"{w}doe_height: expected a bump height in (0, 0.1] chords (got {height!r})")
-    centres = raw.get("doe_centres", [0.2, 0.95])
-    if (not isinstance(centres, list) or len(centres) != 2 or not all(isinstance(c, (int, float)) for c in centres)
-            or not 0 < centres[0] < centres[1] < 1):  # fmt: skip
-        raise ConfigError(f"{w}doe_centres: expected [lo, hi] with 0 < lo < hi < 1 (x/c of the bump centres; got {centres!r})")
+    height, centres = check_bumps(raw.get("doe_height", 0.02), raw.get("doe_centres", [0.2, 0.95]), f"{w}doe_height",
+                                  f"{w}doe_centres")  # fmt: skip
     sched = raw.get("scheduler")
     if sched is not None and not isinstance(sched, str):
         raise ConfigError(f"{w}scheduler: expected a scheduler address such as tcp://host:8786 (got {sched!r})")
@@ -112,8 +107,8 @@ def load_sbo(path: str | Path) -> SBOConfig:
                      surrogate_config=raw["surrogate_config"], out=str(raw["out"]), initial=tuple(init),
                      rounds=raw.get("rounds", 2), epochs=raw.get("epochs", 0), workers=raw.get("workers", 1),
                      scheduler=sched, controls=dict(controls), doe_samples=raw.get("doe_samples", 0),
-                     doe_radius=float(radius), doe=doe, doe_height=float(height),
-                     doe_centres=(float(centres[0]), float(centres[1])), source=str(path))  # fmt: skip
+                     doe_radius=float(radius), doe=doe, doe_height=height,
+                     doe_centres=centres, source=str(path))  # fmt: skip
 
 
 class _State:

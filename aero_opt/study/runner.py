@@ -136,7 +136,8 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
                             objective=cfg.objective, terms=ctx.terms, latent_weight=cfg.latent_weight)  # fmt: skip
     state_path = folder / "state.pt"
     state = torch.load(state_path, weights_only=False) if state_path.is_file() else None
-    bar = tqdm(total=ctx.settings.max_iter, desc=f"{ctx.settings.algorithm} {spec}", unit="it", disable=not progress,
+    bar = tqdm(total=ctx.settings.max_iter, desc=f"{ctx.settings.algorithm} {spec}", unit="it",
+               disable=not progress or cfg.starts is not None,  # multi_start shows a bar over the starts
                initial=state["iteration"] if state and not state.get("nlopt") else 0)  # fmt: skip
 
     def adam_callback(it, z, opt, history, snapshots, best):
@@ -159,7 +160,6 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
     start_rows, winner = None, "initial"
     try:
         if cfg.starts is not None:
-            bar.close()
             result, winner, start_rows = multi_start(ctx, problem, spec, z0, folder, progress)
         elif ctx.settings.algorithm == "adam":
             result = minimize(problem, ctx.settings, state=None if (state or {}).get("nlopt") else state,
@@ -250,15 +250,15 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
             r = minimize(problem, ctx.settings, z_start=torch.as_tensor(z, dtype=torch.float32).to(ctx.model.device))
             atomic_write(path, lambda tmp, r=r: torch.save(r, tmp))
         results.append((name, r))
-    pool = [nr for nr in results if nr[1].feasible]
-    if pool:
-        winner, best = min(pool, key=lambda nr: nr[1].objective)
-    else:
-        winner, best = min(results, key=lambda nr: max(c["max_value"] for c in nr[1].constraints.values()))
     rows = [{"start": n, "objective": r.objective, "cd": r.cd, "cl": r.cl, "feasible": r.feasible,
              "max_violation": max((c["max_value"] for c in r.constraints.values()), default=0.0),
              "iterations": r.iterations, "seconds": r.seconds} for n, r in results]  # fmt: skip
-    return best, winner, rows
+    feasible = [i for i, row in enumerate(rows) if row["feasible"]]
+    if feasible:
+        i = min(feasible, key=lambda i: rows[i]["objective"])
+    else:
+        i = min(range(len(rows)), key=lambda i: rows[i]["max_violation"])
+    return results[i][1], rows[i]["start"], rows
 
 
 def _checkpoint_id(surrogate) -> str | None:

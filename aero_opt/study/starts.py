@@ -47,7 +47,7 @@ class StartsSpec:
 
 def parse_starts(raw, where: str) -> StartsSpec | None:
     """``raw`` from the study's ``starts`` key (None or a mapping); errors name ``where``."""
-    from aero_opt.sbo.doe import DOE_KINDS
+    from aero_opt.sbo.doe import DOE_KINDS, check_bumps
 
     if raw is None:
         return None
@@ -62,17 +62,11 @@ def parse_starts(raw, where: str) -> StartsSpec | None:
     n = raw.get("samples", 8)
     if not isinstance(n, int) or isinstance(n, bool) or n < 1:
         raise ConfigError(f"{where}.samples: expected a positive integer (got {n!r})")
-    h = raw.get("height", 0.03)
-    if not isinstance(h, (int, float)) or isinstance(h, bool) or not 0 < h <= 0.1:
-        raise ConfigError(f"{where}.height: expected a bump height in (0, 0.1] chords (got {h!r})")
-    c = raw.get("centres", [0.5, 0.95])
-    ok = isinstance(c, (list, tuple)) and len(c) == 2 and all(isinstance(v, (int, float)) for v in c)
-    if not ok or not 0 < c[0] < c[1] < 1:
-        raise ConfigError(f"{where}.centres: expected [lo, hi] with 0 < lo < hi < 1 (x/c; got {c!r})")
+    h, c = check_bumps(raw.get("height", 0.03), raw.get("centres", [0.5, 0.95]), f"{where}.height", f"{where}.centres")
     r = raw.get("radius", 0.1)
     if not isinstance(r, (int, float)) or isinstance(r, bool) or not r > 0:
         raise ConfigError(f"{where}.radius: expected a positive number (got {r!r})")
-    return StartsSpec(doe, n, float(h), (float(c[0]), float(c[1])), float(r))
+    return StartsSpec(doe, n, h, c, float(r))
 
 
 def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool = False) -> list[np.ndarray]:
