@@ -135,7 +135,8 @@ def add_parsers(sub) -> None:
                    help="run again the samples whose solver crashed (not checkMesh failures or iteration caps)")
     d.set_defaults(func=_cmd_cfd_dataset)
 
-    m = sub.add_parser("merge-samples", help="copy CFD samples (an SBO loop's, or a verified study's runs) into a dataset")
+    m = sub.add_parser("merge-samples", help="copy CFD samples (an SBO loop's, or a verified study's runs) into a dataset; "
+                       "a key or CFD case (latent code, template, conditions) already there is skipped")  # fmt: skip
     m.add_argument("sources", nargs="+", help="SQLite datasets, or finished study folders run with verify: openfoam")
     m.add_argument("--db", required=True, help="the dataset to add them to")
     m.add_argument("--source-prefix", default="", help="only samples whose source starts with this (e.g. sbo-)")

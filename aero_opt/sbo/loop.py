@@ -132,10 +132,9 @@ def shape_name(spec: str, stage: str, index: int, z: np.ndarray) -> str:
     holds another run's ``naca:0012@sbo1`` (merged from an earlier loop) does not pass that sample off
     as this round's, while the very same code is still recognised as done after a restart.
     """
-    import hashlib
+    from surrogates.dataset.store import latent_hash
 
-    h = hashlib.sha1(np.ascontiguousarray(np.asarray(z, dtype=np.float64)).tobytes()).hexdigest()[:10]
-    return f"{spec}@{stage}{index}-{h}"
+    return f"{spec}@{stage}{index}-{latent_hash(z)}"
 
 
 def _copy_db(src: Path, dst: Path) -> None:

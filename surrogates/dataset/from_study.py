@@ -4,7 +4,8 @@ A verified study has run the real solver on the decoded initial and optimised me
 airfoil; those runs are exactly the samples Algorithm 1 adds to the surrogate's data. Each one
 becomes a :class:`Sample` with the decoded surface (re-decoded from the stored latent code with
 the study's model and template, in mesh order), the per-vertex pressure and Cp, Cd, Cl and the
-run's convergence info.
+run's convergence info. Its name ``SPEC@STUDY-WHICH-HASH`` carries a hash of the latent code, so a
+study re-run with another surrogate adds its new optimum instead of being skipped as already merged.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 
 from aero_opt.errors import ConfigError
 from surrogates.dataset.build import sample_key
-from surrogates.dataset.store import Sample
+from surrogates.dataset.store import Sample, latent_hash
 
 WHICH = ("initial", "optimized")
 
@@ -59,7 +60,7 @@ def study_samples(study: str | Path) -> list[Sample]:
             z = np.load(latent)
             with torch.no_grad():
                 surface = model.decode(torch.as_tensor(z, dtype=torch.float32), post="none")[surface_idx]
-            name = f"{spec}@{cfg['name']}-{which}"
+            name = f"{spec}@{cfg['name']}-{which}-{latent_hash(z)}"  # content-addressed, as the SBO's shapes
             out.append(Sample(key=sample_key(name, cfg["conditions"]), spec=name, source=f"study-{cfg['name']}",
                               status=r.status.value, conditions=dict(cfg["conditions"]), template=cfg["template"],
                               reason=r.reason, cd=r.cd, cl=r.cl, iterations=r.iterations, wall_time=r.wall_time,

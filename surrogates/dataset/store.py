@@ -42,6 +42,26 @@ def _blob(a: np.ndarray | None) -> bytes | None:
     return None if a is None or len(a) == 0 else np.ascontiguousarray(a, dtype="<f8").tobytes()
 
 
+def latent_hash(z: np.ndarray, n: int = 10) -> str:
+    """The first ``n`` hex digits of the sha1 of the latent code ``z`` (as float64): names a decoded shape.
+
+    Shapes:
+        z: ``(d,)``.
+    """
+    import hashlib
+
+    return hashlib.sha1(np.ascontiguousarray(np.asarray(z, dtype=np.float64)).tobytes()).hexdigest()[:n]
+
+
+def _case_digest(latent: bytes | None, conditions: str, template: str) -> str | None:
+    """What makes two samples the same CFD case: the decoded shape (latent code), template and flow."""
+    if not latent:
+        return None
+    import hashlib
+
+    return hashlib.sha1(latent + b"|" + conditions.encode() + b"|" + template.encode()).hexdigest()
+
+
 def _array(b: bytes | None, cols: int | None = None) -> np.ndarray:
     if b is None:
         return np.zeros((0, cols) if cols else 0)
@@ -151,16 +171,29 @@ class SampleStore:
         with SampleStore(other, readonly=True) as src:
             return self.add_new(src.samples(status=None, order="finished"), source_prefix)
 
+    def case_digests(self) -> set[str]:
+        """The :func:`_case_digest` of every stored sample that has a latent code."""
+        rows = self._db.execute("SELECT latent, conditions, template FROM samples")
+        return {d for d in (_case_digest(*r) for r in rows) if d is not None}
+
     def add_new(self, samples, source_prefix: str = "") -> int:
-        """Store the samples whose key is not here yet and whose source starts with ``source_prefix``;
-        returns how many were added."""
-        have = self.keys()
+        """Store the samples whose source starts with ``source_prefix`` and that are not here yet: neither
+        their key nor the same CFD case (latent code, template and conditions) under another key, so that
+        a shape merged twice under two names cannot sit on both sides of a train/holdout split.
+        Returns how many were added."""
+        have, cases = self.keys(), self.case_digests()
         added = 0
         for smp in samples:
-            if smp.key not in have and smp.source.startswith(source_prefix):
-                self.put(smp)
-                have.add(smp.key)
-                added += 1
+            if smp.key in have or not smp.source.startswith(source_prefix):
+                continue
+            digest = _case_digest(_blob(smp.latent), json.dumps(smp.conditions, sort_keys=True), smp.template)
+            if digest is not None and digest in cases:
+                continue
+            self.put(smp)
+            have.add(smp.key)
+            if digest is not None:
+                cases.add(digest)
+            added += 1
         return added
 
     def counts(self) -> dict[str, int]:

@@ -167,7 +167,10 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
 
     monkeypatch.setattr(runner, "_verify", counted)
     controls = {"max_iter": 1500, "min_iter": 1500, "window": 500, "cd_tol": 1e-12}
-    raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "controls": controls, "workers": 2})
+    # Unconstrained, so the 10 steps do move the shape: a bounded start may keep the initial code, and
+    # merge-samples stores one CFD case once.
+    raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "controls": controls, "workers": 2},
+                 constraints=[])  # fmt: skip
     raw["optimizer"]["max_iter"] = 10
     out = run_study(parse_study(raw, "test"), progress=False)
     s = json.loads((out / "summary.json").read_text())
@@ -181,15 +184,16 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
 
     # Both runs become CFD samples of a dataset (Algorithm 1's new data), surface in mesh order.
     from aero_opt.mesh.model import load_mesh
-    from surrogates.dataset.store import SampleStore
+    from surrogates.dataset.store import SampleStore, latent_hash
 
     db = tmp_path / "data.sqlite"
     assert main(["merge-samples", str(out), "--db", str(db)]) == 0
     assert main(["merge-samples", str(out), "--db", str(db)]) == 0  # nothing twice
     with SampleStore(db, readonly=True) as store:
-        got = {smp.spec: smp for smp in store.samples(status=None)}
+        got = {smp.spec.rsplit("-", 1)[0]: smp for smp in store.samples(status=None)}
     assert sorted(got) == ["naca:0012@naca0012-bounding-initial", "naca:0012@naca0012-bounding-optimized"]
     opt = got["naca:0012@naca0012-bounding-optimized"]
+    assert opt.spec.endswith("-" + latent_hash(np.load(out / "latent_optimized.npy")))  # content-addressed name
     mesh = load_mesh(out / "mesh" / "mesh.npz")
     np.testing.assert_allclose(opt.surface, mesh.vertices[mesh.surface], atol=1e-6)
     assert opt.cd == pytest.approx(s["cd_cfd_optimized"]) and opt.cp.shape == (len(mesh.surface),)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import signal
 import sqlite3
@@ -15,7 +16,7 @@ import yaml
 
 from aero_opt.errors import ConfigError
 from surrogates.dataset.build import DatasetConfig, build_dataset
-from surrogates.dataset.store import Sample, SampleStore
+from surrogates.dataset.store import Sample, SampleStore, latent_hash
 
 FAST = {"max_iter": 300, "min_iter": 100, "window": 100, "cd_tol": 0.5}  # a pipeline check, not converged physics
 
@@ -117,6 +118,22 @@ def test_merge_samples_adds_only_new_keys(tmp_path):
     with SampleStore(tmp_path / "a.sqlite") as st:
         assert st.merge_from(tmp_path / "b.sqlite", source_prefix="sbo-") == 1
         assert st.keys() == {"x", "y", "z"}
+
+
+def test_merge_skips_the_same_cfd_case_under_another_key(tmp_path):
+    """A shape merged once under an old name and again under a new one is stored once: the same case
+    (latent code, template, conditions) on both sides of a train/holdout split would leak."""
+    z = np.linspace(-1.0, 1.0, 8)
+    old = Sample(key="old", spec="naca:0012@s-optimized", source="study-s", status="converged",
+                 conditions={"mach": 0.85, "alpha": 0.0}, template="coarse", cd=0.05, latent=z)  # fmt: skip
+    with SampleStore(tmp_path / "a.sqlite") as st:
+        st.put(old)
+        renamed = dataclasses.replace(old, key="new", spec=f"naca:0012@s-optimized-{latent_hash(z)}")
+        other_flow = dataclasses.replace(renamed, key="new-m08", conditions={"mach": 0.8, "alpha": 0.0})
+        other_shape = dataclasses.replace(renamed, key="new-z", latent=z + 1e-9)
+        assert st.add_new([renamed, other_flow, other_shape]) == 2
+        assert st.keys() == {"old", "new-m08", "new-z"}
+        assert st.add_new([dataclasses.replace(old, key="x", latent=np.zeros(0))]) == 1  # no code: by key only
 
 
 def test_retry_failed_reruns_only_solver_crashes(tmp_path):
