@@ -93,6 +93,8 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
                       f"{samples[0].conditions}), Cd {cd.min():.4f}-{cd.max():.4f}.", "", *rows, "",
                       "The floor row integrates the CFD Cp at the surface vertices with the same trapezoidal rule the "
                       "surrogates use and compares with OpenFOAM's forceCoeffs Cd: no surrogate can beat it.", "",
+                      "Each model predicts as the `gcnn` surrogate does by default (`symmetrize: true`): the mean of the "
+                      "network on the surface and on its mirror image about the chord line, exact at alpha 0.", "",
                       "Inference (median of 20 calls, one thread, no gradient) against the real solver:", "", *speed, "",
                       "Plots: `cd_parity.png`, `cp_best.png`, `cp_median.png`, `cp_worst.png` (cases ranked by the first "
                       "model's |Cd error|).", ""])  # fmt: skip

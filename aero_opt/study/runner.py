@@ -262,13 +262,15 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
 
 
 def _checkpoint_id(surrogate) -> str | None:
-    """``NAME sha1 HASH12`` of a trained surrogate's checkpoint (a batch resumed after a retrain shows it), else None."""
+    """``NAME sha1 HASH12`` of a trained surrogate's checkpoint, plus ``symmetrized`` when the gcnn averages
+    each surface with its mirror (a batch resumed after a retrain or a change of mode shows it), else None."""
     import hashlib
 
     path = getattr(surrogate, "path", None)
     if path is None or not Path(path).is_file():
         return None
-    return f"{Path(path).name} sha1 {hashlib.sha1(Path(path).read_bytes()).hexdigest()[:12]}"
+    mode = ", symmetrized" if getattr(surrogate, "symmetrize", False) else ""
+    return f"{Path(path).name} sha1 {hashlib.sha1(Path(path).read_bytes()).hexdigest()[:12]}{mode}"
 
 
 def _pct(a, b) -> str:

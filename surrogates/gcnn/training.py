@@ -26,6 +26,7 @@ from aero_opt.io_utils import atomic_write
 from surrogates.dataset.store import Sample, SampleStore
 from surrogates.forces import pressure_force_coefficients
 from surrogates.gcnn.model import NETWORKS
+from surrogates.gcnn.symmetry import mirror_index, mirror_surface
 
 CHECKPOINT_FORMAT = "aero-opt-pressure-surrogate"
 
@@ -116,10 +117,8 @@ def mirrored(data: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
 
     Shapes: surface ``(B, S, 2)``, cp ``(B, S)``, cd/cl ``(B,)``.
     """
-    n = data["surface"].shape[1]
-    idx = (-torch.arange(n, device=data["surface"].device)) % n
-    surface = data["surface"][:, idx] * torch.tensor([1.0, -1.0], device=data["surface"].device)
-    return {"surface": surface, "cp": data["cp"][:, idx], "cd": data["cd"], "cl": -data["cl"]}
+    idx = mirror_index(data["surface"].shape[1], data["surface"].device)
+    return {"surface": mirror_surface(data["surface"]), "cp": data["cp"][:, idx], "cd": data["cd"], "cl": -data["cl"]}
 
 
 def build_network(cfg: SurrogateTrainConfig, n_vertices: int) -> torch.nn.Module:

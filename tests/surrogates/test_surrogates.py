@@ -114,3 +114,26 @@ def test_mirrored_samples_have_the_same_drag_and_opposite_lift():
     cd2, cl2 = pressure_force_coefficients(m["surface"], m["cp"])
     assert float(cd2) == pytest.approx(float(cd), rel=1e-12) and float(cl2) == pytest.approx(-float(cl), rel=1e-12)
     assert float(m["surface"][0, 0, 0]) == float(s[0, 0, 0])  # the loop still starts at the trailing edge
+
+
+def test_gcnn_is_exactly_mirror_equivariant_at_alpha_zero(gcnn_checkpoint):
+    """symmetrize (default): the mirrored airfoil gets the same Cd, the opposite Cl and the mirrored Cp."""
+    from surrogates.gcnn.symmetry import mirror_index, mirror_surface
+
+    s = torch.tensor(ellipse_loop(64, thickness=0.12, camber=0.03), dtype=torch.float64)[None]
+    m = mirror_surface(s)
+    assert torch.equal(mirror_surface(m), s)  # an involution
+    cond = FlowConditions(0.85, 0.0)
+    sym = build_surrogate("gcnn", checkpoint=str(gcnn_checkpoint), device="cpu")
+    sym.net.double()
+    a, b = sym.predict(s, cond), sym.predict(m, cond)
+    torch.testing.assert_close(b.cd, a.cd, rtol=1e-12, atol=1e-14)
+    torch.testing.assert_close(b.cl, -a.cl, rtol=1e-12, atol=1e-14)
+    torch.testing.assert_close(b.cp, a.cp[:, mirror_index(64)], rtol=1e-12, atol=1e-14)
+    plain = build_surrogate("gcnn", checkpoint=str(gcnn_checkpoint), device="cpu", symmetrize=False)
+    plain.net.double()
+    p, q = plain.predict(s, cond), plain.predict(m, cond)
+    assert abs(float(p.cd - q.cd)) > 1e-9  # the network alone is not symmetric
+    torch.testing.assert_close(a.cd, 0.5 * (p.cd + q.cd), rtol=1e-12, atol=1e-14)  # the mean of the two
+    with pytest.raises(ConfigError, match="symmetrize"):
+        build_surrogate("gcnn", checkpoint=str(gcnn_checkpoint), symmetrize="yes")
