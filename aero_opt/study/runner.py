@@ -2,8 +2,10 @@
 
 The work happens in ``OUT.partial`` and is renamed to ``OUT`` at the end, so ``OUT`` is either a
 complete study or absent. Rerunning an interrupted study resumes: each airfoil's encoding, the
-Adam state (saved every 25 iterations; nlopt methods restart from the best code saved) and each
-finished CFD run are kept in ``OUT.partial``.
+Adam state (saved every 25 iterations; nlopt methods restart from the best code saved), each
+optimised airfoil still waiting for its CFD (``optimized.json``) and each finished CFD run are kept
+in ``OUT.partial``. A verified batch is a pipeline: the next airfoil is optimised while the CFD runs
+of the earlier ones go on, ``verify.workers`` at a time.
 """
 
 from __future__ import annotations
@@ -119,16 +121,36 @@ def _verify(ctx: StudyContext, mesh, path: Path):
 
 
 def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool = True) -> dict:
-    """One optimisation from ``spec`` into ``folder``; returns its summary row."""
+    """One optimisation from ``spec`` into ``folder``, verified with CFD when the study asks; returns its
+    summary row. A batch study pipelines these steps instead (:func:`_run_batch_verified`)."""
+    done = folder / "summary.json"
+    if done.is_file():
+        return json.loads(done.read_text())
+    stage = _optimised(ctx, spec, folder, progress)
+    runs = None
+    if ctx.cfg.verify == "openfoam":
+        # The two runs are independent subprocesses: with 2 workers they run side by side.
+        with ThreadPoolExecutor(max(1, min(2, ctx.cfg.verify_workers))) as pool:
+            runs = tuple(f.result() for f in _submit_verify(pool, ctx, folder))
+    return _finish(ctx, folder, stage, runs)
+
+
+def _optimised(ctx: StudyContext, spec: str, folder: Path, progress: bool) -> dict:
+    """Encode and optimise ``spec`` into ``folder`` and write every output that needs no CFD; returns the
+    stage record (the row so far, the constraint table, the surfaces and surrogate Cp before and after).
+
+    The record is kept in ``optimized.json`` + ``optimized.npz`` until the airfoil is finished, so a
+    resumed study goes straight to the CFD runs it still lacks.
+    """
     from aero_opt.airfoils.writers import write_dat
     from aero_opt.mesh.io import export_all, plot_mesh
     from aero_opt.optimize import DesignProblem, minimize
     from aero_opt.study.plots import plot_history, plot_shape_evolution
-    from surrogates.plot import plot_cp_curves
 
-    done = folder / "summary.json"
-    if done.is_file():
-        return json.loads(done.read_text())
+    record, arrays = folder / "optimized.json", folder / "optimized.npz"
+    if record.is_file() and arrays.is_file():
+        with np.load(arrays) as a:
+            return {**json.loads(record.read_text()), **{k: a[k] for k in a.files}}
     folder.mkdir(parents=True, exist_ok=True)
     cfg = ctx.cfg
     z0 = encode_initial(ctx, spec, folder)
@@ -187,7 +209,6 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
     plot_shape_evolution(result.snapshots, s0, s1, folder / "shapes.png", title=title)
     plot_history(result.history, folder / "cd_history.png", title=f"{cfg.name}: {spec} ({result.algorithm})")
     cp0, cp1 = p0.cp[0].detach().cpu().numpy(), p1.cp[0].detach().cpu().numpy()
-    curves = [(f"initial, {cfg.surrogate}", s0, cp0), (f"optimised, {cfg.surrogate}", s1, cp1)]
     row = {"spec": spec, "status": result.status.value, "algorithm": result.algorithm, "iterations": result.iterations,
            "seconds": result.seconds, "cd_initial": float(p0.cd[0]), "cl_initial": float(p0.cl[0]),
            "cd_optimized": result.cd, "cl_optimized": result.cl, "feasible": result.feasible,
@@ -205,12 +226,29 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
         row["warnings"].append(f"the surrogate predicts Cd = {result.cd:.5f} <= 0 at the optimum: it extrapolates beyond its "
                                "training data; check with verify: openfoam, bound the design (constraints, latent_weight) "
                                "or refine the surrogate with the SBO loop (aero-opt sbo)")  # fmt: skip
-    if cfg.verify == "openfoam":
-        # The two runs are independent subprocesses: with 2 workers they run side by side.
-        with ThreadPoolExecutor(max(1, min(2, cfg.verify_workers))) as pool:
-            f0 = pool.submit(_verify, ctx, _decoded_mesh(ctx, z0), folder / "cfd-initial.json")
-            f1 = pool.submit(_verify, ctx, mesh1, folder / "cfd-optimized.json")
-            r0, r1 = f0.result(), f1.result()
+    stage = {"row": row, "constraint_table": result.constraint_table()}
+    atomic_write(arrays, lambda tmp: np.savez(open(tmp, "wb"), s0=s0, s1=s1, cp0=cp0, cp1=cp1))
+    atomic_write_text(record, json.dumps(stage, indent=2) + "\n")  # written last: it marks the stage done
+    state_path.unlink(missing_ok=True)
+    return {**stage, "s0": s0, "s1": s1, "cp0": cp0, "cp1": cp1}
+
+
+def _submit_verify(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Path) -> list:
+    """Submit the CFD runs of the initial and the optimised decoded mesh; a run already done returns at once."""
+    meshes = {k: _decoded_mesh(ctx, torch.as_tensor(np.load(folder / f"latent_{k}.npy"))) for k in ("initial", "optimized")}
+    return [pool.submit(_verify, ctx, meshes[k], folder / f"cfd-{k}.json") for k in ("initial", "optimized")]
+
+
+def _finish(ctx: StudyContext, folder: Path, stage: dict, runs: tuple | None) -> dict:
+    """Add the CFD runs ``(initial, optimised)`` (or none) to the stage record; write ``cp.png``,
+    ``summary.md`` and, last, ``summary.json``. Returns the row."""
+    from surrogates.plot import plot_cp_curves
+
+    cfg, row = ctx.cfg, dict(stage["row"])
+    s0, s1 = stage["s0"], stage["s1"]
+    curves = [(f"initial, {cfg.surrogate}", s0, stage["cp0"]), (f"optimised, {cfg.surrogate}", s1, stage["cp1"])]
+    if runs is not None:
+        r0, r1 = runs
         row["cfd"] = {"initial": r0.summary(), "optimized": r1.summary()}
         row["cd_cfd_initial"] = r0.cd if r0.ok else None
         row["cd_cfd_optimized"] = r1.cd if r1.ok else None
@@ -219,11 +257,58 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
             curves.append(("initial, OpenFOAM", s0, np.asarray(r0.cp)))
         if r1.ok and len(r1.cp) == len(s1):
             curves.append(("optimised, OpenFOAM", s1, np.asarray(r1.cp)))
-    plot_cp_curves(curves, folder / "cp.png", title=f"{cfg.name}: {spec}")
-    atomic_write_text(folder / "summary.md", _airfoil_markdown(cfg, row, result))
-    atomic_write_text(done, json.dumps(row, indent=2) + "\n")
-    state_path.unlink(missing_ok=True)
+    plot_cp_curves(curves, folder / "cp.png", title=f"{cfg.name}: {row['spec']}")
+    atomic_write_text(folder / "summary.md", _airfoil_markdown(cfg, row, stage["constraint_table"]))
+    atomic_write_text(folder / "summary.json", json.dumps(row, indent=2) + "\n")
+    for name in ("optimized.json", "optimized.npz"):
+        (folder / name).unlink(missing_ok=True)
     return row
+
+
+def _run_batch_verified(ctx: StudyContext, folders: list[tuple[str, Path]], progress: bool) -> list[dict]:
+    """A verified batch as a pipeline: while the CFD runs of one airfoil go on (``verify.workers`` at once,
+    across airfoils), the next airfoil is already encoded and optimised, so no core waits for the slowest
+    run of an airfoil. Each airfoil is finished as soon as both its runs are; returns the rows in order."""
+    import concurrent.futures as cf
+
+    rows: list[dict | None] = [None] * len(folders)
+    pending: dict[int, tuple[dict, list]] = {}
+    todo = [i for i, (_, folder) in enumerate(folders) if not (folder / "summary.json").is_file()]
+    for i, (_, folder) in enumerate(folders):
+        if i not in todo:
+            rows[i] = json.loads((folder / "summary.json").read_text())
+    bar = tqdm(total=2 * len(todo), desc=f"{ctx.cfg.name}: CFD runs", unit="run", disable=not progress or not todo)
+
+    def collect(block: bool) -> None:
+        while pending:
+            ready = [i for i, (_, fs) in pending.items() if all(f.done() for f in fs)]
+            if not ready and block:
+                cf.wait([f for _, fs in pending.values() for f in fs], return_when=cf.FIRST_COMPLETED)
+                continue
+            if not ready:
+                return
+            for i in ready:
+                stage, fs = pending.pop(i)
+                rows[i] = _finish(ctx, folders[i][1], stage, tuple(f.result() for f in fs))
+
+    pool = ThreadPoolExecutor(max(1, ctx.cfg.verify_workers))
+    try:
+        for i in todo:
+            spec, folder = folders[i]
+            stage = _optimised(ctx, spec, folder, progress)
+            fs = _submit_verify(pool, ctx, folder)
+            for f in fs:
+                f.add_done_callback(lambda _f: bar.update(1))
+            pending[i] = (stage, fs)
+            collect(block=False)
+        collect(block=True)
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)  # queued runs never start; finished ones are on disk
+        raise
+    finally:
+        bar.close()
+    pool.shutdown()
+    return rows
 
 
 def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder: Path, progress: bool):
@@ -277,7 +362,7 @@ def _pct(a, b) -> str:
     return f"{100 * (b - a) / a:+.1f} %" if (a and b is not None) else "n/a"
 
 
-def _airfoil_markdown(cfg: StudyConfig, row: dict, result) -> str:
+def _airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
     lines = [f"# {cfg.name}: {row['spec']}", "",
              f"Optimiser {row['algorithm']}: {row['status']} after {row['iterations']} iterations in {row['seconds']:.2f} s "
              f"({row['message']}). Surrogate `{cfg.surrogate}` ({row.get('surrogate_checkpoint') or 'no checkpoint'}), "
@@ -293,7 +378,7 @@ def _airfoil_markdown(cfg: StudyConfig, row: dict, result) -> str:
             c = row["cfd"][k]
             lines.append(f"\nOpenFOAM {k}: {c['status']} ({c['reason']}), {c['iterations']} iterations, {c['wall_time']:.0f} s.")
     lines += [f"\n**Warning:** {w}." for w in row.get("warnings", [])]
-    lines += ["", "## Constraints", "", "```", result.constraint_table(), "```", ""]
+    lines += ["", "## Constraints", "", "```", constraint_table, "```", ""]
     if row.get("starts"):
         lines += ["## Starts", "",
                   f"{len(row['starts'])} starts ({cfg.starts.doe} design of experiments around the initial airfoil); "
@@ -343,10 +428,11 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
     work.mkdir(parents=True, exist_ok=True)
     atomic_write_text(marker, stamp)
     batch = len(cfg.initial) > 1
-    rows = []
-    for spec in cfg.initial:
-        folder = work / slug(spec) if batch else work
-        rows.append(optimise_airfoil(ctx, spec, folder, progress=progress))
+    folders = [(spec, work / slug(spec) if batch else work) for spec in cfg.initial]
+    if batch and cfg.verify == "openfoam":
+        rows = _run_batch_verified(ctx, folders, progress)
+    else:
+        rows = [optimise_airfoil(ctx, spec, folder, progress=progress) for spec, folder in folders]
     if batch:
         atomic_write_text(work / "summary.json", json.dumps({"study": cfg.name, "rows": rows}, indent=2) + "\n")
         atomic_write_text(work / "summary.md", _batch_markdown(cfg, rows))

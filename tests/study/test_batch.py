@@ -1,0 +1,87 @@
+"""A verified batch study is a pipeline: the next airfoil is optimised while the CFD runs of the last one
+go on, and an interrupted batch resumes without optimising a finished stage again. The CFD runs are
+stand-ins (the real solver is covered in test_studies.py), so the test checks the scheduling only."""
+
+from __future__ import annotations
+
+import json
+import threading
+
+import numpy as np
+import pytest
+
+from aero_opt.cfd.result import CFDResult, CFDStatus
+from aero_opt.io_utils import atomic_write_text
+from aero_opt.study.schema import parse_study
+from tests.study.test_studies import _study
+from tests.surrogates.helpers import tiny_gcnn
+
+pytestmark = pytest.mark.slow  # two real encodings
+
+
+@pytest.fixture(scope="module")
+def gcnn_checkpoint(tmp_path_factory):
+    return tiny_gcnn(tmp_path_factory.mktemp("gcnn"))
+
+
+def test_batch_pipelines_cfd_and_resumes_after_a_crash(tmp_path, gcnn_checkpoint, monkeypatch):
+    import aero_opt.cfd.environment
+    import aero_opt.optimize
+    from aero_opt.study import runner
+
+    monkeypatch.setattr(aero_opt.cfd.environment, "openfoam_available", lambda: True)
+    raw = _study(tmp_path, gcnn_checkpoint, initial=["naca:0012", "naca:2412"], constraints=[],
+                 verify={"solver": "openfoam", "workers": 2})  # fmt: skip
+    raw["optimizer"]["max_iter"] = 5
+    cfg = parse_study(raw, "test")
+    second_started, log, fail = threading.Event(), [], {"on": "naca-2412/cfd-optimized"}
+    real_optimised = runner._optimised
+
+    def optimised(ctx, spec, folder, progress):
+        if spec == "naca:2412":
+            second_started.set()
+        log.append(("optimise", spec))
+        return real_optimised(ctx, spec, folder, progress)
+
+    def fake_verify(ctx, mesh, path):
+        if path.is_file():
+            return CFDResult.from_json(path.read_text())
+        name = f"{path.parent.name}/{path.stem}"
+        if name.startswith("naca-0012"):  # holds the first airfoil's runs until the second is being optimised
+            log.append(("overlap", name, second_started.wait(timeout=120)))
+        if name == fail["on"]:
+            raise RuntimeError("solver machine lost")
+        n = len(mesh.surface)
+        r = CFDResult(status=CFDStatus.CONVERGED, case="euler", conditions={"mach": 0.85, "alpha": 0.0},
+                      cd=0.05 if "initial" in name else 0.04, cl=0.0, iterations=100, wall_time=1.0,
+                      reason="Cd settled", cp=np.zeros(n), p_surface=np.zeros(n))  # fmt: skip
+        atomic_write_text(path, r.to_json() + "\n")
+        return r
+
+    monkeypatch.setattr(runner, "_optimised", optimised)
+    monkeypatch.setattr(runner, "_verify", fake_verify)
+    with pytest.raises(RuntimeError, match="solver machine lost"):
+        runner.run_study(cfg, progress=False)
+    work = tmp_path / "out.partial"
+    assert sorted(e for e in log if e[0] == "overlap") == [("overlap", "naca-0012/cfd-initial", True),
+                                                            ("overlap", "naca-0012/cfd-optimized", True)]  # fmt: skip
+    assert (work / "naca-0012" / "summary.json").is_file()  # finished as soon as its runs were
+    assert not (work / "naca-0012" / "optimized.json").exists()
+    staged = work / "naca-2412"
+    assert (staged / "optimized.json").is_file() and not (staged / "summary.json").exists()
+    assert (staged / "cfd-initial.json").is_file() and not (staged / "cfd-optimized.json").exists()
+
+    # Resume: no airfoil is optimised again; only the missing run is done.
+    calls = []
+    real_minimize = aero_opt.optimize.minimize
+    monkeypatch.setattr(aero_opt.optimize, "minimize", lambda *a, **k: calls.append(1) or real_minimize(*a, **k))
+    fail["on"] = None
+    out = runner.run_study(cfg, progress=False)
+    assert calls == []
+    rows = json.loads((out / "summary.json").read_text())["rows"]
+    assert [r["spec"] for r in rows] == ["naca:0012", "naca:2412"]
+    assert all(r["cd_cfd_initial"] == 0.05 and r["cd_cfd_optimized"] == 0.04 for r in rows)
+    assert (out / "batch.png").is_file() and "naca:2412" in (out / "summary.md").read_text()
+    assert not list(out.glob("*/optimized.json")) and not list(out.glob("*/optimized.npz"))
+    for name in ("naca-0012", "naca-2412"):
+        assert (out / name / "cp.png").is_file() and "Cd (OpenFOAM)" in (out / name / "summary.md").read_text()
