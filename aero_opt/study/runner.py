@@ -397,16 +397,39 @@ def _batch_markdown(cfg: StudyConfig, rows: list[dict]) -> str:
     lines = [f"# {cfg.name}: {len(rows)} airfoils", "",
              "| airfoil | Cd init (sur.) | Cd opt (sur.) | change | Cd init (CFD) | Cd opt (CFD) | change | feasible | s |",
              "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
-    f = lambda v: f"{v:.5f}" if v is not None else "-"  # noqa: E731
+
+    def cfd(r: dict, which: str) -> str:
+        v = r.get(f"cd_cfd_{which}")
+        capped = (r.get("cfd") or {}).get(which, {}).get("status") == "max_iter"
+        return "-" if v is None else f"{v:.5f}" + (" *" if capped else "")
+
     for r in rows:
         lines.append(f"| {r['spec']} | {r['cd_initial']:.5f} | {r['cd_optimized']:.5f} | {_pct(r['cd_initial'], r['cd_optimized'])} "
-                     f"| {f(r['cd_cfd_initial'])} | {f(r['cd_cfd_optimized'])} | {_pct(r['cd_cfd_initial'], r['cd_cfd_optimized'])} "
+                     f"| {cfd(r, 'initial')} | {cfd(r, 'optimized')} | {_pct(r.get('cd_cfd_initial'), r.get('cd_cfd_optimized'))} "
                      f"| {'yes' if r['feasible'] else 'no'} | {r['seconds']:.1f} |")  # fmt: skip
+    lines += ["", *_batch_totals(rows)]
     ids = sorted({str(r.get("surrogate_checkpoint")) for r in rows})
     if len(ids) > 1:  # resumed across a retrain of the shipped surrogate: say which rows used which
         lines += ["", "The rows used more than one surrogate checkpoint:", ""]
         lines += [f"- {i}: {', '.join(r['spec'] for r in rows if str(r.get('surrogate_checkpoint')) == i)}" for i in ids]
     return "\n".join(lines) + "\n"
+
+
+def _batch_totals(rows: list[dict]) -> list[str]:
+    """Median relative Cd change (surrogate and CFD), how many airfoils CFD confirms as improved, and
+    a note on runs that hit the iteration cap (their Cd is the last value, marked ``*``)."""
+    sur = [(r["cd_optimized"] - r["cd_initial"]) / r["cd_initial"] for r in rows]
+    both = [r for r in rows if r.get("cd_cfd_initial") and r.get("cd_cfd_optimized") is not None]
+    out = [f"Median Cd change, surrogate: {100 * float(np.median(sur)):+.1f} % over {len(rows)} airfoils."]
+    if both:
+        cfd = [(r["cd_cfd_optimized"] - r["cd_cfd_initial"]) / r["cd_cfd_initial"] for r in both]
+        better = sum(c < 0 for c in cfd)
+        out.append(f"Median Cd change, OpenFOAM: {100 * float(np.median(cfd)):+.1f} % over {len(both)} airfoils; "
+                   f"OpenFOAM confirms a lower Cd for {better} of {len(both)}.")  # fmt: skip
+    capped = sum((r.get("cfd") or {}).get(w, {}).get("status") == "max_iter" for r in rows for w in ("initial", "optimized"))
+    if capped:
+        out.append(f"`*` {capped} CFD run(s) reached the iteration cap without settling; their Cd is the last value.")
+    return out
 
 
 def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> Path:

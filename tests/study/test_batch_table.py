@@ -1,0 +1,32 @@
+"""The batch study's table: a run stopped by the iteration cap is marked, and the totals give the median
+Cd change and how many airfoils OpenFOAM confirms as improved (paper Fig. 18 in numbers)."""
+
+from __future__ import annotations
+
+from aero_opt.study.runner import _batch_markdown
+from aero_opt.study.schema import parse_study
+
+
+def _row(spec, s0, s1, c0, c1, status1="converged"):
+    return {"spec": spec, "cd_initial": s0, "cd_optimized": s1, "cd_cfd_initial": c0, "cd_cfd_optimized": c1,
+            "feasible": True, "seconds": 1.0, "surrogate_checkpoint": "x",
+            "cfd": {"initial": {"status": "converged"}, "optimized": {"status": status1}}}  # fmt: skip
+
+
+def test_batch_table_marks_capped_runs_and_gives_medians():
+    cfg = parse_study({"name": "b", "initial": ["naca:0012", "naca:2412"], "out": "o"}, source="t")
+    rows = [_row("naca:0012", 0.05, 0.04, 0.050, 0.045), _row("naca:2412", 0.06, 0.03, 0.060, 0.066, "max_iter"),
+            _row("naca:4412", 0.10, 0.09, 0.100, 0.080)]  # fmt: skip
+    text = _batch_markdown(cfg, rows)
+    assert "| 0.06600 * |" in text and "| 0.04500 |" in text
+    assert "Median Cd change, surrogate: -20.0 % over 3 airfoils." in text
+    assert "Median Cd change, OpenFOAM: -10.0 % over 3 airfoils; OpenFOAM confirms a lower Cd for 2 of 3." in text
+    assert "`*` 1 CFD run(s) reached the iteration cap" in text
+
+
+def test_batch_table_without_cfd_has_no_cfd_totals():
+    cfg = parse_study({"name": "b", "initial": ["naca:0012", "naca:2412"], "out": "o"}, source="t")
+    rows = [_row("naca:0012", 0.05, 0.04, None, None)]
+    rows[0].pop("cfd")
+    text = _batch_markdown(cfg, rows)
+    assert "Median Cd change, surrogate: -20.0 %" in text and "OpenFOAM" not in text.split("\n\n")[-1]
