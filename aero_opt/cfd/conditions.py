@@ -20,7 +20,10 @@ class SolverControls:
         max_iter: Iteration cap (the case's ``endTime``).
         min_iter: No convergence test before this many iterations.
         window: Iterations over which Cd must have settled.
-        cd_tol: Settled when (max - min) of Cd over ``window`` is below ``cd_tol * |mean Cd|``.
+        cd_tol: Settled when (max - min) of Cd over ``window`` is below ``cd_tol * |mean Cd|``...
+        cd_abs_tol: ...or below this absolute value, whichever is larger. A relative tolerance alone is
+            hardest to meet where Cd is smallest: 1 % of a Cd of 0.002 asks the oscillation to stay
+            within 0.2 drag counts, so low-drag optima would run to the cap. 0 keeps the relative test only.
         wall_time: Seconds after which the run is stopped and reported failed.
         n_proc: MPI processes (1 runs serially).
         write_interval: Iterations between field writes (the last one is always written).
@@ -30,6 +33,7 @@ class SolverControls:
     min_iter: int
     window: int
     cd_tol: float
+    cd_abs_tol: float = 0.0
     wall_time: float = 3600.0
     n_proc: int = 1
     write_interval: int = 5000
@@ -41,6 +45,8 @@ class SolverControls:
                 raise ConfigError(f"expected a positive integer for controls.{key} (got {v!r})")
         if not (self.cd_tol > 0):
             raise ConfigError(f"expected a positive number for controls.cd_tol (got {self.cd_tol!r})")
+        if not (self.cd_abs_tol >= 0):
+            raise ConfigError(f"expected a number >= 0 for controls.cd_abs_tol (got {self.cd_abs_tol!r})")
         if not (self.wall_time > 0):
             raise ConfigError(f"expected a positive number of seconds for controls.wall_time (got {self.wall_time!r})")
 
@@ -87,8 +93,10 @@ class EulerConditions:
     @staticmethod
     def default_controls() -> SolverControls:
         # Measured (shared notes): Cd oscillates with a period of 8-9k iterations and is within
-        # 1 % of its final value after about 25k iterations.
-        return SolverControls(max_iter=60_000, min_iter=12_000, window=9_000, cd_tol=0.01)
+        # 1 % of its final value after about 25k iterations. The 1-count floor lets low-drag shapes
+        # (Cd near 0.002-0.02) settle instead of running to the cap: in the first 199 dataset runs, all 8
+        # capped runs had Cd below 0.02.
+        return SolverControls(max_iter=60_000, min_iter=12_000, window=9_000, cd_tol=0.01, cd_abs_tol=1e-4)
 
     def to_dict(self) -> dict:
         return asdict(self)

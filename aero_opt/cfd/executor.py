@@ -173,7 +173,7 @@ def read_job_list(path: str | Path, case: str, conditions: dict, controls: dict)
             except ValueError:
                 raise ConfigError(f"{path}:{lineno}: expected a number for {name} (got {value!r})") from None
             target = ctrl if name in control_keys else cond
-            target[name] = int(num) if name in control_keys and name not in ("cd_tol", "wall_time") else num
+            target[name] = int(num) if name in control_keys and name not in ("cd_tol", "cd_abs_tol", "wall_time") else num
         jobs.append(CFDJob(mesh=mesh, case=case, conditions=cond, controls=ctrl, key=key))
     if not jobs:
         raise ConfigError(f"{path}: the job list is empty")

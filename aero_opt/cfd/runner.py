@@ -39,12 +39,13 @@ _POLL_S = 2.0
 
 
 def cd_settled(cd: np.ndarray, controls: SolverControls) -> bool:
-    """True when Cd's range over the last ``window`` iterations is below ``cd_tol`` times its mean."""
+    """True when Cd's range over the last ``window`` iterations is below ``cd_tol`` times its mean
+    (or below ``cd_abs_tol``, whichever is larger)."""
     if len(cd) < max(controls.min_iter, controls.window):
         return False
     tail = cd[-controls.window :]
     mean = abs(float(np.mean(tail)))
-    return bool(np.ptp(tail) <= controls.cd_tol * max(mean, 1e-6))
+    return bool(np.ptp(tail) <= max(controls.cd_tol * max(mean, 1e-6), controls.cd_abs_tol))
 
 
 def surface_values(mesh: Mesh, cell_values: np.ndarray) -> np.ndarray:

@@ -59,6 +59,18 @@ def test_stop_rule():
     assert not cd_settled(wobbly, ctl)
 
 
+def test_stop_rule_absolute_floor_for_low_drag():
+    # Cd 0.002 wobbling by half a drag count: 25 % relative, so only the absolute floor lets it settle
+    low = np.concatenate([np.full(30, 0.003), 0.002 + 0.5e-4 * np.sin(np.arange(10))])
+    rel = SolverControls(max_iter=100, min_iter=20, window=10, cd_tol=0.01)
+    assert not cd_settled(low, rel)
+    assert cd_settled(low, SolverControls(max_iter=100, min_iter=20, window=10, cd_tol=0.01, cd_abs_tol=1e-4))
+    assert not cd_settled(low, SolverControls(max_iter=100, min_iter=20, window=10, cd_tol=0.01, cd_abs_tol=1e-5))
+    assert EulerConditions.default_controls().cd_abs_tol == 1e-4  # one drag count
+    with pytest.raises(ConfigError, match="cd_abs_tol"):
+        SolverControls(max_iter=100, min_iter=20, window=10, cd_tol=0.01, cd_abs_tol=-1.0)
+
+
 def test_read_fields_and_history(tmp_path):
     (tmp_path / "p").write_text("FoamFile{}\ninternalField   nonuniform List<scalar> \n3\n(\n1\n2.5\n-3e-2\n)\n;\n")
     assert np.allclose(read_internal_field(tmp_path / "p", 3), [1, 2.5, -0.03])
