@@ -40,12 +40,10 @@ def _config_for(n: int) -> dict:
 def _same_config(model: Path, n: int) -> bool:
     import torch
 
-    from surrogates.gcnn.training import SurrogateTrainConfig
-
-    from surrogates.gcnn.training import load_training_samples
+    from surrogates.gcnn.training import SurrogateTrainConfig, load_training_samples, with_defaults
 
     ck = torch.load(model, map_location="cpu", weights_only=False)
-    got = ck.get("config", {})
+    got = with_defaults(ck.get("config", {}))
     want = SurrogateTrainConfig.from_dict(_config_for(n), "learning curve").__dict__
     keys = set(want) - {"device", "threads", "checkpoint_every", "data", "max_samples"}
     # max_samples itself may read 0 (all) for a model trained when the dataset held exactly n: the keys decide

@@ -26,7 +26,7 @@ from aero_opt.io_utils import atomic_write
 from surrogates.dataset.store import Sample, SampleStore
 from surrogates.forces import pressure_force_coefficients
 from surrogates.gcnn.model import NETWORKS
-from surrogates.gcnn.symmetry import mirror_index, mirror_surface
+from surrogates.gcnn.symmetry import mirror_index, mirror_surface, symmetrized
 
 CHECKPOINT_FORMAT = "aero-opt-pressure-surrogate"
 
@@ -46,6 +46,10 @@ class SurrogateTrainConfig(YamlConfig):
             epochs (0 keeps it constant, the paper's setting).
         mirror: At alpha 0, also train on every sample mirrored about the chord line (the mirrored airfoil
             has the same Cd and pressure, and the opposite Cl): twice the data for free.
+        weight_decay: Decoupled weight decay (AdamW) when positive; 0 is plain Adam (the paper's).
+        validation: Fraction of the training samples (by a second hash of each key, so never the holdout)
+            set aside and scored every ``checkpoint_every`` epochs (``val_cd_counts`` in ``history.jsonl``):
+            for choosing settings without looking at the holdout. 0 trains on all of them.
     """
 
     data: str = "data/cfd-dataset.sqlite"
@@ -63,6 +67,8 @@ class SurrogateTrainConfig(YamlConfig):
     w_cl: float = 10.0
     holdout: float = 0.2
     mirror: bool = True
+    weight_decay: float = 0.0
+    validation: float = 0.0
     seed: int = 0
     device: str = "auto"
     threads: int = 0
@@ -73,14 +79,22 @@ class SurrogateTrainConfig(YamlConfig):
         cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "max_samples"))
         if cfg.network not in NETWORKS:
             raise ConfigError(f"{source}: unknown network '{cfg.network}'; choose one of: {', '.join(sorted(NETWORKS))}")
-        if not 0.0 <= cfg.holdout < 1.0:
-            raise ConfigError(f"{source}: expected holdout in [0, 1) (got {cfg.holdout})")
+        for key in ("holdout", "validation"):
+            if not 0.0 <= getattr(cfg, key) < 1.0:
+                raise ConfigError(f"{source}: expected {key} in [0, 1) (got {getattr(cfg, key)})")
+        if not cfg.weight_decay >= 0.0:
+            raise ConfigError(f"{source}: expected weight_decay >= 0 (got {cfg.weight_decay})")
         return cfg
 
 
-def is_holdout(key: str, fraction: float) -> bool:
-    """Deterministic split by the key's hash."""
-    h = int(hashlib.sha1(key.encode()).hexdigest()[:8], 16) / 0xFFFFFFFF
+def with_defaults(config: dict) -> dict:
+    """A checkpoint's stored config with the defaults of keys added since it was written."""
+    return {**dataclasses.asdict(SurrogateTrainConfig()), **config}
+
+
+def is_holdout(key: str, fraction: float, salt: str = "") -> bool:
+    """Deterministic split by the key's hash (``salt`` gives an independent second split)."""
+    h = int(hashlib.sha1((salt + key).encode()).hexdigest()[:8], 16) / 0xFFFFFFFF
     return h < fraction
 
 
@@ -135,6 +149,18 @@ def _loss(net, batch: dict[str, torch.Tensor], alpha: float, cfg: SurrogateTrain
     return parts["cp"] + cfg.w_cd * parts["cd"] + cfg.w_cl * parts["cl"], parts
 
 
+def _val_cd_counts(net, data: dict[str, torch.Tensor], alpha: float, cfg: SurrogateTrainConfig) -> float:
+    """Cd mean absolute error in drag counts on the validation samples, predicted as the ``gcnn``
+    surrogate predicts (mirror-averaged at alpha 0 when ``mirror`` is on)."""
+    net.eval()
+    with torch.no_grad():
+        sym = cfg.mirror and abs(alpha) < 1e-12
+        cp = symmetrized(net, data["surface"]) if sym else net(data["surface"])
+        cd, _ = pressure_force_coefficients(data["surface"], cp, alpha)
+    net.train()
+    return float(1e4 * (cd - data["cd"]).abs().mean())
+
+
 def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool = True) -> Path:
     """Train (or resume) into ``out``; returns ``out/model.pt``.
 
@@ -146,6 +172,8 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     out = Path(out)
     samples = load_training_samples(cfg.data, cfg.max_samples)
     train, test = split_samples(samples, cfg.holdout)
+    val = [s for s in train if is_holdout(s.key, cfg.validation, salt="validation:")]
+    train = [s for s in train if not is_holdout(s.key, cfg.validation, salt="validation:")]
     if not train:
         raise ConfigError(f"{cfg.data}: the holdout of {cfg.holdout} leaves no training samples")
     out.mkdir(parents=True, exist_ok=True)
@@ -158,13 +186,18 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     if cfg.mirror and abs(alpha) < 1e-12:
         data = {k: torch.cat([v, mirrored(data)[k]]) for k, v in data.items()}
     net = build_network(cfg, data["surface"].shape[1]).to(device)
-    opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
+    if cfg.weight_decay > 0:
+        opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    else:
+        opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
+    val_data = tensors(val, device) if val else None
     keys = [s.key for s in train]
     start, latest = 0, out / "latest.pt"
     if latest.exists():
         ck = torch.load(latest, map_location=device, weights_only=False)
-        same = {k: v for k, v in ck["config"].items() if k not in ("epochs", "device", "threads")} == \
-            {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("epochs", "device", "threads")}  # fmt: skip
+        skip = ("epochs", "device", "threads")
+        same = {k: v for k, v in with_defaults(ck["config"]).items() if k not in skip} == \
+            {k: v for k, v in dataclasses.asdict(cfg).items() if k not in skip}  # fmt: skip
         if not same or ck["train_keys"] != keys:
             raise ConfigError(f"{latest}: was written with another config or dataset; use a new output folder")
         net.load_state_dict(ck["net"])
@@ -196,7 +229,10 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
             for k, v in parts.items():
                 sums[k] += float(v.detach())
         rec = {"epoch": epoch + 1, "seconds": time.perf_counter() - t0, **{k: v / len(batches) for k, v in sums.items()}}
-        bar.set_postfix(cp=f"{rec['cp']:.2e}", cd_counts=f"{1e4 * rec['cd'] ** 0.5:.1f}")
+        if val_data is not None and ((epoch + 1) % cfg.checkpoint_every == 0 or epoch + 1 == cfg.epochs):
+            rec["val_cd_counts"] = _val_cd_counts(net, val_data, alpha, cfg)
+        bar.set_postfix(cp=f"{rec['cp']:.2e}", cd_counts=f"{1e4 * rec['cd'] ** 0.5:.1f}",
+                        **({"val": f"{rec['val_cd_counts']:.1f}"} if "val_cd_counts" in rec else {}))
         with open(out / "history.jsonl", "a") as fh:
             fh.write(json.dumps(rec) + "\n")
         if (epoch + 1) % cfg.checkpoint_every == 0 or epoch + 1 == cfg.epochs:
@@ -209,7 +245,8 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
           "conditions": samples[0].conditions, "template": samples[0].template,
           "n_vertices": int(data["surface"].shape[1]), "config": dataclasses.asdict(cfg),
           "data": {"path": str(cfg.data), "n_train": len(train), "n_holdout": len(test),
-                   "train_keys": keys, "holdout_keys": [s.key for s in test]}}  # fmt: skip
+                   "train_keys": keys, "holdout_keys": [s.key for s in test],
+                   "validation_keys": [s.key for s in val]}}  # fmt: skip
     atomic_write(model, lambda tmp: torch.save(ck, tmp))
     (out / "config.yaml").write_text(yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False))
     return model

@@ -11,7 +11,7 @@ import torch
 from surrogates import FlowConditions, build_surrogate
 from surrogates.dataset.store import SampleStore
 from surrogates.gcnn.surrogate import DEFAULT_CHECKPOINT
-from surrogates.gcnn.training import SurrogateTrainConfig, train_surrogate
+from surrogates.gcnn.training import SurrogateTrainConfig, train_surrogate, with_defaults
 
 CONFIG = "surrogates/gcnn/configs/default.yaml"
 
@@ -20,7 +20,7 @@ def test_shipped_checkpoint_loads_and_matches_the_shipped_dataset():
     sur = build_surrogate("gcnn", device="cpu")
     ck = torch.load(DEFAULT_CHECKPOINT, map_location="cpu", weights_only=False)
     cfg = SurrogateTrainConfig.from_yaml(CONFIG)
-    assert {k: v for k, v in ck["config"].items() if k not in ("device", "threads")} == \
+    assert {k: v for k, v in with_defaults(ck["config"]).items() if k not in ("device", "threads")} == \
         {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("device", "threads")}  # fmt: skip
     with SampleStore(cfg.data, readonly=True) as store:
         keys = {s.key for s in store.samples()}
