@@ -50,7 +50,8 @@ def main() -> None:
                   f"- Cd {stats['cd_range'][0]:.4f} to {stats['cd_range'][1]:.4f}; Cl {stats['cl_range'][0]:.3f} to "
                   f"{stats['cl_range'][1]:.3f}.",
                   "- Converged means the same stop rule as the template runs: Cd's range over the last 9,000 iterations "
-                  "below 1 % of its mean."]  # fmt: skip
+                  "below 1 % of its mean, or below one drag count where that is larger (the floor applies to runs from "
+                  "2026-12-14 on; before it, the first 199 runs had 8 capped runs, all with Cd below 0.02)."]  # fmt: skip
     if stats["failures"]:
         lines += ["", "Not converged or failed:", "", "| airfoil | status | reason |", "|---|---|---|"]
         lines += [f"| {f['spec']} | {f['status']} | {f['reason']} |" for f in stats["failures"]]
