@@ -88,6 +88,7 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
     cfd_s = float(np.median([s.wall_time for s in samples]))
     speed = [f"- {r['name']}: {r['inference_ms']:.1f} ms per airfoil, {1e3 * cfd_s / r['inference_ms']:,.0f} times faster than "
              f"the median OpenFOAM run of these samples ({cfd_s:.0f} s)." for r in results]  # fmt: skip
+    coverage = _coverage(ck, data, samples, results[0], cd)
     text = "\n".join(["# Pressure-surrogate accuracy on held-out CFD samples", "",
                       f"Dataset `{data}`: {len(samples)} held-out converged Euler samples (Mach/alpha "
                       f"{samples[0].conditions}), Cd {cd.min():.4f}-{cd.max():.4f}.", "", *rows, "",
@@ -95,14 +96,36 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
                       "surrogates use and compares with OpenFOAM's forceCoeffs Cd: no surrogate can beat it.", "",
                       "Each model predicts as the `gcnn` surrogate does by default (`symmetrize: true`): the mean of the "
                       "network on the surface and on its mirror image about the chord line, exact at alpha 0.", "",
+                      *coverage["lines"],
                       "Inference (median of 20 calls, one thread, no gradient) against the real solver:", "", *speed, "",
                       "Plots: `cd_parity.png`, `cp_best.png`, `cp_median.png`, `cp_worst.png` (cases ranked by the first "
                       "model's |Cd error|).", ""])  # fmt: skip
     atomic_write_text(out / "report.md", text)
     js = {"data": str(data), "n_holdout": len(samples), "floor": floor, "cfd_median_wall_s": cfd_s,
+          "error_by_distance": coverage["bins"],
           "models": [{k: v for k, v in r.items() if k not in ("cd", "cl", "cp")} for r in results]}  # fmt: skip
     atomic_write_text(out / "report.json", json.dumps(js, indent=2) + "\n")
     return out / "report.md"
+
+
+def _coverage(ck: dict, data, samples: list, first: dict, cd: np.ndarray) -> dict:
+    """The first model's Cd error by the held-out shape's distance to its nearest training shape."""
+    from surrogates.coverage import error_by_distance, nearest_distance
+
+    keys = set(ck.get("data", {}).get("train_keys", []))
+    with SampleStore(data, readonly=True) as store:
+        train = [s for s in store.samples(status="converged") if s.key in keys]
+    if not train:
+        return {"bins": [], "lines": []}
+    alpha = float(samples[0].conditions.get("alpha", 0.0))
+    dist = nearest_distance(np.stack([s.surface for s in samples]), np.stack([s.surface for s in train]),
+                            mirror=abs(alpha) < 1e-12)  # fmt: skip
+    bins = error_by_distance(dist, 1e4 * (first["cd"] - cd))
+    lines = [f"Cd error of {first['name']} by the held-out shape's distance to its nearest training shape (RMS vertex "
+             f"distance in chords; mirror images count at alpha 0). It says where the data is too sparse:", "",
+             "| distance (c) | n | Cd MAE (counts) | mean error (counts) |", "|---|---|---|---|"]  # fmt: skip
+    lines += [f"| {b['d_min']:.4f}-{b['d_max']:.4f} | {b['n']} | {b['mae']:.1f} | {b['bias']:+.1f} |" for b in bins]
+    return {"bins": bins, "lines": lines + [""]}
 
 
 def _plots(results: list[dict], samples: list, cd: np.ndarray, out: Path) -> None:

@@ -1,0 +1,41 @@
+"""How far a shape lies from the surrogate's training shapes, and how the error grows with it.
+
+The distance between two decoded surfaces of the same template is the RMS distance of corresponding
+vertices (in chords). At alpha 0 the mirror image of a training airfoil counts as a training shape too,
+as the surrogate is trained and evaluated mirror-symmetric.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from aero_opt.errors import ConfigError
+
+
+def nearest_distance(query: np.ndarray, train: np.ndarray, mirror: bool = True) -> np.ndarray:
+    """RMS vertex distance from each query surface to its nearest training surface.
+
+    Shapes:
+        query: ``(Q, S, 2)``; train: ``(T, S, 2)`` -> ``(Q,)``.
+    """
+    query, train = np.asarray(query, dtype=float), np.asarray(train, dtype=float)
+    if query.ndim != 3 or train.ndim != 3 or query.shape[1:] != train.shape[1:] or query.shape[2] != 2:
+        raise ConfigError(f"expected surfaces (Q, S, 2) and (T, S, 2) of one template (got {query.shape} and {train.shape})")
+    if mirror:
+        idx = (-np.arange(train.shape[1])) % train.shape[1]  # the loop order of the mirror (surrogates.gcnn.symmetry)
+        train = np.concatenate([train, train[:, idx] * np.array([1.0, -1.0])])
+    d2 = ((query[:, None] - train[None]) ** 2).sum(-1).mean(-1)  # (Q, T)
+    return np.sqrt(d2.min(axis=1))
+
+
+def error_by_distance(dist: np.ndarray, err: np.ndarray, bins: int = 3) -> list[dict]:
+    """Mean absolute and mean signed error in equal-count bins of distance, nearest first.
+
+    Shapes: dist, err ``(Q,)`` -> one dict per bin (``n``, ``d_min``, ``d_max``, ``mae``, ``bias``).
+    """
+    order = np.argsort(dist)
+    out = []
+    for part in np.array_split(order, min(bins, len(order))):
+        out.append({"n": int(len(part)), "d_min": float(dist[part].min()), "d_max": float(dist[part].max()),
+                    "mae": float(np.abs(err[part]).mean()), "bias": float(err[part].mean())})  # fmt: skip
+    return out
