@@ -228,5 +228,9 @@ def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Pat
     residual_stop = "SIMPLE solution converged" in log_text
     result.status = CFDStatus.CONVERGED if (stopped_by_us or residual_stop or cd_settled(cd, controls)) else CFDStatus.MAX_ITER
     result.reason = {True: "Cd settled", False: "iteration cap reached"}[result.status == CFDStatus.CONVERGED]
+    if result.status == CFDStatus.MAX_ITER and len(cd):
+        tail = cd[-controls.window :]
+        result.reason += (f"; Cd range over the last {len(tail)} iterations {np.ptp(tail):.2e} "
+                          f"(mean {np.mean(tail):.5f}, allowed {max(controls.cd_tol * abs(np.mean(tail)), controls.cd_abs_tol):.2e})")  # fmt: skip
     if residual_stop:
         result.reason = "residual control met"

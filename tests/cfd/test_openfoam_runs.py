@@ -65,6 +65,7 @@ def test_rans_short_run(templates, tmp_path):
     ctl = SolverControls(max_iter=60, min_iter=50, window=10, cd_tol=1e-9)
     r = run_cfd(templates["coarse"], RansConditions(alpha=4.0), ctl, case_dir=tmp_path / "c", keep_case="never")
     assert r.status == CFDStatus.MAX_ITER and r.iterations == 60 and np.isfinite(r.cd)
+    assert "Cd range over the last 10 iterations" in r.reason  # says how far from settled it was
     assert "Ux" in r.residuals and len(r.residuals["Ux"]) == 60
 
 
