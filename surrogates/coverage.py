@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from aero_opt.errors import ConfigError
+from surrogates.gcnn.symmetry import mirror_index
 
 
 def nearest_distance(query: np.ndarray, train: np.ndarray, mirror: bool = True) -> np.ndarray:
@@ -22,7 +23,7 @@ def nearest_distance(query: np.ndarray, train: np.ndarray, mirror: bool = True) 
     if query.ndim != 3 or train.ndim != 3 or query.shape[1:] != train.shape[1:] or query.shape[2] != 2:
         raise ConfigError(f"expected surfaces (Q, S, 2) and (T, S, 2) of one template (got {query.shape} and {train.shape})")
     if mirror:
-        idx = (-np.arange(train.shape[1])) % train.shape[1]  # the loop order of the mirror (surrogates.gcnn.symmetry)
+        idx = mirror_index(train.shape[1]).numpy()
         train = np.concatenate([train, train[:, idx] * np.array([1.0, -1.0])])
     d2 = ((query[:, None] - train[None]) ** 2).sum(-1).mean(-1)  # (Q, T)
     return np.sqrt(d2.min(axis=1))

@@ -63,8 +63,11 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
             raise ConfigError(f"{m}: no such model file")
     ck = _torch.load(models[0], map_location="cpu", weights_only=False)
     holdout = set(ck.get("data", {}).get("holdout_keys", []))
+    train_keys = set(ck.get("data", {}).get("train_keys", []))
     with SampleStore(data, readonly=True) as store:
-        samples = [s for s in store.samples(status="converged") if s.key in holdout]
+        converged = store.samples(status="converged")
+    samples = [s for s in converged if s.key in holdout]
+    train = [s for s in converged if s.key in train_keys]
     if len(samples) < 2:
         raise ConfigError(f"{data}: only {len(samples)} of the model's held-out samples are in the dataset")
     cd = np.array([s.cd for s in samples])
@@ -88,7 +91,7 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
     cfd_s = float(np.median([s.wall_time for s in samples]))
     speed = [f"- {r['name']}: {r['inference_ms']:.1f} ms per airfoil, {1e3 * cfd_s / r['inference_ms']:,.0f} times faster than "
              f"the median OpenFOAM run of these samples ({cfd_s:.0f} s)." for r in results]  # fmt: skip
-    coverage = _coverage(ck, data, samples, results[0], cd)
+    coverage = _coverage(train, samples, results[0], cd)
     text = "\n".join(["# Pressure-surrogate accuracy on held-out CFD samples", "",
                       f"Dataset `{data}`: {len(samples)} held-out converged Euler samples (Mach/alpha "
                       f"{samples[0].conditions}), Cd {cd.min():.4f}-{cd.max():.4f}.", "", *rows, "",
@@ -108,13 +111,10 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
     return out / "report.md"
 
 
-def _coverage(ck: dict, data, samples: list, first: dict, cd: np.ndarray) -> dict:
+def _coverage(train: list, samples: list, first: dict, cd: np.ndarray) -> dict:
     """The first model's Cd error by the held-out shape's distance to its nearest training shape."""
     from surrogates.coverage import error_by_distance, nearest_distance
 
-    keys = set(ck.get("data", {}).get("train_keys", []))
-    with SampleStore(data, readonly=True) as store:
-        train = [s for s in store.samples(status="converged") if s.key in keys]
     if not train:
         return {"bins": [], "lines": []}
     alpha = float(samples[0].conditions.get("alpha", 0.0))

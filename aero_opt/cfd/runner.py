@@ -44,8 +44,12 @@ def cd_settled(cd: np.ndarray, controls: SolverControls) -> bool:
     if len(cd) < max(controls.min_iter, controls.window):
         return False
     tail = cd[-controls.window :]
-    mean = abs(float(np.mean(tail)))
-    return bool(np.ptp(tail) <= max(controls.cd_tol * max(mean, 1e-6), controls.cd_abs_tol))
+    return bool(np.ptp(tail) <= settle_tolerance(tail, controls))
+
+
+def settle_tolerance(tail: np.ndarray, controls: SolverControls) -> float:
+    """The largest range of Cd over ``tail`` (the last ``window`` iterations) that counts as settled."""
+    return max(controls.cd_tol * max(abs(float(np.mean(tail))), 1e-6), controls.cd_abs_tol)
 
 
 def surface_values(mesh: Mesh, cell_values: np.ndarray) -> np.ndarray:
@@ -231,6 +235,6 @@ def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Pat
     if result.status == CFDStatus.MAX_ITER and len(cd):
         tail = cd[-controls.window :]
         result.reason += (f"; Cd range over the last {len(tail)} iterations {np.ptp(tail):.2e} "
-                          f"(mean {np.mean(tail):.5f}, allowed {max(controls.cd_tol * abs(np.mean(tail)), controls.cd_abs_tol):.2e})")  # fmt: skip
+                          f"(mean {np.mean(tail):.5f}, allowed {settle_tolerance(tail, controls):.2e})")  # fmt: skip
     if residual_stop:
         result.reason = "residual control met"

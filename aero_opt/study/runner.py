@@ -400,8 +400,7 @@ def _batch_markdown(cfg: StudyConfig, rows: list[dict]) -> str:
 
     def cfd(r: dict, which: str) -> str:
         v = r.get(f"cd_cfd_{which}")
-        capped = (r.get("cfd") or {}).get(which, {}).get("status") == "max_iter"
-        return "-" if v is None else f"{v:.5f}" + (" *" if capped else "")
+        return "-" if v is None else f"{v:.5f}" + (" *" if _capped(r, which) else "")
 
     for r in rows:
         lines.append(f"| {r['spec']} | {r['cd_initial']:.5f} | {r['cd_optimized']:.5f} | {_pct(r['cd_initial'], r['cd_optimized'])} "
@@ -415,6 +414,11 @@ def _batch_markdown(cfg: StudyConfig, rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _capped(row: dict, which: str) -> bool:
+    """Whether the row's ``which`` (initial/optimized) CFD run stopped at the iteration cap."""
+    return (row.get("cfd") or {}).get(which, {}).get("status") == "max_iter"
+
+
 def _batch_totals(rows: list[dict]) -> list[str]:
     """Median relative Cd change (surrogate and CFD), how many airfoils CFD confirms as improved, and
     a note on runs that hit the iteration cap (their Cd is the last value, marked ``*``)."""
@@ -426,7 +430,7 @@ def _batch_totals(rows: list[dict]) -> list[str]:
         better = sum(c < 0 for c in cfd)
         out.append(f"Median Cd change, OpenFOAM: {100 * float(np.median(cfd)):+.1f} % over {len(both)} airfoils; "
                    f"OpenFOAM confirms a lower Cd for {better} of {len(both)}.")  # fmt: skip
-    capped = sum((r.get("cfd") or {}).get(w, {}).get("status") == "max_iter" for r in rows for w in ("initial", "optimized"))
+    capped = sum(_capped(r, w) for r in rows for w in ("initial", "optimized"))
     if capped:
         out.append(f"`*` {capped} CFD run(s) reached the iteration cap without settling; their Cd is the last value.")
     return out

@@ -98,10 +98,12 @@ def is_holdout(key: str, fraction: float, salt: str = "") -> bool:
     return h < fraction
 
 
-def split_samples(samples: list[Sample], fraction: float) -> tuple[list[Sample], list[Sample]]:
-    train = [s for s in samples if not is_holdout(s.key, fraction)]
-    test = [s for s in samples if is_holdout(s.key, fraction)]
-    return train, test
+def split_samples(samples: list[Sample], fraction: float, salt: str = "") -> tuple[list[Sample], list[Sample]]:
+    """``(kept, held out)`` by :func:`is_holdout`."""
+    out = ([], [])
+    for s in samples:
+        out[is_holdout(s.key, fraction, salt)].append(s)
+    return out
 
 
 def load_training_samples(path: str | Path, max_samples: int = 0) -> list[Sample]:
@@ -172,8 +174,7 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     out = Path(out)
     samples = load_training_samples(cfg.data, cfg.max_samples)
     train, test = split_samples(samples, cfg.holdout)
-    val = [s for s in train if is_holdout(s.key, cfg.validation, salt="validation:")]
-    train = [s for s in train if not is_holdout(s.key, cfg.validation, salt="validation:")]
+    train, val = split_samples(train, cfg.validation, salt="validation:")
     if not train:
         raise ConfigError(f"{cfg.data}: the holdout of {cfg.holdout} leaves no training samples")
     out.mkdir(parents=True, exist_ok=True)
@@ -229,13 +230,14 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
             for k, v in parts.items():
                 sums[k] += float(v.detach())
         rec = {"epoch": epoch + 1, "seconds": time.perf_counter() - t0, **{k: v / len(batches) for k, v in sums.items()}}
-        if val_data is not None and ((epoch + 1) % cfg.checkpoint_every == 0 or epoch + 1 == cfg.epochs):
+        at_checkpoint = (epoch + 1) % cfg.checkpoint_every == 0 or epoch + 1 == cfg.epochs
+        if val_data is not None and at_checkpoint:
             rec["val_cd_counts"] = _val_cd_counts(net, val_data, alpha, cfg)
         bar.set_postfix(cp=f"{rec['cp']:.2e}", cd_counts=f"{1e4 * rec['cd'] ** 0.5:.1f}",
                         **({"val": f"{rec['val_cd_counts']:.1f}"} if "val_cd_counts" in rec else {}))
         with open(out / "history.jsonl", "a") as fh:
             fh.write(json.dumps(rec) + "\n")
-        if (epoch + 1) % cfg.checkpoint_every == 0 or epoch + 1 == cfg.epochs:
+        if at_checkpoint:
             ck = {"config": dataclasses.asdict(cfg), "net": net.state_dict(), "optim": opt.state_dict(),
                   "epoch": epoch + 1, "torch_rng": torch.get_rng_state(), "train_keys": keys}  # fmt: skip
             atomic_write(latest, lambda tmp: torch.save(ck, tmp))

@@ -34,8 +34,9 @@ def test_train_surrogate_predict_and_report(tmp_path, capsys):
     text = (tmp_path / "rep" / "report.md").read_text()
     assert "floor" in text and "| gcnn |" in text.replace("| g | gcnn |", "| gcnn |")
     assert "nearest training shape" in text
-    bins = json.loads((tmp_path / "rep" / "report.json").read_text())["error_by_distance"]
-    assert bins and sum(b["n"] for b in bins) == json.loads((tmp_path / "rep" / "report.json").read_text())["n_holdout"]
+    report = json.loads((tmp_path / "rep" / "report.json").read_text())
+    bins = report["error_by_distance"]
+    assert bins and sum(b["n"] for b in bins) == report["n_holdout"]
     for name in ("cd_parity.png", "cp_best.png", "cp_median.png", "cp_worst.png"):
         assert (tmp_path / "rep" / name).is_file()
 
