@@ -106,18 +106,60 @@ def _decoded_mesh(ctx: StudyContext, z: torch.Tensor):
     return ctx.model.template.with_vertices(v.double().cpu().numpy(), name=f"{ctx.cfg.template}-decoded")
 
 
-def _verify(ctx: StudyContext, mesh, path: Path):
+def _verify(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, spec: str = ""):
+    """The CFD run of ``mesh`` (decoded from latent code ``z``, shape ``(d,)``), stored at ``path``.
+
+    With ``verify.store`` the run of the same case (latent code, template, conditions) is read from that
+    sample store when it holds one, and a new run is added to it at once, so that a long batch keeps its
+    finished runs where the store is kept (the shipped dataset is committed; a run folder is not).
+    """
     from aero_opt.cfd.result import CFDResult
     from surrogates.openfoam.surrogate import OpenFOAMEvaluator
 
+    store = ctx.cfg.verify_store if z is not None else None
     if path.is_file():
-        return CFDResult.from_json(path.read_text())
-    warm = Path("data/cfd-dataset.warmstart.npz")
-    evaluator = OpenFOAMEvaluator(template=ctx.cfg.template, case="rans" if ctx.conditions.reynolds else "euler",
-                                  controls=ctx.cfg.verify_controls, warm_start=str(warm) if warm.is_file() else None)  # fmt: skip
-    result = evaluator.predict_mesh(mesh, ctx.conditions)
-    atomic_write_text(path, result.to_json() + "\n")
+        result = CFDResult.from_json(path.read_text())
+    elif store and (result := _stored_run(ctx, z)) is not None:
+        atomic_write_text(path, result.to_json() + "\n")
+    else:
+        warm = Path("data/cfd-dataset.warmstart.npz")
+        evaluator = OpenFOAMEvaluator(template=ctx.cfg.template, case="rans" if ctx.conditions.reynolds else "euler",
+                                      controls=ctx.cfg.verify_controls, warm_start=str(warm) if warm.is_file() else None)  # fmt: skip
+        result = evaluator.predict_mesh(mesh, ctx.conditions)
+        atomic_write_text(path, result.to_json() + "\n")
+    if store:
+        _store_run(ctx, z, spec, path.stem.removeprefix("cfd-"), result)
     return result
+
+
+def _stored_run(ctx: StudyContext, z: np.ndarray):
+    """The run of latent code ``z`` from ``verify.store`` as a CFD result, or ``None`` (also for a solver
+    crash, which may be transient and is run again)."""
+    from aero_opt.cfd.result import CFDResult, CFDStatus
+    from surrogates.dataset.build import SOLVER_CRASH
+    from surrogates.dataset.store import SampleStore
+
+    if not Path(ctx.cfg.verify_store).is_file():
+        return None
+    with SampleStore(ctx.cfg.verify_store, readonly=True) as st:
+        s = st.find_case(z, ctx.cfg.conditions, ctx.cfg.template)
+    if s is None or (s.status == "failed" and SOLVER_CRASH.match(s.reason or "")):
+        return None
+    return CFDResult(status=CFDStatus(s.status), case="rans" if ctx.conditions.reynolds else "euler",
+                     conditions=dict(ctx.cfg.conditions), cd=s.cd, cl=s.cl, iterations=s.iterations,
+                     wall_time=s.wall_time, reason=s.reason, openfoam=s.openfoam or "unknown",
+                     case_dir=f"{ctx.cfg.verify_store}:{s.key}", cp=np.asarray(s.cp), p_surface=np.asarray(s.p),
+                     log_tail=f"reused from {ctx.cfg.verify_store} (sample {s.key})")  # fmt: skip
+
+
+def _store_run(ctx: StudyContext, z: np.ndarray, spec: str, which: str, result) -> None:
+    """Add the run to ``verify.store`` unless that case is there already."""
+    from surrogates.dataset.from_study import run_sample
+    from surrogates.dataset.store import SampleStore
+
+    with SampleStore(ctx.cfg.verify_store) as st:
+        if st.find_case(z, ctx.cfg.conditions, ctx.cfg.template) is None:
+            st.put(run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, ctx.cfg.conditions, ctx.cfg.template))
 
 
 def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool = True) -> dict:
@@ -131,7 +173,7 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
     if ctx.cfg.verify == "openfoam":
         # The two runs are independent subprocesses: with 2 workers they run side by side.
         with ThreadPoolExecutor(max(1, min(2, ctx.cfg.verify_workers))) as pool:
-            runs = tuple(f.result() for f in _submit_verify(pool, ctx, folder))
+            runs = tuple(f.result() for f in _submit_verify(pool, ctx, folder, spec))
     return _finish(ctx, folder, stage, runs)
 
 
@@ -233,10 +275,11 @@ def _optimised(ctx: StudyContext, spec: str, folder: Path, progress: bool) -> di
     return {**stage, "s0": s0, "s1": s1, "cp0": cp0, "cp1": cp1}
 
 
-def _submit_verify(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Path) -> list:
+def _submit_verify(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Path, spec: str) -> list:
     """Submit the CFD runs of the initial and the optimised decoded mesh; a run already done returns at once."""
-    meshes = {k: _decoded_mesh(ctx, torch.as_tensor(np.load(folder / f"latent_{k}.npy"))) for k in ("initial", "optimized")}
-    return [pool.submit(_verify, ctx, meshes[k], folder / f"cfd-{k}.json") for k in ("initial", "optimized")]
+    zs = {k: np.load(folder / f"latent_{k}.npy") for k in ("initial", "optimized")}
+    meshes = {k: _decoded_mesh(ctx, torch.as_tensor(z)) for k, z in zs.items()}
+    return [pool.submit(_verify, ctx, meshes[k], folder / f"cfd-{k}.json", zs[k], spec) for k in ("initial", "optimized")]
 
 
 def _finish(ctx: StudyContext, folder: Path, stage: dict, runs: tuple | None) -> dict:
@@ -296,7 +339,7 @@ def _run_batch_verified(ctx: StudyContext, folders: list[tuple[str, Path]], prog
         for i in todo:
             spec, folder = folders[i]
             stage = _optimised(ctx, spec, folder, progress)
-            fs = _submit_verify(pool, ctx, folder)
+            fs = _submit_verify(pool, ctx, folder, spec)
             for f in fs:
                 f.add_done_callback(lambda _f: bar.update(1))
             pending[i] = (stage, fs)
@@ -445,7 +488,8 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
     if final.exists() and not force:
         raise ConfigError(f"{final} already exists; remove it or pass --force to overwrite it")
     ctx = prepare(cfg)
-    settings = {k: v for k, v in dataclasses.asdict(cfg).items() if k != "verify_workers"}  # resources, not results
+    # resources, not results: how many CFD runs at once, and the store runs are reused from and kept in
+    settings = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("verify_workers", "verify_store")}
     if settings.get("starts") is None:
         settings.pop("starts", None)  # a single-start study keeps the stamp it had before the key existed
     stamp = json.dumps(settings, sort_keys=True, default=str)

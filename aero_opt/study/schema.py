@@ -46,6 +46,7 @@ class StudyConfig:
     verify: str = "none"
     verify_controls: dict = field(default_factory=dict)
     verify_workers: int = 2
+    verify_store: str | None = None
     device: str = "auto"
     threads: int = 1
     seed: int = 0
@@ -221,14 +222,17 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     starts = parse_starts(raw.get("starts"), f"{w}starts")
     verify = raw.get("verify", "none")
     if isinstance(verify, dict):
-        bad = sorted(set(verify) - {"solver", "controls", "workers"})
+        bad = sorted(set(verify) - {"solver", "controls", "workers", "store"})
         if bad:
-            raise ConfigError(f"{w}verify: unknown key(s) {bad}; expected some of ['controls', 'solver', 'workers']")
+            raise ConfigError(f"{w}verify: unknown key(s) {bad}; expected some of ['controls', 'solver', 'store', 'workers']")
         vcontrols = verify.get("controls", {}) or {}
         vworkers = verify.get("workers", 2)
+        vstore = verify.get("store")
         verify = verify.get("solver", "openfoam")
     else:
-        vcontrols, vworkers = {}, 2
+        vcontrols, vworkers, vstore = {}, 2, None
+    _expect(vstore is None or (isinstance(vstore, str) and vstore.endswith(".sqlite")), f"{w}verify.store",
+            "the path of a CFD sample store ending in .sqlite (runs are reused from it and added to it)", vstore)  # fmt: skip
     _expect(isinstance(vworkers, int) and not isinstance(vworkers, bool) and vworkers >= 1, f"{w}verify.workers",
             "a positive integer (CFD runs at once: the initial and the optimised shape)", vworkers)  # fmt: skip
     _expect(verify in ("none", "openfoam"), f"{w}verify", "none or openfoam", verify)
@@ -248,7 +252,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     return StudyConfig(name=name, initial=tuple(initial), out=raw["out"], points=points, model=model, template=template,
                        surrogate=sname, surrogate_options=dict(sopts), conditions=dict(cond), objective=objective,
                        constraints=tuple(cons), optimizer=dict(opt), latent_weight=float(lw), starts=starts, verify=verify,
-                       verify_controls=dict(vcontrols), verify_workers=vworkers, device=device, threads=threads, seed=seed,
+                       verify_controls=dict(vcontrols), verify_workers=vworkers, verify_store=vstore, device=device, threads=threads, seed=seed,
                        source=source)  # fmt: skip
 
 

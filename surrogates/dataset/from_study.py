@@ -34,8 +34,6 @@ def study_samples(study: str | Path) -> list[Sample]:
     Raises:
         ConfigError: ``study`` is not a finished study folder, or was not verified with OpenFOAM.
     """
-    import torch
-
     from aero_opt.cfd.result import CFDResult
     from aero_opt.representation.autodecoder import DEFAULT_MODEL, AutoDecoder
 
@@ -48,7 +46,6 @@ def study_samples(study: str | Path) -> list[Sample]:
         raise ConfigError(f"{study}: the study was not verified with OpenFOAM (verify: {cfg.get('verify')!r})")
     model_path = DEFAULT_MODEL if cfg["model"] == "default" else Path(cfg["model"])
     model = AutoDecoder.load(model_path, template=cfg["template"], device="cpu")
-    surface_idx = torch.tensor(np.array(model.template.surface))
     out = []
     for folder in _airfoil_folders(study):
         spec = json.loads((folder / "summary.json").read_text())["spec"]
@@ -56,14 +53,25 @@ def study_samples(study: str | Path) -> list[Sample]:
             cfd, latent = folder / f"cfd-{which}.json", folder / f"latent_{which}.npy"
             if not (cfd.is_file() and latent.is_file()):
                 continue
-            r = CFDResult.from_json(cfd.read_text())
-            z = np.load(latent)
-            with torch.no_grad():
-                surface = model.decode(torch.as_tensor(z, dtype=torch.float32), post="none")[surface_idx]
-            name = f"{spec}@{cfg['name']}-{which}-{latent_hash(z)}"  # content-addressed, as the SBO's shapes
-            out.append(Sample(key=sample_key(name, cfg["conditions"]), spec=name, source=f"study-{cfg['name']}",
-                              status=r.status.value, conditions=dict(cfg["conditions"]), template=cfg["template"],
-                              reason=r.reason, cd=r.cd, cl=r.cl, iterations=r.iterations, wall_time=r.wall_time,
-                              openfoam=r.openfoam or "", surface=surface.double().numpy(), cp=np.asarray(r.cp),
-                              p=np.asarray(r.p_surface), latent=np.asarray(z, dtype=float)))  # fmt: skip
+            out.append(run_sample(model, cfg["name"], spec, which, CFDResult.from_json(cfd.read_text()), np.load(latent),
+                                  cfg["conditions"], cfg["template"]))  # fmt: skip
     return out
+
+
+def run_sample(model, study: str, spec: str, which: str, result, z: np.ndarray, conditions: dict,
+               template: str) -> Sample:  # fmt: skip
+    """One verified CFD run of study ``study`` as a sample: the surface re-decoded from the latent code
+    ``z`` (shape ``(d,)``) by ``model`` on its template, in mesh order; ``which`` is initial or optimized.
+    Its name ``SPEC@STUDY-WHICH-HASH`` carries a hash of ``z``."""
+    import torch
+
+    surface_idx = torch.tensor(np.array(model.template.surface))
+    with torch.no_grad():
+        surface = model.decode(torch.as_tensor(z, dtype=torch.float32), post="none")[surface_idx]
+    name = f"{spec}@{study}-{which}-{latent_hash(z)}"  # content-addressed, as the SBO's shapes
+    r = result
+    return Sample(key=sample_key(name, conditions), spec=name, source=f"study-{study}", status=r.status.value,
+                  conditions=dict(conditions), template=template, reason=r.reason, cd=r.cd, cl=r.cl,
+                  iterations=r.iterations, wall_time=r.wall_time, openfoam=r.openfoam or "",
+                  surface=surface.double().cpu().numpy(), cp=np.asarray(r.cp), p=np.asarray(r.p_surface),
+                  latent=np.asarray(z, dtype=float))  # fmt: skip

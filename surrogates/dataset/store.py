@@ -141,8 +141,9 @@ class SampleStore:
                  _blob(s.p), _blob(s.latent), time.time()),
             )  # fmt: skip
 
-    def samples(self, status: str | None = "converged", source: str | None = None, order: str = "key") -> list[Sample]:
-        """Samples ordered by ``key`` or by ``finished`` time, optionally only one status and/or source."""
+    def samples(self, status: str | None = "converged", source: str | None = None, order: str = "key",
+                key: str | None = None) -> list[Sample]:  # fmt: skip
+        """Samples ordered by ``key`` or by ``finished`` time, optionally only one status, source and/or key."""
         q = "SELECT key, spec, source, status, reason, cd, cl, iterations, wall_time, openfoam, conditions, template, " \
             "surface, cp, p, latent FROM samples"  # fmt: skip
         where, args = [], []
@@ -152,6 +153,9 @@ class SampleStore:
         if source is not None:
             where.append("source = ?")
             args.append(source)
+        if key is not None:
+            where.append("key = ?")
+            args.append(key)
         if where:
             q += " WHERE " + " AND ".join(where)
         out = []
@@ -175,6 +179,21 @@ class SampleStore:
         """The :func:`_case_digest` of every stored sample that has a latent code."""
         rows = self._db.execute("SELECT latent, conditions, template FROM samples")
         return {d for d in (_case_digest(*r) for r in rows) if d is not None}
+
+    def find_case(self, latent: np.ndarray, conditions: dict, template: str) -> Sample | None:
+        """The stored sample of the same CFD case (:func:`_case_digest`: latent code, template and
+        conditions), latest first; ``None`` when there is none.
+
+        Shapes:
+            latent: ``(d,)``.
+        """
+        want = _case_digest(_blob(np.asarray(latent, dtype=float)), json.dumps(conditions, sort_keys=True), template)
+        rows = self._db.execute("SELECT key, latent, conditions, template FROM samples WHERE template = ? "
+                                "ORDER BY finished_at DESC", (template,))  # fmt: skip
+        for key, *case in rows:
+            if _case_digest(*case) == want:
+                return self.samples(status=None, key=key)[0]
+        return None
 
     def add_new(self, samples, source_prefix: str = "") -> int:
         """Store the samples whose source starts with ``source_prefix`` and that are not here yet: neither

@@ -43,7 +43,7 @@ def test_batch_pipelines_cfd_and_resumes_after_a_crash(tmp_path, gcnn_checkpoint
         log.append(("optimise", spec))
         return real_optimised(ctx, spec, folder, progress)
 
-    def fake_verify(ctx, mesh, path):
+    def fake_verify(ctx, mesh, path, z=None, spec=""):
         if path.is_file():
             return CFDResult.from_json(path.read_text())
         name = f"{path.parent.name}/{path.stem}"
@@ -85,3 +85,57 @@ def test_batch_pipelines_cfd_and_resumes_after_a_crash(tmp_path, gcnn_checkpoint
     assert not list(out.glob("*/optimized.json")) and not list(out.glob("*/optimized.npz"))
     for name in ("naca-0012", "naca-2412"):
         assert (out / name / "cp.png").is_file() and "Cd (OpenFOAM)" in (out / name / "summary.md").read_text()
+
+
+def test_verify_store_keeps_each_run_and_a_rerun_reuses_them(tmp_path, gcnn_checkpoint, monkeypatch):
+    """With ``verify.store`` every finished CFD run is added to that sample store at once, and a batch
+    run again from scratch (its run folder lost) reads the runs of the same cases from it instead of
+    running the solver again; the rows are the same."""
+    import aero_opt.cfd.environment
+    from aero_opt.study import runner
+    from surrogates.dataset.store import SampleStore
+    from surrogates.openfoam.surrogate import OpenFOAMEvaluator
+
+    monkeypatch.setattr(aero_opt.cfd.environment, "openfoam_available", lambda: True)
+    store = tmp_path / "kept.sqlite"
+    raw = _study(tmp_path, gcnn_checkpoint, initial=["naca:0012", "naca:2412"], constraints=[],
+                 verify={"solver": "openfoam", "workers": 2, "store": str(store)})  # fmt: skip
+    raw["optimizer"]["max_iter"] = 5
+    cfg = parse_study(raw, "test")
+    calls = []
+
+    def fake_run(self, mesh, conditions):
+        calls.append(1)
+        n = len(mesh.surface)
+        return CFDResult(status=CFDStatus.CONVERGED, case="euler", conditions={"mach": 0.85, "alpha": 0.0},
+                         cd=0.01 * len(calls), cl=0.1, iterations=100, wall_time=1.0,
+                         reason="Cd settled", openfoam="v1912", cp=np.linspace(-1, 1, n), p_surface=np.ones(n))  # fmt: skip
+
+    monkeypatch.setattr(OpenFOAMEvaluator, "predict_mesh", fake_run)
+    out = runner.run_study(cfg, progress=False)
+    assert len(calls) == 4
+    first = json.loads((out / "summary.json").read_text())["rows"]
+    with SampleStore(store, readonly=True) as st:
+        kept = st.samples(status=None)
+    assert len(kept) == 4 and {s.source for s in kept} == {"study-naca0012-bounding"}
+    assert sorted(s.spec.split("@")[0] for s in kept) == ["naca:0012", "naca:0012", "naca:2412", "naca:2412"]
+    assert all(len(s.surface) == len(s.cp) > 0 and len(s.latent) == 256 for s in kept)
+
+    calls.clear()
+    out = runner.run_study(cfg, force=True, progress=False)  # the run folders are gone; the store is not
+    assert calls == []
+    again = json.loads((out / "summary.json").read_text())["rows"]
+    for a, b in zip(first, again):
+        assert (a["cd_cfd_initial"], a["cd_cfd_optimized"]) == (b["cd_cfd_initial"], b["cd_cfd_optimized"])
+    reused = json.loads((out / "naca-2412" / "cfd-optimized.json").read_text())
+    assert "reused from" in reused["log_tail"] and str(store) in reused["case_dir"]
+    with SampleStore(store, readonly=True) as st:
+        assert len(st.samples(status=None)) == 4  # nothing stored twice
+
+
+def test_verify_store_must_be_a_sqlite_path(tmp_path, gcnn_checkpoint):
+    from aero_opt.errors import ConfigError
+
+    raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "store": "runs/kept.db"})
+    with pytest.raises(ConfigError, match=r"verify\.store.*\.sqlite"):
+        parse_study(raw, "test")
