@@ -136,6 +136,22 @@ def test_merge_skips_the_same_cfd_case_under_another_key(tmp_path):
         assert st.add_new([dataclasses.replace(old, key="x", latent=np.zeros(0))]) == 1  # no code: by key only
 
 
+def test_find_case_matches_latent_template_and_conditions_only(tmp_path):
+    """The stored run of a CFD case is found by its latent code, template and conditions, whatever its key."""
+    z = np.linspace(-1.0, 1.0, 8)
+    cond = {"mach": 0.85, "alpha": 0.0}
+    with SampleStore(tmp_path / "a.sqlite") as st:
+        st.put(Sample(key="a", spec="naca:0012@x", source="t", status="converged", conditions=cond, template="coarse",
+                      cd=0.05, latent=z, cp=np.ones(3), surface=np.zeros((3, 2))))  # fmt: skip
+        st.put(Sample(key="b", spec="other", source="t", status="converged", conditions=cond, template="coarse",
+                      cd=0.07, latent=z + 1.0))  # fmt: skip
+        found = st.find_case(z.copy(), {"alpha": 0.0, "mach": 0.85}, "coarse")
+        assert found is not None and found.key == "a" and found.cd == 0.05 and np.array_equal(found.cp, np.ones(3))
+        assert st.find_case(z + 1e-9, cond, "coarse") is None
+        assert st.find_case(z, {"mach": 0.8, "alpha": 0.0}, "coarse") is None
+        assert st.find_case(z, cond, "default") is None
+
+
 def test_retry_failed_reruns_only_solver_crashes(tmp_path):
     from surrogates.dataset.build import pending
 
