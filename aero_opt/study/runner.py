@@ -134,7 +134,8 @@ def _verify(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, sp
 
 def _stored_run(ctx: StudyContext, z: np.ndarray):
     """The run of latent code ``z`` from ``verify.store`` as a CFD result, or ``None`` (also for a solver
-    crash, which may be transient and is run again)."""
+    crash, which may be transient and is run again). The case decides, not the solver controls it ran with:
+    a stored run settled by the same Cd rule (or capped) is the same answer within that rule's tolerance."""
     from aero_opt.cfd.result import CFDResult, CFDStatus
     from surrogates.dataset.build import SOLVER_CRASH
     from surrogates.dataset.store import SampleStore
