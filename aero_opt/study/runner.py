@@ -121,6 +121,7 @@ def _verify(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, sp
         result = CFDResult.from_json(path.read_text())
     elif store and (result := _stored_run(ctx, z)) is not None:
         atomic_write_text(path, result.to_json() + "\n")
+        return result  # it is in the store already
     else:
         warm = Path("data/cfd-dataset.warmstart.npz")
         evaluator = OpenFOAMEvaluator(template=ctx.cfg.template, case="rans" if ctx.conditions.reynolds else "euler",
@@ -154,13 +155,12 @@ def _stored_run(ctx: StudyContext, z: np.ndarray):
 
 
 def _store_run(ctx: StudyContext, z: np.ndarray, spec: str, which: str, result) -> None:
-    """Add the run to ``verify.store`` unless that case is there already."""
+    """Add the run to ``verify.store`` unless that case is there already (``SampleStore.add_new``)."""
     from surrogates.dataset.from_study import run_sample
     from surrogates.dataset.store import SampleStore
 
     with SampleStore(ctx.cfg.verify_store) as st:
-        if st.find_case(z, ctx.cfg.conditions, ctx.cfg.template) is None:
-            st.put(run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, ctx.cfg.conditions, ctx.cfg.template))
+        st.add_new([run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, ctx.cfg.conditions, ctx.cfg.template)])
 
 
 def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool = True) -> dict:
