@@ -489,6 +489,13 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
     if final.exists() and not force:
         raise ConfigError(f"{final} already exists; remove it or pass --force to overwrite it")
     ctx = prepare(cfg)
+    if cfg.verify_store:
+        from surrogates.dataset.store import SampleStore
+
+        # Created (or checked) here, before any worker: a worker that found the file already made by another
+        # one, but not yet its table, would fail to read it.
+        with SampleStore(cfg.verify_store):
+            pass
     # resources, not results: how many CFD runs at once, and the store runs are reused from and kept in
     settings = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("verify_workers", "verify_store")}
     if settings.get("starts") is None:

@@ -31,26 +31,31 @@ def surface_features(surface: torch.Tensor) -> torch.Tensor:
 
 
 class LoopGraphConv(nn.Module):
-    """h_i' = W_0 h_i + W_1 (h_{i-1} + h_{i+1}) / 2 on a closed loop.
+    """h_i' = W_0 h_i + W_1 (h_{i-d} + h_{i+d}) / 2 on a closed loop (``d``: the dilation, 1 by default).
+
+    A dilation ``d`` > 1 joins each vertex to the ones ``d`` steps along the loop: the same convolution on
+    a graph with longer edges, which widens the receptive field without more layers.
 
     Shapes:
         h: ``(B, S, C_in)`` -> ``(B, S, C_out)``.
     """
 
-    def __init__(self, c_in: int, c_out: int) -> None:
+    def __init__(self, c_in: int, c_out: int, dilation: int = 1) -> None:
         super().__init__()
         self.self_lin = nn.Linear(c_in, c_out)
         self.nb_lin = nn.Linear(c_in, c_out, bias=False)
+        self.dilation = dilation
 
     def forward(self, h: torch.Tensor) -> torch.Tensor:
-        nb = 0.5 * (torch.roll(h, 1, dims=1) + torch.roll(h, -1, dims=1))
+        d = self.dilation
+        nb = 0.5 * (torch.roll(h, d, dims=1) + torch.roll(h, -d, dims=1))
         return self.self_lin(h) + self.nb_lin(nb)
 
 
 class ConvBNELU(nn.Module):
-    def __init__(self, c_in: int, c_out: int) -> None:
+    def __init__(self, c_in: int, c_out: int, dilation: int = 1) -> None:
         super().__init__()
-        self.conv = LoopGraphConv(c_in, c_out)
+        self.conv = LoopGraphConv(c_in, c_out, dilation)
         self.bn = nn.BatchNorm1d(c_out)
         self.act = nn.ELU()
 
@@ -60,11 +65,13 @@ class ConvBNELU(nn.Module):
 
 
 class GCNNBlock(nn.Module):
-    """Three conv-BN-ELU layers, a residual connection and the global loop context."""
+    """Three conv-BN-ELU layers, a residual connection and the global loop context; layer ``i`` has
+    dilation ``dilations[i % len(dilations)]``."""
 
-    def __init__(self, c_in: int, c_out: int, layers: int = 3) -> None:
+    def __init__(self, c_in: int, c_out: int, layers: int = 3, dilations: tuple[int, ...] = (1,)) -> None:
         super().__init__()
-        self.layers = nn.ModuleList([ConvBNELU(c_in if i == 0 else c_out, c_out) for i in range(layers)])
+        self.layers = nn.ModuleList([ConvBNELU(c_in if i == 0 else c_out, c_out, dilations[i % len(dilations)])
+                                     for i in range(layers)])  # fmt: skip
         self.skip = nn.Linear(c_in, c_out, bias=False) if c_in != c_out else nn.Identity()
         self.context = nn.Linear(c_out, c_out)
 
@@ -83,12 +90,18 @@ class PressureGCNN(nn.Module):
         hidden: Channels of every graph-convolution layer.
         blocks: Number of blocks (paper: 5).
         layers_per_block: Graph-convolution layers per block (paper: 3).
+        dilations: Loop steps to the neighbours of each layer in a block, cycled (1: the adjacent vertices).
     """
 
-    def __init__(self, hidden: int = 64, blocks: int = 5, layers_per_block: int = 3) -> None:
+    def __init__(self, hidden: int = 64, blocks: int = 5, layers_per_block: int = 3,
+                 dilations: tuple[int, ...] | list[int] = (1,)) -> None:  # fmt: skip
         super().__init__()
+        dilations = tuple(int(d) for d in dilations)
         self.arch = {"hidden": hidden, "blocks": blocks, "layers_per_block": layers_per_block}
-        self.blocks = nn.ModuleList([GCNNBlock(6 if i == 0 else hidden, hidden, layers_per_block) for i in range(blocks)])
+        if dilations != (1,):
+            self.arch["dilations"] = list(dilations)  # a plain checkpoint keeps the arch it always had
+        self.blocks = nn.ModuleList([GCNNBlock(6 if i == 0 else hidden, hidden, layers_per_block, dilations)
+                                     for i in range(blocks)])  # fmt: skip
         self.head = nn.Linear(hidden, 1)
 
     def forward(self, surface: torch.Tensor) -> torch.Tensor:

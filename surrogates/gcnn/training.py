@@ -46,6 +46,8 @@ class SurrogateTrainConfig(YamlConfig):
             epochs (0 keeps it constant, the paper's setting).
         mirror: At alpha 0, also train on every sample mirrored about the chord line (the mirrored airfoil
             has the same Cd and pressure, and the opposite Cl): twice the data for free.
+        dilations: Loop steps to each graph-convolution layer's neighbours within a block, cycled
+            (``[1]``: adjacent vertices only, the paper's graph; ``[1, 4, 16]`` lets 5 blocks see the whole loop).
         weight_decay: Decoupled weight decay (AdamW) when positive; 0 is plain Adam (the paper's).
         validation: Fraction of the training samples (by a second hash of each key, so never the holdout)
             set aside and scored every ``checkpoint_every`` epochs (``val_cd_counts`` in ``history.jsonl``):
@@ -58,6 +60,7 @@ class SurrogateTrainConfig(YamlConfig):
     hidden: int = 64
     blocks: int = 5
     layers_per_block: int = 3
+    dilations: tuple = (1,)
     mlp_layers: int = 4
     epochs: int = 900
     batch_size: int = 16
@@ -82,6 +85,10 @@ class SurrogateTrainConfig(YamlConfig):
         for key in ("holdout", "validation"):
             if not 0.0 <= getattr(cfg, key) < 1.0:
                 raise ConfigError(f"{source}: expected {key} in [0, 1) (got {getattr(cfg, key)})")
+        d = cfg.dilations
+        if not isinstance(d, (list, tuple)) or not d or not all(isinstance(x, int) and not isinstance(x, bool) and x >= 1 for x in d):
+            raise ConfigError(f"{source}: expected dilations as a list of positive integers, e.g. [1, 4, 16] (got {d!r})")
+        cfg = dataclasses.replace(cfg, dilations=tuple(d))
         if not cfg.weight_decay >= 0.0:
             raise ConfigError(f"{source}: expected weight_decay >= 0 (got {cfg.weight_decay})")
         return cfg
@@ -139,7 +146,8 @@ def mirrored(data: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
 
 def build_network(cfg: SurrogateTrainConfig, n_vertices: int) -> torch.nn.Module:
     if cfg.network == "gcnn":
-        return NETWORKS["gcnn"](hidden=cfg.hidden, blocks=cfg.blocks, layers_per_block=cfg.layers_per_block)
+        return NETWORKS["gcnn"](hidden=cfg.hidden, blocks=cfg.blocks, layers_per_block=cfg.layers_per_block,
+                                dilations=cfg.dilations)
     return NETWORKS["mlp"](n_vertices=n_vertices, hidden=4 * cfg.hidden, layers=cfg.mlp_layers)
 
 
@@ -250,5 +258,6 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
                    "train_keys": keys, "holdout_keys": [s.key for s in test],
                    "validation_keys": [s.key for s in val]}}  # fmt: skip
     atomic_write(model, lambda tmp: torch.save(ck, tmp))
-    (out / "config.yaml").write_text(yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False))
+    plain = {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(cfg).items()}
+    (out / "config.yaml").write_text(yaml.safe_dump(plain, sort_keys=False))
     return model

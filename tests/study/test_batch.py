@@ -92,6 +92,7 @@ def test_verify_store_keeps_each_run_and_a_rerun_reuses_them(tmp_path, gcnn_chec
     run again from scratch (its run folder lost) reads the runs of the same cases from it instead of
     running the solver again; the rows are the same."""
     import aero_opt.cfd.environment
+    from aero_opt.errors import ConfigError
     from aero_opt.study import runner
     from surrogates.dataset.store import SampleStore
     from surrogates.openfoam.surrogate import OpenFOAMEvaluator
@@ -102,10 +103,15 @@ def test_verify_store_keeps_each_run_and_a_rerun_reuses_them(tmp_path, gcnn_chec
                  verify={"solver": "openfoam", "workers": 2, "store": str(store)})  # fmt: skip
     raw["optimizer"]["max_iter"] = 5
     cfg = parse_study(raw, "test")
-    calls = []
+    calls, ready = [], []
 
     def fake_run(self, mesh, conditions):
         calls.append(1)
+        try:  # the store is made before the first run, so no worker can find it half-made by another
+            with SampleStore(store, readonly=True):
+                ready.append(True)
+        except ConfigError:
+            ready.append(False)
         n = len(mesh.surface)
         return CFDResult(status=CFDStatus.CONVERGED, case="euler", conditions={"mach": 0.85, "alpha": 0.0},
                          cd=0.01 * len(calls), cl=0.1, iterations=100, wall_time=1.0,
@@ -113,7 +119,7 @@ def test_verify_store_keeps_each_run_and_a_rerun_reuses_them(tmp_path, gcnn_chec
 
     monkeypatch.setattr(OpenFOAMEvaluator, "predict_mesh", fake_run)
     out = runner.run_study(cfg, progress=False)
-    assert len(calls) == 4
+    assert len(calls) == 4 and ready == [True] * 4
     first = json.loads((out / "summary.json").read_text())["rows"]
     with SampleStore(store, readonly=True) as st:
         kept = st.samples(status=None)

@@ -43,7 +43,45 @@ def test_weight_decay_changes_the_weights(tmp_path):
     assert any(not torch.equal(a[k], b[k]) for k in a)
 
 
-@pytest.mark.parametrize("field,value", [("validation", 1.0), ("validation", -0.1), ("weight_decay", -1e-3)])
+def test_dilated_convolution_reaches_the_vertices_d_steps_away():
+    """Known answer: with W_0 = 0 and W_1 = I, an impulse at vertex 0 lands, halved, on vertices +-d."""
+    from surrogates.gcnn.model import LoopGraphConv
+
+    conv = LoopGraphConv(1, 1, dilation=3)
+    with torch.no_grad():
+        conv.self_lin.weight.zero_()
+        conv.self_lin.bias.zero_()
+        conv.nb_lin.weight.fill_(1.0)
+    h = torch.zeros(1, 10, 1)
+    h[0, 0, 0] = 1.0
+    out = conv(h)[0, :, 0]
+    want = torch.zeros(10)
+    want[3] = want[7] = 0.5  # the loop closes: vertex 0 - 3 is vertex 7
+    torch.testing.assert_close(out, want)
+
+
+def test_dilated_gcnn_trains_saves_and_predicts_mirror_equivariantly(tmp_path):
+    from surrogates import FlowConditions, build_surrogate
+    from surrogates.gcnn.symmetry import mirror_surface
+    from tests.surrogates.helpers import ellipse_loop
+
+    db = synthetic_store(tmp_path / "d.sqlite", n=12)
+    model = train_surrogate(_cfg(db, dilations=(1, 3)), tmp_path / "run", progress=False)
+    ck = torch.load(model, weights_only=False)
+    assert ck["arch"]["dilations"] == [1, 3]
+    assert "dilations" not in torch.load(train_surrogate(_cfg(db), tmp_path / "plain", progress=False),
+                                         weights_only=False)["arch"]  # an undilated arch is what it always was
+    assert (tmp_path / "run" / "config.yaml").read_text().count("- 3") == 1
+    sur = build_surrogate("gcnn", checkpoint=str(model), device="cpu")
+    assert [layer.conv.dilation for layer in sur.net.blocks[0].layers] == [1, 3]
+    sur.net.double()
+    s = torch.tensor(ellipse_loop(64, thickness=0.12, camber=0.03), dtype=torch.float64)[None]
+    a, b = sur.predict(s, FlowConditions(0.85, 0.0)), sur.predict(mirror_surface(s), FlowConditions(0.85, 0.0))
+    torch.testing.assert_close(b.cd, a.cd, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("field,value", [("validation", 1.0), ("validation", -0.1), ("weight_decay", -1e-3),
+                                         ("dilations", [0]), ("dilations", []), ("dilations", "1")])  # fmt: skip
 def test_bad_training_options_are_rejected(field, value):
     raw = {k: v for k, v in dataclasses.asdict(SurrogateTrainConfig()).items()}
     raw[field] = value
