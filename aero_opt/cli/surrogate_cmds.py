@@ -132,7 +132,7 @@ def add_parsers(sub) -> None:
     d.add_argument("--scheduler", default=None, help="dask.distributed scheduler address to run on instead")
     d.add_argument("--limit", type=int, default=None, help="only the first N airfoils of the config")
     d.add_argument("--retry-failed", action="store_true",
-                   help="run again the samples whose solver crashed (not checkMesh failures or iteration caps)")
+                   help="run again the samples whose solver crashed or ran out of wall time (not checkMesh failures or iteration caps)")
     d.set_defaults(func=_cmd_cfd_dataset)
 
     m = sub.add_parser("merge-samples", help="copy CFD samples (an SBO loop's, or a verified study's runs) into a dataset; "

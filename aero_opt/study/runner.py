@@ -39,6 +39,11 @@ class StudyContext:
     settings: object
     conditions: object
 
+    @property
+    def cfd_case(self) -> str:
+        """The OpenFOAM case the verification runs: ``rans`` with a Reynolds number, else ``euler``."""
+        return "rans" if self.conditions.reynolds else "euler"
+
 
 def prepare(cfg: StudyConfig) -> StudyContext:
     """Load everything a study needs (model, surrogate, constraints); any problem is a ConfigError before work starts."""
@@ -124,7 +129,7 @@ def _verify(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, sp
         return result  # it is in the store already
     else:
         warm = Path("data/cfd-dataset.warmstart.npz")
-        evaluator = OpenFOAMEvaluator(template=ctx.cfg.template, case="rans" if ctx.conditions.reynolds else "euler",
+        evaluator = OpenFOAMEvaluator(template=ctx.cfg.template, case=ctx.cfd_case,
                                       controls=ctx.cfg.verify_controls, warm_start=str(warm) if warm.is_file() else None)  # fmt: skip
         result = evaluator.predict_mesh(mesh, ctx.conditions)
         atomic_write_text(path, result.to_json() + "\n")
@@ -135,8 +140,9 @@ def _verify(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, sp
 
 def _stored_run(ctx: StudyContext, z: np.ndarray):
     """The run of latent code ``z`` from ``verify.store`` as a CFD result, or ``None`` (also for a solver
-    crash, which may be transient and is run again). The case decides, not the solver controls it ran with:
-    a stored run settled by the same Cd rule (or capped) is the same answer within that rule's tolerance."""
+    crash or a wall-time limit, which may be transient and is run again). The case decides, not the solver
+    controls it ran with: a stored run settled by the same Cd rule (or capped) is the same answer within that
+    rule's tolerance."""
     from aero_opt.cfd.result import CFDResult, CFDStatus
     from surrogates.dataset.build import SOLVER_CRASH
     from surrogates.dataset.store import SampleStore
@@ -147,7 +153,7 @@ def _stored_run(ctx: StudyContext, z: np.ndarray):
         s = st.find_case(z, ctx.cfg.conditions, ctx.cfg.template)
     if s is None or (s.status == "failed" and SOLVER_CRASH.match(s.reason or "")):
         return None
-    return CFDResult(status=CFDStatus(s.status), case="rans" if ctx.conditions.reynolds else "euler",
+    return CFDResult(status=CFDStatus(s.status), case=ctx.cfd_case,
                      conditions=dict(ctx.cfg.conditions), cd=s.cd, cl=s.cl, iterations=s.iterations,
                      wall_time=s.wall_time, reason=s.reason, openfoam=s.openfoam or "unknown",
                      case_dir=f"{ctx.cfg.verify_store}:{s.key}", cp=np.asarray(s.cp), p_surface=np.asarray(s.p),
@@ -155,12 +161,19 @@ def _stored_run(ctx: StudyContext, z: np.ndarray):
 
 
 def _store_run(ctx: StudyContext, z: np.ndarray, spec: str, which: str, result) -> None:
-    """Add the run to ``verify.store`` unless that case is there already (``SampleStore.add_new``)."""
+    """Add the run to ``verify.store`` unless that case is there already (``SampleStore.add_new``); a run
+    of a case stored as a transient failure (solver crash, wall-time limit) takes that sample's place."""
+    from surrogates.dataset.build import SOLVER_CRASH
     from surrogates.dataset.from_study import run_sample
     from surrogates.dataset.store import SampleStore
 
+    sample = run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, ctx.cfg.conditions, ctx.cfg.template)
     with SampleStore(ctx.cfg.verify_store) as st:
-        st.add_new([run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, ctx.cfg.conditions, ctx.cfg.template)])
+        old = st.find_case(z, ctx.cfg.conditions, ctx.cfg.template)
+        if old is not None and old.status == "failed" and SOLVER_CRASH.match(old.reason or ""):
+            st.put(dataclasses.replace(sample, key=old.key))  # the same key: a dataset build sees it done
+        else:
+            st.add_new([sample])
 
 
 def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool = True) -> dict:

@@ -284,14 +284,18 @@ def payloads(cfg: DatasetConfig, items: list[tuple[str, str]], warm: Path | None
     return out
 
 
-SOLVER_CRASH = re.compile(r"^(rhoCentralFoam|simpleFoam) failed \(exit code")
+# Failures of the run, not of the case: a solver crash, or the wall-time limit (which a loaded machine can
+# reach on a case that a free one finishes). Both are run again (``--retry-failed``, ``verify.store``).
+SOLVER_CRASH = re.compile(r"^((rhoCentralFoam|simpleFoam) failed \(exit code|wall-time limit of )")
 
 
 def pending(store: SampleStore, tasks: list[tuple[str, dict]], retry_failed: bool = False) -> list[tuple[str, dict]]:
-    """The tasks without a sample in ``store``; with ``retry_failed`` also those whose solver crashed.
+    """The tasks without a sample in ``store``; with ``retry_failed`` also those whose solver crashed or
+    ran out of wall time.
 
     A crash can be transient (before the runner replaced controlDict atomically, a settled run could
-    read it half-written). Meshes that fail checkMesh, unreadable airfoils and iteration caps are not retried.
+    read it half-written), and the wall time depends on the load. Meshes that fail checkMesh, unreadable
+    airfoils and iteration caps are not retried.
     """
     done = store.keys()
     if retry_failed:

@@ -4,6 +4,7 @@ stand-ins (the real solver is covered in test_studies.py), so the test checks th
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import threading
 
@@ -137,6 +138,19 @@ def test_verify_store_keeps_each_run_and_a_rerun_reuses_them(tmp_path, gcnn_chec
     assert "reused from" in reused["log_tail"] and str(store) in reused["case_dir"]
     with SampleStore(store, readonly=True) as st:
         assert len(st.samples(status=None)) == 4  # nothing stored twice
+
+    # A run stored as a wall-time failure (a loaded machine, not the case) is run again and takes its place.
+    slow = next(s for s in kept if s.spec.startswith("naca:2412") and "optimized" in s.key)
+    with SampleStore(store) as st:
+        st.put(dataclasses.replace(slow, status="failed", cd=None, reason="wall-time limit of 3600 s reached at iteration 9"))
+    calls.clear()
+    out = runner.run_study(cfg, force=True, progress=False)
+    assert len(calls) == 1
+    rows = {r["spec"]: r for r in json.loads((out / "summary.json").read_text())["rows"]}
+    assert rows["naca:2412"]["cd_cfd_optimized"] == 0.01
+    with SampleStore(store, readonly=True) as st:
+        assert len(st.samples(status=None)) == 4
+        assert st.samples(status=None, key=slow.key)[0].status == "converged"
 
 
 def test_verify_store_must_be_a_sqlite_path(tmp_path, gcnn_checkpoint):

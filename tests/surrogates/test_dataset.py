@@ -152,16 +152,17 @@ def test_find_case_matches_latent_template_and_conditions_only(tmp_path):
         assert st.find_case(z, cond, "default") is None
 
 
-def test_retry_failed_reruns_only_solver_crashes(tmp_path):
+def test_retry_failed_reruns_only_solver_crashes_and_wall_time_limits(tmp_path):
     from surrogates.dataset.build import pending
 
     reasons = {"crash": "rhoCentralFoam failed (exit code 1); started from naca:0012",
-               "mesh": "mesh fails checkMesh (3 failed checks: E1=9 E2=52 E3=0 E4=8)", "cap": None}  # fmt: skip
+               "mesh": "mesh fails checkMesh (3 failed checks: E1=9 E2=52 E3=0 E4=8)", "cap": None,
+               "slow": "wall-time limit of 3600 s reached at iteration 41000"}  # fmt: skip
     with SampleStore(tmp_path / "d.sqlite") as store:
         for key, reason in reasons.items():
             store.put(Sample(key=key, spec=key, source="t", status="max_iter" if key == "cap" else "failed", reason=reason,
                              conditions={}, template="coarse"))  # fmt: skip
         store.put(Sample(key="ok", spec="ok", source="t", status="converged", conditions={}, template="coarse", cd=0.1))
-        tasks = [(k, {}) for k in ("crash", "mesh", "cap", "ok", "new")]
+        tasks = [(k, {}) for k in ("crash", "mesh", "cap", "slow", "ok", "new")]
         assert [k for k, _ in pending(store, tasks)] == ["new"]
-        assert [k for k, _ in pending(store, tasks, retry_failed=True)] == ["crash", "new"]
+        assert [k for k, _ in pending(store, tasks, retry_failed=True)] == ["crash", "slow", "new"]
