@@ -33,3 +33,19 @@ def pressure_force_coefficients(surface: torch.Tensor, cp: torch.Tensor, alpha_d
     cd = fx * math.cos(a) + fy * math.sin(a)
     cl = -fx * math.sin(a) + fy * math.cos(a)
     return cd, cl
+
+
+def edge_drag_contributions(surface: torch.Tensor, cp: torch.Tensor, alpha_deg: float = 0.0,
+                            chord: float = 1.0) -> torch.Tensor:  # fmt: skip
+    """The pressure drag of each edge (edge i joins vertex i and i + 1); they sum to the Cd of
+    :func:`pressure_force_coefficients` (to rounding), so a Cd error can be traced along the surface.
+
+    Shapes:
+        surface: ``(B, S, 2)`` ordered closed loop; cp: ``(B, S)``. Returns ``(B, S)``.
+    """
+    t = torch.roll(surface, -1, dims=-2) - surface
+    orient = torch.sign(signed_area(surface)).detach().unsqueeze(-1)
+    nx, ny = orient * t[..., 1], -orient * t[..., 0]
+    cp_edge = 0.5 * (cp + torch.roll(cp, -1, dims=-1))
+    a = math.radians(alpha_deg)
+    return -(cp_edge * (nx * math.cos(a) + ny * math.sin(a))) / chord

@@ -18,13 +18,13 @@ import torch
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write, atomic_write_text
 from surrogates.dataset.store import SampleStore
-from surrogates.forces import pressure_force_coefficients
+from surrogates.forces import edge_drag_contributions, pressure_force_coefficients
 
 
 def _metrics(pred_cd, pred_cl, pred_cp, cd, cl, cp) -> dict:
     err = pred_cd - cd
     ss_res, ss_tot = float(np.sum(err**2)), float(np.sum((cd - cd.mean()) ** 2))
-    return {"n": int(len(cd)), "cd_mae_counts": 1e4 * float(np.mean(np.abs(err))),
+    return {"n": int(len(cd)), "cd_mae_counts": 1e4 * float(np.mean(np.abs(err))), "cd_bias_counts": 1e4 * float(np.mean(err)),
             "cd_max_err_counts": 1e4 * float(np.max(np.abs(err))),
             "cd_rel_err": float(np.mean(np.abs(err) / np.abs(cd))), "cd_r2": 1.0 - ss_res / ss_tot if ss_tot > 0 else float("nan"),
             "cl_mae": float(np.mean(np.abs(pred_cl - cl))), "cp_rmse": float(np.sqrt(np.mean((pred_cp - cp) ** 2)))}  # fmt: skip
@@ -92,6 +92,7 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
     speed = [f"- {r['name']}: {r['inference_ms']:.1f} ms per airfoil, {1e3 * cfd_s / r['inference_ms']:,.0f} times faster than "
              f"the median OpenFOAM run of these samples ({cfd_s:.0f} s)." for r in results]  # fmt: skip
     coverage = _coverage(train, samples, results[0], cd)
+    regions = _error_by_region(samples, results[0], cd)
     text = "\n".join(["# Pressure-surrogate accuracy on held-out CFD samples", "",
                       f"Dataset `{data}`: {len(samples)} held-out converged Euler samples (Mach/alpha "
                       f"{samples[0].conditions}), Cd {cd.min():.4f}-{cd.max():.4f}.", "", *rows, "",
@@ -99,13 +100,13 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
                       "surrogates use and compares with OpenFOAM's forceCoeffs Cd: no surrogate can beat it.", "",
                       "Each model predicts as the `gcnn` surrogate does by default (`symmetrize: true`): the mean of the "
                       "network on the surface and on its mirror image about the chord line, exact at alpha 0.", "",
-                      *coverage["lines"],
+                      *coverage["lines"], *regions["lines"],
                       "Inference (median of 20 calls, one thread, no gradient) against the real solver:", "", *speed, "",
                       "Plots: `cd_parity.png`, `cp_best.png`, `cp_median.png`, `cp_worst.png` (cases ranked by the first "
                       "model's |Cd error|).", ""])  # fmt: skip
     atomic_write_text(out / "report.md", text)
     js = {"data": str(data), "n_holdout": len(samples), "floor": floor, "cfd_median_wall_s": cfd_s,
-          "error_by_distance": coverage["bins"],
+          "error_by_distance": coverage["bins"], "error_by_region": regions["rows"],
           "models": [{k: v for k, v in r.items() if k not in ("cd", "cl", "cp")} for r in results]}  # fmt: skip
     atomic_write_text(out / "report.json", json.dumps(js, indent=2) + "\n")
     return out / "report.md"
@@ -126,6 +127,38 @@ def _coverage(train: list, samples: list, first: dict, cd: np.ndarray) -> dict:
              "| distance (c) | n | Cd MAE (counts) | mean error (counts) |", "|---|---|---|---|"]  # fmt: skip
     lines += [f"| {b['d_min']:.4f}-{b['d_max']:.4f} | {b['n']} | {b['mae']:.1f} | {b['bias']:+.1f} |" for b in bins]
     return {"bins": bins, "lines": lines + [""]}
+
+
+REGIONS = ((0.0, 0.1), (0.1, 0.5), (0.5, 0.9), (0.9, 1.0))  # by the edge midpoint's x/c, leading edge at 0
+
+
+def _error_by_region(samples: list, first: dict, cd: np.ndarray) -> dict:
+    """The first model's Cd error split along the chord: each edge's pressure drag with the predicted Cp
+    minus the same with the CFD Cp (:func:`edge_drag_contributions`), summed over the edges of each
+    region, plus the integration floor (CFD Cp integral minus forceCoeffs Cd); the rows sum to the error."""
+    alpha = float(samples[0].conditions.get("alpha", 0.0))
+    surf = torch.as_tensor(np.stack([s.surface for s in samples]), dtype=torch.float64)
+    cfd = edge_drag_contributions(surf, torch.as_tensor(np.stack([s.cp for s in samples])), alpha).numpy()
+    pred = edge_drag_contributions(surf, torch.as_tensor(first["cp"], dtype=torch.float64), alpha).numpy()
+    x = surf[..., 0].numpy()
+    xm = 0.5 * (x + np.roll(x, -1, axis=1))
+    xc = (xm - x.min(axis=1, keepdims=True)) / np.ptp(x, axis=1, keepdims=True)
+    diff = 1e4 * (pred - cfd)  # (N, S) counts
+    rows = []
+    for lo, hi in REGIONS:
+        part = np.where((xc >= lo) & ((xc < hi) | (hi >= 1.0)), diff, 0.0).sum(axis=1)
+        rows.append({"region": f"{lo:.1f}-{hi:.1f}", "bias": float(part.mean()), "mae": float(np.abs(part).mean())})
+    floor = 1e4 * (cfd.sum(axis=1) - cd)
+    rows.append({"region": "floor", "bias": float(floor.mean()), "mae": float(np.abs(floor).mean())})
+    total = 1e4 * (first["cd"] - cd)
+    lines = [f"Where the Cd error of {first['name']} comes from along the chord: the pressure drag of each surface "
+             "edge with the predicted Cp minus that with the CFD Cp, summed over the edges whose midpoint lies in "
+             "each x/c range (upper and lower surface together). The rows add up to the total:", "",
+             "| x/c of the edges | mean error (counts) | mean abs. error (counts) |", "|---|---|---|"]  # fmt: skip
+    lines += [f"| {r['region']} | {r['bias']:+.1f} | {r['mae']:.1f} |" for r in rows[:-1]]
+    lines += [f"| integration floor (CFD Cp integral - forceCoeffs Cd) | {rows[-1]['bias']:+.1f} | {rows[-1]['mae']:.1f} |",
+              f"| total | {total.mean():+.1f} | {np.abs(total).mean():.1f} |", ""]  # fmt: skip
+    return {"rows": rows, "lines": lines}
 
 
 def _plots(results: list[dict], samples: list, cd: np.ndarray, out: Path) -> None:

@@ -37,6 +37,11 @@ def test_train_surrogate_predict_and_report(tmp_path, capsys):
     report = json.loads((tmp_path / "rep" / "report.json").read_text())
     bins = report["error_by_distance"]
     assert bins and sum(b["n"] for b in bins) == report["n_holdout"]
+    # the chord regions and the integration floor add up to the mean Cd error of the first model
+    gcnn = report["models"][0]["metrics"]
+    regions = report["error_by_region"]
+    assert [r["region"] for r in regions] == ["0.0-0.1", "0.1-0.5", "0.5-0.9", "0.9-1.0", "floor"]
+    assert "| total |" in text and sum(r["bias"] for r in regions) == pytest.approx(gcnn["cd_bias_counts"], abs=0.01)
     for name in ("cd_parity.png", "cp_best.png", "cp_median.png", "cp_worst.png"):
         assert (tmp_path / "rep" / name).is_file()
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from surrogates.forces import pressure_force_coefficients, signed_area
+from surrogates.forces import edge_drag_contributions, pressure_force_coefficients, signed_area
 from tests.surrogates.helpers import ellipse_loop
 
 
@@ -43,3 +43,15 @@ def test_gradient_matches_finite_differences():
     cp = torch.tensor(np.cos(np.linspace(0, 6, 24)), requires_grad=True)
     assert torch.autograd.gradcheck(lambda a, b: pressure_force_coefficients(a[None], b[None], 2.0), (s, cp),
                                     eps=1e-6, atol=1e-7, rtol=1e-5)  # fmt: skip
+
+
+@pytest.mark.parametrize("alpha", [0.0, 4.0])
+def test_edge_drag_contributions_sum_to_the_drag(alpha):
+    s = torch.tensor(ellipse_loop(120, thickness=0.12, camber=0.03))[None]
+    cp = torch.sin(3 * s[..., 0]) + 0.5 * s[..., 1]
+    cd, _ = pressure_force_coefficients(s, cp, alpha_deg=alpha)
+    parts = edge_drag_contributions(s, cp, alpha_deg=alpha)
+    assert parts.shape == (1, 120)
+    torch.testing.assert_close(parts.sum(-1), cd, rtol=1e-12, atol=1e-15)
+    # known answer: Cp = x/c gives the drag -A (the buoyancy of a pressure rising in x), edge by edge summed
+    torch.testing.assert_close(edge_drag_contributions(s, s[..., 0]).sum(-1), -signed_area(s).abs(), rtol=1e-12, atol=1e-15)
