@@ -13,6 +13,14 @@ def signed_area(surface: torch.Tensor) -> torch.Tensor:
     return 0.5 * (x * torch.roll(y, -1, dims=-1) - torch.roll(x, -1, dims=-1) * y).sum(-1)
 
 
+def _edge_terms(surface: torch.Tensor, cp: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Per edge (edge i joins vertex i and i + 1): the outward normal times the edge length, ``n_x`` and
+    ``n_y`` (whatever the loop's orientation), and the mean Cp of its two vertices; each ``(B, S)``."""
+    t = torch.roll(surface, -1, dims=-2) - surface  # (B, S, 2)
+    orient = torch.sign(signed_area(surface)).detach().unsqueeze(-1)  # (B, 1)
+    return orient * t[..., 1], -orient * t[..., 0], 0.5 * (cp + torch.roll(cp, -1, dims=-1))
+
+
 def pressure_force_coefficients(surface: torch.Tensor, cp: torch.Tensor, alpha_deg: float = 0.0,
                                 chord: float = 1.0) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
     """Cd and Cl of the pressure force, C_F = -(1/c) * closed-loop integral of Cp n ds.
@@ -23,10 +31,7 @@ def pressure_force_coefficients(surface: torch.Tensor, cp: torch.Tensor, alpha_d
     Shapes:
         surface: ``(B, S, 2)`` ordered closed loop; cp: ``(B, S)``. Returns ``(B,)``, ``(B,)``.
     """
-    t = torch.roll(surface, -1, dims=-2) - surface  # (B, S, 2), edge i joins vertex i and i+1
-    orient = torch.sign(signed_area(surface)).detach().unsqueeze(-1)  # (B, 1)
-    nx, ny = orient * t[..., 1], -orient * t[..., 0]  # outward normal times edge length
-    cp_edge = 0.5 * (cp + torch.roll(cp, -1, dims=-1))
+    nx, ny, cp_edge = _edge_terms(surface, cp)
     fx = -(cp_edge * nx).sum(-1) / chord
     fy = -(cp_edge * ny).sum(-1) / chord
     a = math.radians(alpha_deg)
@@ -43,9 +48,6 @@ def edge_drag_contributions(surface: torch.Tensor, cp: torch.Tensor, alpha_deg: 
     Shapes:
         surface: ``(B, S, 2)`` ordered closed loop; cp: ``(B, S)``. Returns ``(B, S)``.
     """
-    t = torch.roll(surface, -1, dims=-2) - surface
-    orient = torch.sign(signed_area(surface)).detach().unsqueeze(-1)
-    nx, ny = orient * t[..., 1], -orient * t[..., 0]
-    cp_edge = 0.5 * (cp + torch.roll(cp, -1, dims=-1))
+    nx, ny, cp_edge = _edge_terms(surface, cp)
     a = math.radians(alpha_deg)
     return -(cp_edge * (nx * math.cos(a) + ny * math.sin(a))) / chord
