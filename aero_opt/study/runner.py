@@ -322,12 +322,24 @@ def _finish(ctx: StudyContext, folder: Path, stage: dict, runs: tuple | None) ->
     return row
 
 
+def wait_for_one_more(pending: dict[int, tuple[dict, list]]) -> None:
+    """Block until one more of the pending CFD futures ends.
+
+    Only the futures still running are waited on: ``concurrent.futures.wait`` with ``FIRST_COMPLETED``
+    returns at once when any future given is already done, so waiting on an airfoil whose first run has
+    ended while its second goes on would spin a core that the solvers need.
+    """
+    import concurrent.futures as cf
+
+    running = [f for _, fs in pending.values() for f in fs if not f.done()]
+    if running:
+        cf.wait(running, return_when=cf.FIRST_COMPLETED)
+
+
 def _run_batch_verified(ctx: StudyContext, folders: list[tuple[str, Path]], progress: bool) -> list[dict]:
     """A verified batch as a pipeline: while the CFD runs of one airfoil go on (``verify.workers`` at once,
     across airfoils), the next airfoil is already encoded and optimised, so no core waits for the slowest
     run of an airfoil. Each airfoil is finished as soon as both its runs are; returns the rows in order."""
-    import concurrent.futures as cf
-
     rows: list[dict | None] = [None] * len(folders)
     pending: dict[int, tuple[dict, list]] = {}
     todo = [i for i, (_, folder) in enumerate(folders) if not (folder / "summary.json").is_file()]
@@ -340,7 +352,7 @@ def _run_batch_verified(ctx: StudyContext, folders: list[tuple[str, Path]], prog
         while pending:
             ready = [i for i, (_, fs) in pending.items() if all(f.done() for f in fs)]
             if not ready and block:
-                cf.wait([f for _, fs in pending.values() for f in fs], return_when=cf.FIRST_COMPLETED)
+                wait_for_one_more(pending)
                 continue
             if not ready:
                 return

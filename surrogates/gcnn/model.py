@@ -13,8 +13,14 @@ import torch
 from torch import nn
 
 
-def surface_features(surface: torch.Tensor) -> torch.Tensor:
-    """Per-vertex input features ``(B, S, 6)``: scaled x, y, unit outward-ish normal, log edge lengths.
+def surface_features(surface: torch.Tensor, curvature: bool = False) -> torch.Tensor:
+    """Per-vertex input features ``(B, S, F)``: scaled x, y, unit outward-ish normal, log edge lengths
+    (``F`` = 6), and with ``curvature`` also the turning angle and the discrete curvature (``F`` = 8).
+
+    The turning angle at a vertex is the signed angle from the edge before it to the edge after it; the
+    discrete curvature is that angle over the mean of the two edge lengths (``1 / r`` on a circle of radius
+    ``r``), fed as ``asinh(kappa / 10)`` since it reaches hundreds at a leading edge. Both are unchanged when
+    the loop is mirrored about the chord line (the reflection and the reversed order each flip the sign).
 
     Shapes:
         surface: ``(B, S, 2)`` ordered closed loop.
@@ -27,7 +33,17 @@ def surface_features(surface: torch.Tensor) -> torch.Tensor:
     l_prev = (surface - prev).norm(dim=-1).clamp_min(1e-9)
     x = 2.0 * surface[..., 0:1] - 1.0
     y = 10.0 * surface[..., 1:2]
-    return torch.cat([x, y, normal, torch.log(l_next).unsqueeze(-1) / 5.0, torch.log(l_prev).unsqueeze(-1) / 5.0], dim=-1)
+    feats = [x, y, normal, torch.log(l_next).unsqueeze(-1) / 5.0, torch.log(l_prev).unsqueeze(-1) / 5.0]
+    if curvature:
+        e1, e2 = surface - prev, nxt - surface
+        cross = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
+        theta = torch.atan2(cross, (e1 * e2).sum(-1))
+        kappa = theta / (0.5 * (l_next + l_prev))
+        feats += [theta.unsqueeze(-1), torch.asinh(kappa / 10.0).unsqueeze(-1)]
+    return torch.cat(feats, dim=-1)
+
+
+N_FEATURES = {False: 6, True: 8}
 
 
 class LoopGraphConv(nn.Module):
@@ -91,21 +107,25 @@ class PressureGCNN(nn.Module):
         blocks: Number of blocks (paper: 5).
         layers_per_block: Graph-convolution layers per block (paper: 3).
         dilations: Loop steps to the neighbours of each layer in a block, cycled (1: the adjacent vertices).
+        curvature: Also feed each vertex's turning angle and discrete curvature (see :func:`surface_features`).
     """
 
     def __init__(self, hidden: int = 64, blocks: int = 5, layers_per_block: int = 3,
-                 dilations: tuple[int, ...] | list[int] = (1,)) -> None:  # fmt: skip
+                 dilations: tuple[int, ...] | list[int] = (1,), curvature: bool = False) -> None:  # fmt: skip
         super().__init__()
         dilations = tuple(int(d) for d in dilations)
         self.arch = {"hidden": hidden, "blocks": blocks, "layers_per_block": layers_per_block}
         if dilations != (1,):
             self.arch["dilations"] = list(dilations)  # a plain checkpoint keeps the arch it always had
-        self.blocks = nn.ModuleList([GCNNBlock(6 if i == 0 else hidden, hidden, layers_per_block, dilations)
+        if curvature:
+            self.arch["curvature"] = True
+        self.curvature = bool(curvature)
+        self.blocks = nn.ModuleList([GCNNBlock(N_FEATURES[self.curvature] if i == 0 else hidden, hidden, layers_per_block, dilations)
                                      for i in range(blocks)])  # fmt: skip
         self.head = nn.Linear(hidden, 1)
 
     def forward(self, surface: torch.Tensor) -> torch.Tensor:
-        h = surface_features(surface)
+        h = surface_features(surface, self.curvature)
         for block in self.blocks:
             h = block(h)
         return self.head(h).squeeze(-1)

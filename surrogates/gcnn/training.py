@@ -48,6 +48,7 @@ class SurrogateTrainConfig(YamlConfig):
             has the same Cd and pressure, and the opposite Cl): twice the data for free.
         dilations: Loop steps to each graph-convolution layer's neighbours within a block, cycled
             (``[1]``: adjacent vertices only, the paper's graph; ``[1, 4, 16]`` lets 5 blocks see the whole loop).
+        curvature: Feed the GCNN each vertex's turning angle and discrete curvature as two more inputs.
         weight_decay: Decoupled weight decay (AdamW) when positive; 0 is plain Adam (the paper's).
         validation: Fraction of the training samples (by a second hash of each key, so never the holdout)
             set aside and scored every ``checkpoint_every`` epochs (``val_cd_counts`` in ``history.jsonl``):
@@ -61,6 +62,7 @@ class SurrogateTrainConfig(YamlConfig):
     blocks: int = 5
     layers_per_block: int = 3
     dilations: tuple = (1,)
+    curvature: bool = False
     mlp_layers: int = 4
     epochs: int = 900
     batch_size: int = 16
@@ -147,7 +149,7 @@ def mirrored(data: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
 def build_network(cfg: SurrogateTrainConfig, n_vertices: int) -> torch.nn.Module:
     if cfg.network == "gcnn":
         return NETWORKS["gcnn"](hidden=cfg.hidden, blocks=cfg.blocks, layers_per_block=cfg.layers_per_block,
-                                dilations=cfg.dilations)
+                                dilations=cfg.dilations, curvature=cfg.curvature)
     return NETWORKS["mlp"](n_vertices=n_vertices, hidden=4 * cfg.hidden, layers=cfg.mlp_layers)
 
 

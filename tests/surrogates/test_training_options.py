@@ -87,3 +87,50 @@ def test_bad_training_options_are_rejected(field, value):
     raw[field] = value
     with pytest.raises(ConfigError, match=field):
         SurrogateTrainConfig.from_dict(raw, "cfg.yaml")
+
+
+def test_curvature_features_on_a_circle_and_under_the_mirror():
+    """Known answer: on a regular N-gon of radius r every turning angle is 2 pi / N and the discrete
+    curvature 1 / r to O(1/N^2); mirroring (reflect y, reverse the loop) leaves both unchanged."""
+    import math
+
+    from surrogates.gcnn.model import surface_features
+    from surrogates.gcnn.symmetry import mirror_index, mirror_surface
+
+    n, r = 200, 0.05
+    t = torch.linspace(0, 2 * math.pi, n + 1, dtype=torch.float64)[:-1]
+    loop = torch.stack([0.5 + r * torch.cos(t), r * torch.sin(t)], -1)[None]
+    f = surface_features(loop, curvature=True)
+    assert f.shape == (1, n, 8)
+    torch.testing.assert_close(f[0, :, 6], torch.full((n,), 2 * math.pi / n, dtype=torch.float64))
+    kappa = 10.0 * torch.sinh(f[0, :, 7])
+    torch.testing.assert_close(kappa, torch.full((n,), 1 / r, dtype=torch.float64), rtol=1e-3, atol=0)
+    torch.testing.assert_close(surface_features(loop)[..., :6], f[..., :6])  # the first 6 are the plain ones
+    from tests.surrogates.helpers import ellipse_loop
+
+    s = torch.tensor(ellipse_loop(64, thickness=0.12, camber=0.03), dtype=torch.float64)[None]
+    fm = surface_features(mirror_surface(s), curvature=True)[:, mirror_index(64, s.device)]
+    torch.testing.assert_close(fm[..., 6:], surface_features(s, curvature=True)[..., 6:])
+
+
+def test_curvature_features_have_finite_difference_gradients():
+    from surrogates.gcnn.model import surface_features
+    from tests.surrogates.helpers import ellipse_loop
+
+    s = torch.tensor(ellipse_loop(24, thickness=0.12, camber=0.03), dtype=torch.float64)[None].requires_grad_()
+    assert torch.autograd.gradcheck(lambda x: surface_features(x, curvature=True)[..., 6:], (s,))
+
+
+def test_curvature_gcnn_trains_saves_and_loads(tmp_path):
+    from surrogates import FlowConditions, build_surrogate
+    from tests.surrogates.helpers import ellipse_loop
+
+    db = synthetic_store(tmp_path / "d.sqlite", n=12)
+    model = train_surrogate(_cfg(db, curvature=True), tmp_path / "run", progress=False)
+    ck = torch.load(model, weights_only=False)
+    assert ck["arch"]["curvature"] is True and ck["net"]["blocks.0.layers.0.conv.self_lin.weight"].shape[1] == 8
+    sur = build_surrogate("gcnn", checkpoint=str(model), device="cpu")
+    s = torch.tensor(ellipse_loop(64, thickness=0.12, camber=0.03), dtype=torch.float32)[None]
+    assert torch.isfinite(sur.predict(s, FlowConditions(0.85, 0.0)).cd).all()
+    with pytest.raises(ConfigError, match="curvature"):
+        SurrogateTrainConfig.from_dict({**dataclasses.asdict(SurrogateTrainConfig()), "curvature": "yes"}, "cfg.yaml")
