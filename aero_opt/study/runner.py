@@ -231,7 +231,7 @@ def _optimised(ctx: StudyContext, spec: str, folder: Path, progress: bool) -> di
         bar.update(1)
         bar.set_postfix(cd=f"{history[-1]['cd']:.5f}")
         if it % STATE_EVERY == 0:
-            st = {"z": torch.as_tensor(x).clone(), "iteration": 0, "history": [], "nlopt": True}
+            st = {"z": torch.tensor(np.array(x)), "iteration": 0, "history": [], "nlopt": True}
             atomic_write(state_path, lambda tmp: torch.save(st, tmp))
         return False
 
