@@ -29,15 +29,15 @@ def surface_features(surface: torch.Tensor, curvature: bool = False) -> torch.Te
     t = nxt - prev
     tn = t / t.norm(dim=-1, keepdim=True).clamp_min(1e-9)
     normal = torch.stack([tn[..., 1], -tn[..., 0]], dim=-1)
-    l_next = (nxt - surface).norm(dim=-1).clamp_min(1e-9)
-    l_prev = (surface - prev).norm(dim=-1).clamp_min(1e-9)
+    e_prev, e_next = surface - prev, nxt - surface  # the edges into and out of each vertex
+    l_next = e_next.norm(dim=-1).clamp_min(1e-9)
+    l_prev = e_prev.norm(dim=-1).clamp_min(1e-9)
     x = 2.0 * surface[..., 0:1] - 1.0
     y = 10.0 * surface[..., 1:2]
     feats = [x, y, normal, torch.log(l_next).unsqueeze(-1) / 5.0, torch.log(l_prev).unsqueeze(-1) / 5.0]
     if curvature:
-        e1, e2 = surface - prev, nxt - surface
-        cross = e1[..., 0] * e2[..., 1] - e1[..., 1] * e2[..., 0]
-        theta = torch.atan2(cross, (e1 * e2).sum(-1))
+        cross = e_prev[..., 0] * e_next[..., 1] - e_prev[..., 1] * e_next[..., 0]
+        theta = torch.atan2(cross, (e_prev * e_next).sum(-1))
         kappa = theta / (0.5 * (l_next + l_prev))
         feats += [theta.unsqueeze(-1), torch.asinh(kappa / 10.0).unsqueeze(-1)]
     return torch.cat(feats, dim=-1)
