@@ -110,7 +110,7 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
     graph = _Graph(template, k_hop(template, np.flatnonzero(template.movable), cfg.layers), device)
     K = build_k_matrix(template).to_torch(torch.float32, device)
     base = torch.tensor(template.vertices, dtype=torch.float32, device=device)
-    surf = torch.as_tensor(template.surface, device=device)
+    surf = torch.as_tensor(np.array(template.surface), device=device)  # a copy: the template's arrays are read-only
     w = cfg.weights
     rng = np.random.default_rng(cfg.seed)
     for _ in range(start):

@@ -113,7 +113,7 @@ def test_the_documented_example_works():
     c = build_constraint("thickness_location", lo=0.2, hi=0.4)
     s = _loop("0012", 121).requires_grad_(True)
     v = c.values(_ctx(s, s.detach()))
-    assert v.shape == (2,) and float(v.max()) < 0  # NACA 0012: max thickness at 0.30 c
+    assert v.shape == (2,) and float(v.detach().max()) < 0  # NACA 0012: max thickness at 0.30 c
     (g,) = torch.autograd.grad(c.penalty(_ctx(s, s.detach())) + v.sum(), s)
     assert torch.isfinite(g).all()
     with pytest.raises(ConfigError, match="must exceed"):
