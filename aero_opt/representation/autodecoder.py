@@ -165,7 +165,7 @@ class AutoDecoder(MeshRepresentation):
         if np.ptp(pts[:, 0]) < 0.5 or np.ptp(pts[:, 0]) > 2.0:
             raise GeometryError(f"the points span {np.ptp(pts[:, 0]):.3g} chords in x; expected a unit-chord airfoil")
         t0 = time.perf_counter()
-        targets = torch.as_tensor(pts, dtype=torch.float32, device=self.device).unsqueeze(0)
+        targets = torch.tensor(pts, dtype=torch.float32, device=self.device).unsqueeze(0)  # a copy (pts may be read-only)
         z = self.initial_code(targets, settings).clone().requires_grad_(True)
         opt = torch.optim.Adam([z], lr=settings.lr)
         sched = None
@@ -181,7 +181,7 @@ class AutoDecoder(MeshRepresentation):
             if sched is not None:
                 sched.step()
             if progress is not None:
-                progress(step, float(loss))
+                progress(step, float(loss.detach()))
         zf = z.detach()
         with torch.no_grad():
             v = self.decode(zf, post="none").unsqueeze(0)

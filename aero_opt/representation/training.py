@@ -139,7 +139,7 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
             sums["total"] += float(loss.detach())
             for k, val in parts.items():
                 sums[k] += float(val.detach())
-            bar.set_postfix(loss=f"{float(loss):.4g}", dist=f"{float(parts['dist']):.3g}")
+            bar.set_postfix(loss=f"{float(loss.detach()):.4g}", dist=f"{float(parts['dist'].detach()):.3g}")
         bar.close()
         record = {"epoch": epoch + 1, "seconds": time.perf_counter() - t0, **{k: s / n_batches for k, s in sums.items()}}
         with open(out / "history.jsonl", "a") as fh:

@@ -98,7 +98,7 @@ def test_network_masks_frozen_vertices(templates):
     assert isinstance(ad, MeshRepresentation)
     v = ad.decode(torch.randn(3, 8))
     assert v.shape == (3, mesh.n_vertices, 2)
-    fixed = ~torch.as_tensor(mesh.movable)
+    fixed = ~torch.tensor(mesh.movable)
     assert torch.allclose(v[:, fixed], torch.tensor(mesh.vertices, dtype=torch.float32)[fixed])
     # The surface subgraph gives exactly the full-graph surface.
     z = torch.randn(2, 8)
