@@ -46,6 +46,11 @@ def surface_features(surface: torch.Tensor, curvature: bool = False) -> torch.Te
 N_FEATURES = {False: 6, True: 8}
 
 
+def n_features(curvature: bool = False, panel: bool = False) -> int:
+    """Input channels of the first graph convolution."""
+    return N_FEATURES[bool(curvature)] + int(bool(panel))
+
+
 class LoopGraphConv(nn.Module):
     """h_i' = W_0 h_i + W_1 (h_{i-d} + h_{i+d}) / 2 on a closed loop (``d``: the dilation, 1 by default).
 
@@ -108,10 +113,13 @@ class PressureGCNN(nn.Module):
         layers_per_block: Graph-convolution layers per block (paper: 3).
         dilations: Loop steps to the neighbours of each layer in a block, cycled (1: the adjacent vertices).
         curvature: Also feed each vertex's turning angle and discrete curvature (see :func:`surface_features`).
+        panel: Also feed each vertex's incompressible Cp from the Hess-Smith panel method at alpha 0
+            (:mod:`surrogates.panel`), so the network learns the transonic correction to potential flow.
     """
 
     def __init__(self, hidden: int = 64, blocks: int = 5, layers_per_block: int = 3,
-                 dilations: tuple[int, ...] | list[int] = (1,), curvature: bool = False) -> None:  # fmt: skip
+                 dilations: tuple[int, ...] | list[int] = (1,), curvature: bool = False,
+                 panel: bool = False) -> None:  # fmt: skip
         super().__init__()
         dilations = tuple(int(d) for d in dilations)
         self.arch = {"hidden": hidden, "blocks": blocks, "layers_per_block": layers_per_block}
@@ -119,13 +127,25 @@ class PressureGCNN(nn.Module):
             self.arch["dilations"] = list(dilations)  # a plain checkpoint keeps the arch it always had
         if curvature:
             self.arch["curvature"] = True
+        if panel:
+            self.arch["panel"] = True
         self.curvature = bool(curvature)
-        self.blocks = nn.ModuleList([GCNNBlock(N_FEATURES[self.curvature] if i == 0 else hidden, hidden, layers_per_block, dilations)
+        self.panel = bool(panel)
+        c0 = n_features(self.curvature, self.panel)
+        self.blocks = nn.ModuleList([GCNNBlock(c0 if i == 0 else hidden, hidden, layers_per_block, dilations)
                                      for i in range(blocks)])  # fmt: skip
         self.head = nn.Linear(hidden, 1)
 
-    def forward(self, surface: torch.Tensor) -> torch.Tensor:
+    def forward(self, surface: torch.Tensor, panel_cp: torch.Tensor | None = None) -> torch.Tensor:
+        """Shapes: surface ``(B, S, 2)``; ``panel_cp`` ``(B, S)``, the panel method's Cp of these loops when
+        already known (training computes it once per sample), else solved here -> Cp ``(B, S)``."""
         h = surface_features(surface, self.curvature)
+        if self.panel:
+            if panel_cp is None:
+                from surrogates.panel import hess_smith
+
+                panel_cp = hess_smith(surface).cp_vertex
+            h = torch.cat([h, panel_cp.unsqueeze(-1)], dim=-1)
         for block in self.blocks:
             h = block(h)
         return self.head(h).squeeze(-1)

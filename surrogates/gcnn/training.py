@@ -49,6 +49,8 @@ class SurrogateTrainConfig(YamlConfig):
         dilations: Loop steps to each graph-convolution layer's neighbours within a block, cycled
             (``[1]``: adjacent vertices only, the paper's graph; ``[1, 4, 16]`` lets 5 blocks see the whole loop).
         curvature: Feed the GCNN each vertex's turning angle and discrete curvature as two more inputs.
+        panel: Feed the GCNN each vertex's incompressible Cp from the Hess-Smith panel method as one more
+            input (:mod:`surrogates.panel`; computed once per training sample).
         weight_decay: Decoupled weight decay (AdamW) when positive; 0 is plain Adam (the paper's).
         validation: Fraction of the training samples (by a second hash of each key, so never the holdout)
             set aside and scored every ``checkpoint_every`` epochs (``val_cd_counts`` in ``history.jsonl``):
@@ -63,6 +65,7 @@ class SurrogateTrainConfig(YamlConfig):
     layers_per_block: int = 3
     dilations: tuple = (1,)
     curvature: bool = False
+    panel: bool = False
     mlp_layers: int = 4
     epochs: int = 900
     batch_size: int = 16
@@ -91,6 +94,8 @@ class SurrogateTrainConfig(YamlConfig):
         if not isinstance(d, (list, tuple)) or not d or not all(isinstance(x, int) and not isinstance(x, bool) and x >= 1 for x in d):
             raise ConfigError(f"{source}: expected dilations as a list of positive integers, e.g. [1, 4, 16] (got {d!r})")
         cfg = dataclasses.replace(cfg, dilations=tuple(d))
+        if cfg.panel and cfg.network != "gcnn":
+            raise ConfigError(f"{source}: panel: true needs network: gcnn (got network: {cfg.network})")
         if not cfg.weight_decay >= 0.0:
             raise ConfigError(f"{source}: expected weight_decay >= 0 (got {cfg.weight_decay})")
         return cfg
@@ -149,12 +154,21 @@ def mirrored(data: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
 def build_network(cfg: SurrogateTrainConfig, n_vertices: int) -> torch.nn.Module:
     if cfg.network == "gcnn":
         return NETWORKS["gcnn"](hidden=cfg.hidden, blocks=cfg.blocks, layers_per_block=cfg.layers_per_block,
-                                dilations=cfg.dilations, curvature=cfg.curvature)
+                                dilations=cfg.dilations, curvature=cfg.curvature, panel=cfg.panel)
     return NETWORKS["mlp"](n_vertices=n_vertices, hidden=4 * cfg.hidden, layers=cfg.mlp_layers)
 
 
+def with_panel_cp(data: dict[str, torch.Tensor], chunk: int = 64) -> dict[str, torch.Tensor]:
+    """``data`` plus ``panel_cp`` ``(B, S)``: the Hess-Smith Cp of every surface, solved once (no gradient)."""
+    from surrogates.panel import hess_smith
+
+    with torch.no_grad():
+        cps = [hess_smith(s.double()).cp_vertex.to(s.dtype) for s in data["surface"].split(chunk)]
+    return {**data, "panel_cp": torch.cat(cps)}
+
+
 def _loss(net, batch: dict[str, torch.Tensor], alpha: float, cfg: SurrogateTrainConfig) -> tuple[torch.Tensor, dict]:
-    cp = net(batch["surface"])
+    cp = net(batch["surface"], panel_cp=batch["panel_cp"]) if "panel_cp" in batch else net(batch["surface"])
     cd, cl = pressure_force_coefficients(batch["surface"], cp, alpha)
     parts = {"cp": ((cp - batch["cp"]) ** 2).mean(), "cd": ((cd - batch["cd"]) ** 2).mean(),
              "cl": ((cl - batch["cl"]) ** 2).mean()}  # fmt: skip
@@ -196,6 +210,8 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     data = tensors(train, device)
     if cfg.mirror and abs(alpha) < 1e-12:
         data = {k: torch.cat([v, mirrored(data)[k]]) for k, v in data.items()}
+    if cfg.panel and cfg.network == "gcnn":
+        data = with_panel_cp(data)
     net = build_network(cfg, data["surface"].shape[1]).to(device)
     if cfg.weight_decay > 0:
         opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
