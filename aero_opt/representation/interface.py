@@ -53,8 +53,16 @@ class MeshRepresentation(ABC):
     def surface(self, z: torch.Tensor) -> torch.Tensor:
         """Airfoil surface vertices in loop order: ``(S, 2)`` or ``(B, S, 2)``."""
         v = self.decode(z)
-        idx = torch.as_tensor(self.template.surface, device=v.device)
-        return v.index_select(-2, idx)
+        return v.index_select(-2, self._surface_index(v.device))
+
+    def _surface_index(self, device: torch.device) -> torch.Tensor:
+        """The template's surface-vertex index ``(S,)`` as a tensor on ``device``, made once per device and
+        template (the template's array is read-only; torch is given a copy)."""
+        cache = self.__dict__.setdefault("_surface_index_cache", {})
+        hit = cache.get(str(device))
+        if hit is None or hit[0] is not self.template:
+            hit = cache[str(device)] = (self.template, torch.as_tensor(np.array(self.template.surface, dtype=np.int64), device=device))
+        return hit[1]
 
     def decode_mesh(self, z: torch.Tensor) -> Mesh:
         """The decoded :class:`Mesh` (no gradient)."""
