@@ -2,7 +2,7 @@
 
 Constant-strength source panels (one strength per panel) and one vortex strength shared by all panels,
 with flow tangency at the panel midpoints and the Kutta condition at the trailing edge (vertex 0 of the
-loop, as in every aero-opt surface): the tangential speeds of the two panels beside it are equal. The
+loop, as in every aero-opt surface): the tangential speeds of two panels either side of it are equal. The
 system is ``S + 1`` unknowns, solved by one dense ``torch.linalg.solve``, so the result is
 differentiable in the vertex positions.
 
@@ -38,8 +38,14 @@ class PanelSolution:
     cl: torch.Tensor
 
 
-def hess_smith(surface: torch.Tensor, alpha_deg: float = 0.0) -> PanelSolution:
+def hess_smith(surface: torch.Tensor, alpha_deg: float = 0.0, kutta_offset: int = 1) -> PanelSolution:
     """Solve incompressible potential flow about closed loops whose vertex 0 is the trailing edge.
+
+    The Kutta condition equates the tangential speeds of panels ``kutta_offset`` and ``S - 1 - kutta_offset``,
+    the ``kutta_offset``-th panels from the trailing edge on either side. The default 1 skips the two panels
+    beside vertex 0: on decoded meshes the trailing edge is rounded, or the two sides cross within about
+    1e-4 chords, and there the condition is ill-posed (on the shipped dataset's first 180 surfaces, 9 gave
+    Cp below -12 with 0, none below -2.5 with 1).
 
     Shapes:
         surface: ``(B, S, 2)`` ordered closed loops (either orientation), chord about 1.
@@ -92,14 +98,32 @@ def hess_smith(surface: torch.Tensor, alpha_deg: float = 0.0) -> PanelSolution:
     tan_src = (vel_src * t_i).sum(-1)  # (B, S_i, S_j)
     tan_vort = (vel_vort * t).sum(-1)  # (B, S_i)
     # Kutta: the tangential speeds of panel 0 and panel S-1 (both beside the trailing edge) cancel.
-    mat[:, s, :s] = tan_src[:, 0] + tan_src[:, -1]
-    mat[:, s, s] = tan_vort[:, 0] + tan_vort[:, -1]
+    k0, k1 = kutta_offset, s - 1 - kutta_offset
+    mat[:, s, :s] = tan_src[:, k0] + tan_src[:, k1]
+    mat[:, s, s] = tan_vort[:, k0] + tan_vort[:, k1]
     rhs = surface.new_zeros(b, s + 1)
     rhs[:, :s] = -(n_out * freestream).sum(-1)
-    rhs[:, s] = -((t[:, 0] + t[:, -1]) * freestream).sum(-1)
+    rhs[:, s] = -((t[:, k0] + t[:, k1]) * freestream).sum(-1)
     sol = torch.linalg.solve(mat, rhs)
     sigma, gamma = sol[:, :s], sol[:, s]
     vt = (tan_src @ sigma.unsqueeze(-1)).squeeze(-1) + gamma.unsqueeze(-1) * tan_vort + (t * freestream).sum(-1)
     v_vertex = 0.5 * (vt + torch.roll(vt, 1, dims=1))
     circulation = gamma * length.sum(-1)  # counter-clockwise; lift is clockwise circulation
     return PanelSolution(vt=vt, cp_vertex=1.0 - v_vertex.square(), cl=-2.0 * circulation)
+
+
+PANEL_CP_FLOOR = -3.0
+
+
+def panel_cp_feature(surface: torch.Tensor) -> torch.Tensor:
+    """The Hess-Smith Cp at alpha 0 as a network input: solved in float64, floored at ``PANEL_CP_FLOOR``.
+
+    Potential flow is singular at a sharp convex corner and ill-posed where a thin trailing edge crosses
+    itself; on the shipped dataset's 251 converged surfaces a few such vertices reach Cp -13 to -128 (the
+    rest stay above -2.5). The floor keeps those few from swamping the other inputs; float64 keeps the
+    training-time and run-time values the same (float32 differs by up to 4 there).
+
+    Shapes:
+        surface: ``(B, S, 2)`` -> ``(B, S)`` in the dtype of ``surface``.
+    """
+    return hess_smith(surface.double()).cp_vertex.clamp_min(PANEL_CP_FLOOR).to(surface.dtype)

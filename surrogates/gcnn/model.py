@@ -114,7 +114,7 @@ class PressureGCNN(nn.Module):
         dilations: Loop steps to the neighbours of each layer in a block, cycled (1: the adjacent vertices).
         curvature: Also feed each vertex's turning angle and discrete curvature (see :func:`surface_features`).
         panel: Also feed each vertex's incompressible Cp from the Hess-Smith panel method at alpha 0
-            (:mod:`surrogates.panel`), so the network learns the transonic correction to potential flow.
+            (:func:`surrogates.panel.panel_cp_feature`), so the network learns the transonic correction to potential flow.
     """
 
     def __init__(self, hidden: int = 64, blocks: int = 5, layers_per_block: int = 3,
@@ -142,9 +142,9 @@ class PressureGCNN(nn.Module):
         h = surface_features(surface, self.curvature)
         if self.panel:
             if panel_cp is None:
-                from surrogates.panel import hess_smith
+                from surrogates.panel import panel_cp_feature
 
-                panel_cp = hess_smith(surface).cp_vertex
+                panel_cp = panel_cp_feature(surface)
             h = torch.cat([h, panel_cp.unsqueeze(-1)], dim=-1)
         for block in self.blocks:
             h = block(h)

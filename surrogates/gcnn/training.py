@@ -159,11 +159,11 @@ def build_network(cfg: SurrogateTrainConfig, n_vertices: int) -> torch.nn.Module
 
 
 def with_panel_cp(data: dict[str, torch.Tensor], chunk: int = 64) -> dict[str, torch.Tensor]:
-    """``data`` plus ``panel_cp`` ``(B, S)``: the Hess-Smith Cp of every surface, solved once (no gradient)."""
-    from surrogates.panel import hess_smith
+    """``data`` plus ``panel_cp`` ``(B, S)``: the panel-method input of every surface, solved once (no gradient)."""
+    from surrogates.panel import panel_cp_feature
 
     with torch.no_grad():
-        cps = [hess_smith(s.double()).cp_vertex.to(s.dtype) for s in data["surface"].split(chunk)]
+        cps = [panel_cp_feature(s) for s in data["surface"].split(chunk)]
     return {**data, "panel_cp": torch.cat(cps)}
 
 

@@ -78,8 +78,22 @@ def test_panel_gcnn_trains_saves_loads_and_predicts_what_it_trained_on(tmp_path)
     sur = build_surrogate("gcnn", checkpoint=str(model), device="cpu", symmetrize=False)
     s = torch.tensor(np.stack([ellipse_loop(64, 0.12, 0.03), ellipse_loop(64, 0.1, 0.0)]), dtype=torch.float32)
     pred = sur.predict(s, FlowConditions(0.85, 0.0))
-    # the Cp computed once for training (float64) and the one solved inside the network agree
+    # the input computed once for training and the one solved inside the network agree
     cached = sur.net(s, panel_cp=with_panel_cp({"surface": s})["panel_cp"])
-    torch.testing.assert_close(pred.cp, cached, atol=1e-4, rtol=0)
+    torch.testing.assert_close(pred.cp, cached, atol=1e-6, rtol=0)
     with pytest.raises(ConfigError, match="panel"):
         SurrogateTrainConfig.from_dict({"data": str(db), "network": "mlp", "panel": True}, "cfg.yaml")
+
+
+def test_feature_is_floored_where_a_sharp_corner_makes_potential_flow_singular():
+    from surrogates.panel import PANEL_CP_FLOOR, panel_cp_feature
+
+    # a square: potential flow has infinite speed at its convex corners
+    side = torch.linspace(0.0, 1.0, 11, dtype=torch.float64)[:-1]
+    one, zero = torch.ones_like(side), torch.zeros_like(side)
+    sq = torch.cat([torch.stack([one, side], -1), torch.stack([1 - side, one], -1),
+                    torch.stack([zero, 1 - side], -1), torch.stack([side, zero], -1)]) - torch.tensor([0.0, 0.5])
+    raw = hess_smith(sq[None]).cp_vertex
+    feat = panel_cp_feature(sq[None].float())
+    assert float(raw.min()) < PANEL_CP_FLOOR and float(feat.min()) == PANEL_CP_FLOOR and feat.dtype == torch.float32
+    torch.testing.assert_close(feat, raw.clamp_min(PANEL_CP_FLOOR).float())
