@@ -54,7 +54,7 @@ initial:
   - uiuc:clarky
 points: 200
 representation: {model: default, template: coarse}
-surrogate: {name: gcnn, options: {checkpoint: default}}
+surrogate: {name: gcnn, options: {checkpoint: surrogates/gcnn/weights/gcnn-180.pt}}   # the results in benchmarks/ came from it
 conditions: {mach: 0.85, alpha: 0.0}
 objective: cd
 constraints: []

@@ -9,22 +9,32 @@ import pytest
 import torch
 
 from surrogates import FlowConditions, build_surrogate
-from surrogates.dataset.store import SampleStore
 from surrogates.gcnn.surrogate import DEFAULT_CHECKPOINT
 from surrogates.gcnn.training import SurrogateTrainConfig, train_surrogate, with_defaults
 
 CONFIG = "surrogates/gcnn/configs/default.yaml"
 
 
-def test_shipped_checkpoint_loads_and_matches_the_shipped_dataset():
-    sur = build_surrogate("gcnn", device="cpu")
-    ck = torch.load(DEFAULT_CHECKPOINT, map_location="cpu", weights_only=False)
-    cfg = SurrogateTrainConfig.from_yaml(CONFIG)
-    assert {k: v for k, v in with_defaults(ck["config"]).items() if k not in ("device", "threads")} == \
-        {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("device", "threads")}  # fmt: skip
-    with SampleStore(cfg.data, readonly=True) as store:
-        keys = {s.key for s in store.samples()}
-    assert set(ck["data"]["train_keys"]) <= keys and set(ck["data"]["holdout_keys"]) <= keys
+SHIPPED = [(CONFIG, DEFAULT_CHECKPOINT),
+           # the 180-sample checkpoint that produced the batch-50 results, kept so that study reproduces
+           ("surrogates/gcnn/configs/gcnn-180.yaml", DEFAULT_CHECKPOINT.parent / "gcnn-180.pt")]
+
+
+@pytest.mark.parametrize("config, checkpoint", SHIPPED, ids=["default", "gcnn-180"])
+def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset(config, checkpoint):
+    from surrogates.gcnn.training import load_training_samples
+
+    sur = build_surrogate("gcnn", checkpoint=str(checkpoint), device="cpu")
+    ck = torch.load(checkpoint, map_location="cpu", weights_only=False)
+    cfg = SurrogateTrainConfig.from_yaml(config)
+    skip = ("device", "threads", "max_samples")
+    assert {k: v for k, v in with_defaults(ck["config"]).items() if k not in skip} == \
+        {k: v for k, v in dataclasses.asdict(cfg).items() if k not in skip}  # fmt: skip
+    # The config's max_samples picks exactly the samples the checkpoint saw (a checkpoint trained with
+    # max_samples 0 when the store held that many converged samples saw the same first N).
+    seen = set(ck["data"]["train_keys"]) | set(ck["data"]["holdout_keys"])
+    assert ck["config"]["max_samples"] in (0, cfg.max_samples)
+    assert seen == {s.key for s in load_training_samples(cfg.data, cfg.max_samples)}
     assert sur.template == "coarse" and sur.conditions == {"alpha": 0.0, "mach": 0.85}
     from aero_opt.mesh.templates import build_template
 

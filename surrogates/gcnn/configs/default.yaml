@@ -3,8 +3,10 @@
 # shipped dataset; 20 % of the samples (by a hash of their key) are held out for the accuracy report.
 # Reproduce the shipped checkpoint:
 #   aero-opt train-surrogate surrogates/gcnn/configs/default.yaml --out runs/gcnn-default
+# (the shipped file was trained with max_samples: 0 when the store held exactly 269 converged samples:
+# the same samples, so the same weights; the shipped-checkpoint test checks the keys it saw)
 data: data/cfd-dataset.sqlite
-max_samples: 180    # the converged samples the shipped checkpoint saw (first 180 by finish time), so it stays reproducible
+max_samples: 269    # the converged samples the shipped checkpoint saw (first 269 by finish time), so it stays reproducible
 network: gcnn
 hidden: 64
 blocks: 5

@@ -1,0 +1,23 @@
+# The GCNN checkpoint shipped before session 13 (weights/gcnn-180.pt): the shipped config on the first 180
+# converged samples. The batch-50 study's results were produced with it; studies/batch-50.yaml names it.
+# Reproduce it:
+#   aero-opt train-surrogate surrogates/gcnn/configs/gcnn-180.yaml --out runs/gcnn-180
+data: data/cfd-dataset.sqlite
+max_samples: 180    # the converged samples the shipped checkpoint saw (first 180 by finish time), so it stays reproducible
+network: gcnn
+hidden: 64
+blocks: 5
+layers_per_block: 3
+epochs: 900
+batch_size: 16
+lr: 0.0005
+lr_final: 0.00002   # cosine decay to 2e-5 (the paper keeps 5e-4): measured on 28 samples, the training Cd error
+                    # at epoch 527 fell from about 120 to 29 drag counts
+w_cd: 1000.0
+w_cl: 10.0
+holdout: 0.2
+mirror: true        # at alpha 0 every sample also counts mirrored about the chord line
+seed: 0
+device: auto
+threads: 1
+checkpoint_every: 25
