@@ -45,8 +45,8 @@ def hess_smith(surface: torch.Tensor, alpha_deg: float = 0.0, kutta_offset: int 
     The Kutta condition equates the tangential speeds of panels ``kutta_offset`` and ``S - 1 - kutta_offset``,
     the ``kutta_offset``-th panels from the trailing edge on either side. The default 1 skips the two panels
     beside vertex 0: on decoded meshes the trailing edge is rounded, or the two sides cross within about
-    1e-4 chords, and there the condition is ill-posed (on the shipped dataset's first 180 surfaces, 9 gave
-    Cp below -12 with 0, none below -2.5 with 1).
+    1e-4 chords, and there the condition is ill-posed (on the shipped dataset's first 180 surfaces, 9 went
+    below Cp -2.5 with 0, down to -1,596; none with 1).
 
     Shapes:
         surface: ``(B, S, 2)`` ordered closed loops (either orientation), chord about 1.
@@ -98,7 +98,7 @@ def hess_smith(surface: torch.Tensor, alpha_deg: float = 0.0, kutta_offset: int 
     mat[:, :s, s] = (vel_vort * n_out).sum(-1)
     tan_src = (vel_src * t_i).sum(-1)  # (B, S_i, S_j)
     tan_vort = (vel_vort * t).sum(-1)  # (B, S_i)
-    # Kutta: the tangential speeds of panel 0 and panel S-1 (both beside the trailing edge) cancel.
+    # Kutta: the tangential speeds of panels k0 and k1, the kutta_offset-th either side of the trailing edge, cancel.
     k0, k1 = kutta_offset, s - 1 - kutta_offset
     mat[:, s, :s] = tan_src[:, k0] + tan_src[:, k1]
     mat[:, s, s] = tan_vort[:, k0] + tan_vort[:, k1]
@@ -120,8 +120,8 @@ def panel_cp_feature(surface: torch.Tensor) -> torch.Tensor:
     """The Hess-Smith Cp at alpha 0 as a network input: solved in float64, floored at ``PANEL_CP_FLOOR``.
 
     Potential flow is singular at a sharp convex corner and ill-posed where a thin trailing edge crosses
-    itself; on the shipped dataset's 251 converged surfaces a few such vertices reach Cp -13 to -128 (the
-    rest stay above -2.5). The floor keeps those few from swamping the other inputs; float64 keeps the
+    itself; of the shipped dataset's 251 converged surfaces, 5 go below Cp -2.5 (down to -3.7, -3.9, -13 and
+    -128). The floor keeps those few from swamping the other inputs; float64 keeps the
     training-time and run-time values the same (float32 differs by up to 4 there).
 
     Shapes:

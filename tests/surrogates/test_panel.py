@@ -46,8 +46,9 @@ def test_naca_0012_and_2412_match_classical_results():
     slope 2 pi (1 + 0.77 t/c); NACA 2412 at 0 deg: thin-airfoil zero-lift angle -2.08 deg, times the same
     thickness factor (Cl 0.249), within 5 %."""
     s12 = _naca_loop("0012")
-    assert float(hess_smith(s12).cp_vertex.min()) == pytest.approx(-0.41, abs=0.01)
-    assert abs(float(hess_smith(s12).cl)) < 1e-10
+    sol = hess_smith(s12)
+    assert float(sol.cp_vertex.min()) == pytest.approx(-0.41, abs=0.01)
+    assert abs(float(sol.cl)) < 1e-10
     assert float(hess_smith(s12, 5.0).cl) == pytest.approx(2 * math.pi * math.sin(math.radians(5)) * 1.0924, rel=0.02)
     cl = float(hess_smith(_naca_loop("2412")).cl)
     assert cl == pytest.approx(2 * math.pi * math.radians(2.08) * 1.0924, rel=0.05)
@@ -62,7 +63,12 @@ def test_mirror_gives_the_mirrored_pressure_and_opposite_lift():
 
 def test_pressure_and_lift_have_finite_difference_gradients():
     s = torch.tensor(ellipse_loop(14, thickness=0.15, camber=0.04), dtype=torch.float64)[None].requires_grad_()
-    assert torch.autograd.gradcheck(lambda x: (hess_smith(x).cp_vertex, hess_smith(x).cl), (s,))
+
+    def solve(x):
+        sol = hess_smith(x)
+        return sol.cp_vertex, sol.cl
+
+    assert torch.autograd.gradcheck(solve, (s,))
 
 
 def test_panel_gcnn_trains_saves_loads_and_predicts_what_it_trained_on(tmp_path):
