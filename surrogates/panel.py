@@ -120,8 +120,8 @@ def panel_cp_feature(surface: torch.Tensor) -> torch.Tensor:
     """The Hess-Smith Cp at alpha 0 as a network input: solved in float64, floored at ``PANEL_CP_FLOOR``.
 
     Potential flow is singular at a sharp convex corner and ill-posed where a thin trailing edge crosses
-    itself; of the shipped dataset's 251 converged surfaces, 5 go below Cp -2.5 (down to -3.7, -3.9, -13 and
-    -128). The floor keeps those few from swamping the other inputs; float64 keeps the
+    itself; of the shipped dataset's 251 converged surfaces, 5 go below Cp -2.5, the two worst to -13 and
+    -128. The floor keeps those few from swamping the other inputs; float64 keeps the
     training-time and run-time values the same (float32 differs by up to 4 there).
 
     Shapes:
