@@ -46,16 +46,18 @@ def _cmd_merge_samples(args: argparse.Namespace) -> int:
 
 
 def _cmd_train_surrogate(args: argparse.Namespace) -> int:
-    from dataclasses import replace
+    from surrogates.gcnn.ensemble import load_train_config, train, with_changes
 
-    from surrogates.gcnn.training import SurrogateTrainConfig, train_surrogate
-
-    cfg = SurrogateTrainConfig.from_yaml(args.config)
-    for key in ("data", "epochs", "device", "network"):
-        if getattr(args, key, None):
-            cfg = replace(cfg, **{key: getattr(args, key)})
-    model = train_surrogate(cfg, args.out)
-    print(f"wrote {model}")
+    cfg = load_train_config(args.config)
+    changes = {key: getattr(args, key) for key in ("data", "epochs", "device", "network") if getattr(args, key, None)}
+    if changes:
+        cfg = with_changes(cfg, **changes)
+    model = train(cfg, args.out, member=args.member)
+    if model is None:
+        print(f"member {args.member} done; the ensemble's model.pt is written once every member is "
+              f"(train the others with --member, or run again without it)")  # fmt: skip
+    else:
+        print(f"wrote {model}")
     return 0
 
 
@@ -149,6 +151,8 @@ def add_parsers(sub) -> None:
     t.add_argument("--epochs", type=int, default=None, help="override the config's epochs")
     t.add_argument("--network", choices=("gcnn", "mlp"), default=None)
     t.add_argument("--device", choices=("auto", "cpu", "cuda"), default=None)
+    t.add_argument("--member", type=int, default=None,
+                   help="ensemble configs: train only this member (0-based), e.g. one per process side by side")
     t.set_defaults(func=_cmd_train_surrogate)
 
     p = sub.add_parser("predict", help="encode an airfoil and predict Cd, Cl and surface Cp with a surrogate")

@@ -99,10 +99,10 @@ def load_sbo(path: str | Path) -> SBOConfig:
     if sched is not None and not isinstance(sched, str):
         raise ConfigError(f"{w}scheduler: expected a scheduler address such as tcp://host:8786 (got {sched!r})")
     from aero_opt.study.schema import load_study
-    from surrogates.gcnn.training import SurrogateTrainConfig
+    from surrogates.gcnn.ensemble import load_train_config
 
     load_study(raw["study"])
-    SurrogateTrainConfig.from_yaml(raw["surrogate_config"])
+    load_train_config(raw["surrogate_config"])
     return SBOConfig(name=str(raw["name"]), study=raw["study"], dataset=raw["dataset"],
                      surrogate_config=raw["surrogate_config"], out=str(raw["out"]), initial=tuple(init),
                      rounds=raw.get("rounds", 2), epochs=raw.get("epochs", 0), workers=raw.get("workers", 1),
@@ -182,7 +182,7 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
     from aero_opt.study.schema import load_study
     from surrogates.dataset.build import DatasetConfig, payloads, run_samples
     from surrogates.dataset.store import SampleStore
-    from surrogates.gcnn.training import SurrogateTrainConfig, train_surrogate
+    from surrogates.gcnn.ensemble import load_train_config, train, with_changes
 
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -202,9 +202,9 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
         import torch
 
         torch.set_num_threads(study.threads)  # small graphs: one thread; more only oversubscribe next to CFD
-    tcfg = SurrogateTrainConfig.from_yaml(cfg.surrogate_config)
+    tcfg = load_train_config(cfg.surrogate_config)
     # every sample of the loop's dataset: a shipped config's max_samples pins the shipped checkpoint, not a round's
-    tcfg = dataclasses.replace(tcfg, data=str(db), max_samples=0, **({"epochs": cfg.epochs} if cfg.epochs else {}))
+    tcfg = with_changes(tcfg, data=str(db), max_samples=0, **({"epochs": cfg.epochs} if cfg.epochs else {}))
     rows = state.data.get("rows", [])
     dcfg = DatasetConfig(db=str(db), template=study.template, model=study.model if study.model != "default" else "",
                          conditions={kk: v for kk, v in study.conditions.items() if kk in ("mach", "alpha")},
@@ -217,7 +217,7 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
         rdir = out / f"round-{k}"
         model_path = rdir / "surrogate" / "model.pt"
         if not state.done(f"train-{k}"):
-            train_surrogate(tcfg, rdir / "surrogate", progress=progress)
+            train(tcfg, rdir / "surrogate", progress=progress)
             state.mark(f"train-{k}")
         scfg = dataclasses.replace(study, initial=tuple(cfg.initial), surrogate="gcnn",
                                    surrogate_options={"checkpoint": str(model_path)}, verify="none",

@@ -9,7 +9,7 @@ import torch
 from aero_opt.errors import ConfigError, SurrogateError
 from surrogates.base import FlowConditions, Prediction, Surrogate, as_batch
 from surrogates.forces import pressure_force_coefficients
-from surrogates.gcnn.model import NETWORKS
+from surrogates.gcnn.ensemble import describe, network_from_checkpoint
 from surrogates.gcnn.symmetry import symmetrized
 from surrogates.gcnn.training import CHECKPOINT_FORMAT
 from surrogates.registry import register_surrogate
@@ -22,7 +22,8 @@ class GCNNSurrogate(Surrogate):
     """Cp at every surface vertex from the GCNN; Cd and Cl by the pressure integral (inviscid).
 
     Args:
-        checkpoint: A ``model.pt`` from ``aero-opt train-surrogate`` (default: the shipped one).
+        checkpoint: A ``model.pt`` from ``aero-opt train-surrogate`` (default: the shipped one); an ensemble's
+            (:mod:`surrogates.gcnn.ensemble`) predicts the mean Cp of its members.
         device: ``auto``, ``cpu`` or ``cuda``.
         symmetrize: At alpha 0, average the network over the surface and its mirror image about the
             chord line (:mod:`surrogates.gcnn.symmetry`), so a mirrored airfoil gets exactly the same Cd
@@ -52,9 +53,8 @@ class GCNNSurrogate(Surrogate):
         self.symmetrize = symmetrize
         self.path = path
         self.device = resolve_device(device)
-        self.network = ck["network"]
-        self.net = NETWORKS[self.network](**ck["arch"])
-        self.net.load_state_dict(ck["net"])
+        self.network = describe(ck)
+        self.net = network_from_checkpoint(ck)
         self.net.to(self.device).eval()
         for p in self.net.parameters():
             p.requires_grad_(False)

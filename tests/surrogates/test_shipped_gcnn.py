@@ -9,8 +9,9 @@ import pytest
 import torch
 
 from surrogates import FlowConditions, build_surrogate
+from surrogates.gcnn.ensemble import EnsembleTrainConfig, load_train_config, train, with_changes
 from surrogates.gcnn.surrogate import DEFAULT_CHECKPOINT
-from surrogates.gcnn.training import SurrogateTrainConfig, train_surrogate, with_defaults
+from surrogates.gcnn.training import with_defaults
 
 CONFIG = "surrogates/gcnn/configs/default.yaml"
 
@@ -26,15 +27,19 @@ def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset
 
     sur = build_surrogate("gcnn", checkpoint=str(checkpoint), device="cpu")
     ck = torch.load(checkpoint, map_location="cpu", weights_only=False)
-    cfg = SurrogateTrainConfig.from_yaml(config)
+    parsed = load_train_config(config)
+    members = parsed.members if isinstance(parsed, EnsembleTrainConfig) else (parsed,)
+    stored = ck["config"]["ensemble"] if ck["network"] == "ensemble" else [ck["config"]]
+    assert len(stored) == len(members)
     skip = ("device", "threads", "max_samples")
-    assert {k: v for k, v in with_defaults(ck["config"]).items() if k not in skip} == \
-        {k: v for k, v in dataclasses.asdict(cfg).items() if k not in skip}  # fmt: skip
-    # The config's max_samples picks exactly the samples the checkpoint saw (a checkpoint trained with
-    # max_samples 0 when the store held that many converged samples saw the same first N).
+    for have, cfg in zip(stored, members):
+        assert {k: v for k, v in with_defaults(have).items() if k not in skip} == \
+            {k: v for k, v in dataclasses.asdict(cfg).items() if k not in skip}  # fmt: skip
+        # The config's max_samples picks exactly the samples the checkpoint saw (a checkpoint trained with
+        # max_samples 0 when the store held that many converged samples saw the same first N).
+        assert have["max_samples"] in (0, cfg.max_samples)
     seen = set(ck["data"]["train_keys"]) | set(ck["data"]["holdout_keys"])
-    assert ck["config"]["max_samples"] in (0, cfg.max_samples)
-    assert seen == {s.key for s in load_training_samples(cfg.data, cfg.max_samples)}
+    assert seen == {s.key for s in load_training_samples(members[0].data, members[0].max_samples)}
     assert sur.template == "coarse" and sur.conditions == {"alpha": 0.0, "mach": 0.85}
     from aero_opt.mesh.templates import build_template
 
@@ -46,7 +51,7 @@ def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset
 @pytest.mark.slow
 def test_training_is_deterministic(tmp_path):
     """Two trainings from the shipped config (a few epochs) give bit-identical weights."""
-    cfg = dataclasses.replace(SurrogateTrainConfig.from_yaml(CONFIG), epochs=3, device="cpu")
-    a = torch.load(train_surrogate(cfg, tmp_path / "a", progress=False), weights_only=False)["net"]
-    b = torch.load(train_surrogate(cfg, tmp_path / "b", progress=False), weights_only=False)["net"]
-    assert all(torch.equal(a[k], b[k]) for k in a)
+    cfg = with_changes(load_train_config(CONFIG), epochs=3, device="cpu")
+    a, b = (torch.load(train(cfg, tmp_path / d, progress=False), weights_only=False) for d in "ab")
+    nets = lambda ck: [m["net"] for m in ck["members"]] if ck["network"] == "ensemble" else [ck["net"]]  # noqa: E731
+    assert all(torch.equal(x[k], y[k]) for x, y in zip(nets(a), nets(b)) for k in x)
