@@ -33,6 +33,7 @@ def _config_for(n: int) -> dict:
     import yaml
 
     raw = yaml.safe_load(CONFIG.read_text())
+    raw.pop("ensemble", None)  # the curve of one network: the shared settings of an ensemble config
     raw["max_samples"] = n
     return raw
 
@@ -40,16 +41,14 @@ def _config_for(n: int) -> dict:
 def _same_config(model: Path, n: int) -> bool:
     import torch
 
-    from surrogates.gcnn.training import SurrogateTrainConfig, load_training_samples, with_defaults
+    from surrogates.gcnn.training import SurrogateTrainConfig, saw_first_n, with_defaults
 
     ck = torch.load(model, map_location="cpu", weights_only=False)
     got = with_defaults(ck.get("config", {}))
     want = SurrogateTrainConfig.from_dict(_config_for(n), "learning curve").__dict__
     keys = set(want) - {"device", "threads", "checkpoint_every", "data", "max_samples"}
     # max_samples itself may read 0 (all) for a model trained when the dataset held exactly n: the keys decide
-    seen = set(ck["data"]["train_keys"]) | set(ck["data"]["holdout_keys"])
-    first_n = {s.key for s in load_training_samples(ROOT / want["data"], n)}
-    return all(got.get(k) == want[k] for k in keys) and seen == first_n
+    return all(got.get(k) == want[k] for k in keys) and saw_first_n(ck, ROOT / want["data"], n)
 
 
 def ensure_model(n: int, cache: Path, reuse: dict[int, Path]) -> Path:

@@ -136,6 +136,14 @@ def load_training_samples(path: str | Path, max_samples: int = 0) -> list[Sample
     return samples
 
 
+def saw_first_n(ck: dict, data: str | Path, n: int) -> bool:
+    """Whether the checkpoint ``ck`` (a loaded ``model.pt``) was trained and held out on exactly the first
+    ``n`` converged samples of ``data`` in the order they finished (``max_samples: n``; a checkpoint trained
+    with ``max_samples: 0`` when the store held exactly ``n`` converged samples saw the same ones)."""
+    seen = set(ck["data"]["train_keys"]) | set(ck["data"]["holdout_keys"])
+    return seen == {s.key for s in load_training_samples(data, n)}
+
+
 def tensors(samples: list[Sample], device: torch.device) -> dict[str, torch.Tensor]:
     f = lambda a: torch.as_tensor(np.stack(a), dtype=torch.float32, device=device)  # noqa: E731
     return {"surface": f([s.surface for s in samples]), "cp": f([s.cp for s in samples]),

@@ -11,7 +11,7 @@ import torch
 from surrogates import FlowConditions, build_surrogate
 from surrogates.gcnn.ensemble import EnsembleTrainConfig, load_train_config, train, with_changes
 from surrogates.gcnn.surrogate import DEFAULT_CHECKPOINT
-from surrogates.gcnn.training import with_defaults
+from surrogates.gcnn.training import saw_first_n, with_defaults
 
 CONFIG = "surrogates/gcnn/configs/default.yaml"
 
@@ -23,8 +23,6 @@ SHIPPED = [(CONFIG, DEFAULT_CHECKPOINT),
 
 @pytest.mark.parametrize("config, checkpoint", SHIPPED, ids=["default", "gcnn-180"])
 def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset(config, checkpoint):
-    from surrogates.gcnn.training import load_training_samples
-
     sur = build_surrogate("gcnn", checkpoint=str(checkpoint), device="cpu")
     ck = torch.load(checkpoint, map_location="cpu", weights_only=False)
     parsed = load_train_config(config)
@@ -38,8 +36,7 @@ def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset
         # The config's max_samples picks exactly the samples the checkpoint saw (a checkpoint trained with
         # max_samples 0 when the store held that many converged samples saw the same first N).
         assert have["max_samples"] in (0, cfg.max_samples)
-    seen = set(ck["data"]["train_keys"]) | set(ck["data"]["holdout_keys"])
-    assert seen == {s.key for s in load_training_samples(members[0].data, members[0].max_samples)}
+    assert saw_first_n(ck, members[0].data, members[0].max_samples)
     assert sur.template == "coarse" and sur.conditions == {"alpha": 0.0, "mach": 0.85}
     from aero_opt.mesh.templates import build_template
 
