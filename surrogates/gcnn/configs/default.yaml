@@ -3,10 +3,9 @@
 # shipped dataset; 20 % of the samples (by a hash of their key) are held out for the accuracy report.
 # Reproduce the shipped checkpoint:
 #   aero-opt train-surrogate surrogates/gcnn/configs/default.yaml --out runs/gcnn-default
-# (the shipped file was trained with max_samples: 0 when the store held exactly 269 converged samples:
-# the same samples, so the same weights; the shipped-checkpoint test checks the keys it saw)
+# (52 min on one core of this 2-core machine, 2026-12-15; the shipped-checkpoint test checks the keys it saw)
 data: data/cfd-dataset.sqlite
-max_samples: 269    # the converged samples the shipped checkpoint saw (first 269 by finish time), so it stays reproducible
+max_samples: 285    # the converged samples the shipped checkpoint saw (first 285 by finish time), so it stays reproducible
 network: gcnn
 hidden: 64
 blocks: 5
@@ -24,3 +23,5 @@ seed: 0
 device: auto
 threads: 1
 checkpoint_every: 25
+curvature: true     # turning angle and discrete curvature as two more inputs per vertex: on the validation split
+                    # 23.5 against 25.7 counts without; on the 62 held-out samples 22.0 against 24.9
