@@ -41,14 +41,13 @@ def _config_for(n: int) -> dict:
 def _same_config(model: Path, n: int) -> bool:
     import torch
 
-    from surrogates.gcnn.training import SurrogateTrainConfig, saw_first_n, with_defaults
+    from surrogates.gcnn.training import SurrogateTrainConfig, config_differences, saw_first_n
 
     ck = torch.load(model, map_location="cpu", weights_only=False)
-    got = with_defaults(ck.get("config", {}))
-    want = SurrogateTrainConfig.from_dict(_config_for(n), "learning curve").__dict__
-    keys = set(want) - {"device", "threads", "checkpoint_every", "data", "max_samples"}
+    want = SurrogateTrainConfig.from_dict(_config_for(n), "learning curve")
     # max_samples itself may read 0 (all) for a model trained when the dataset held exactly n: the keys decide
-    return all(got.get(k) == want[k] for k in keys) and saw_first_n(ck, ROOT / want["data"], n)
+    diffs = config_differences(ck.get("config", {}), want, ignore=("device", "threads", "checkpoint_every", "data", "max_samples"))
+    return not diffs and saw_first_n(ck, ROOT / want.data, n)
 
 
 def ensure_model(n: int, cache: Path, reuse: dict[int, Path]) -> Path:

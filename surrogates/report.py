@@ -67,6 +67,11 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
     with SampleStore(data, readonly=True) as store:
         converged = store.samples(status="converged")
     samples = [s for s in converged if s.key in holdout]
+    for m in models[1:]:
+        seen = set(_torch.load(m, map_location="cpu", weights_only=False).get("data", {}).get("train_keys", []))
+        if seen & holdout:
+            raise ConfigError(f"{m}: trained on {len(seen & holdout)} of the held-out samples of {models[0]}; "
+                              "models compared here must not have seen them")
     train = [s for s in converged if s.key in train_keys]
     if len(samples) < 2:
         raise ConfigError(f"{data}: only {len(samples)} of the model's held-out samples are in the dataset")

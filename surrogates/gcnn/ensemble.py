@@ -77,10 +77,6 @@ class EnsembleTrainConfig:
             members.append(SurrogateTrainConfig.from_dict({**shared, **entry}, where))
         return cls(members=tuple(members))
 
-    def replace(self, **changes) -> "EnsembleTrainConfig":
-        """The same ensemble with ``changes`` applied to every member."""
-        return EnsembleTrainConfig(members=tuple(dataclasses.replace(m, **changes) for m in self.members))
-
 
 def load_train_config(path: str | Path):
     """A training YAML as a :class:`SurrogateTrainConfig`, or as an :class:`EnsembleTrainConfig` when it
@@ -96,7 +92,7 @@ def load_train_config(path: str | Path):
 def with_changes(cfg, **changes):
     """``cfg`` (single or ensemble) with ``changes`` applied (to every member of an ensemble)."""
     if isinstance(cfg, EnsembleTrainConfig):
-        return cfg.replace(**changes)
+        return EnsembleTrainConfig(members=tuple(dataclasses.replace(m, **changes) for m in cfg.members))
     return dataclasses.replace(cfg, **changes)
 
 

@@ -106,6 +106,15 @@ def with_defaults(config: dict) -> dict:
     return {**dataclasses.asdict(SurrogateTrainConfig()), **config}
 
 
+def config_differences(stored: dict, cfg: SurrogateTrainConfig, ignore: tuple[str, ...] = ()) -> list[str]:
+    """The settings in which a checkpoint's stored config (``ck["config"]``; keys added since it was written
+    read as their defaults) differs from ``cfg``, outside ``ignore``: ``["hidden: 128 in the checkpoint, 64 in
+    the config", ...]`` sorted by key; empty when they agree."""
+    have, want = with_defaults(stored), dataclasses.asdict(cfg)
+    return [f"{k}: {have.get(k)!r} in the checkpoint, {want.get(k)!r} in the config"
+            for k in sorted(set(have) | set(want)) if k not in ignore and have.get(k) != want.get(k)]
+
+
 def is_holdout(key: str, fraction: float, salt: str = "") -> bool:
     """Deterministic split by the key's hash (``salt`` gives an independent second split)."""
     h = int(hashlib.sha1((salt + key).encode()).hexdigest()[:8], 16) / 0xFFFFFFFF
@@ -230,11 +239,12 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     start, latest = 0, out / "latest.pt"
     if latest.exists():
         ck = torch.load(latest, map_location=device, weights_only=False)
-        skip = ("epochs", "device", "threads")
-        same = {k: v for k, v in with_defaults(ck["config"]).items() if k not in skip} == \
-            {k: v for k, v in dataclasses.asdict(cfg).items() if k not in skip}  # fmt: skip
-        if not same or ck["train_keys"] != keys:
-            raise ConfigError(f"{latest}: was written with another config or dataset; use a new output folder")
+        diffs = config_differences(ck["config"], cfg, ignore=("epochs", "device", "threads"))
+        if ck["train_keys"] != keys:
+            diffs.append(f"training samples: {len(ck['train_keys'])} in the checkpoint, {len(keys)} now, or other keys")
+        if diffs:
+            raise ConfigError(f"{latest}: was written with another config or dataset ({'; '.join(diffs)}); "
+                              "use a new output folder")
         net.load_state_dict(ck["net"])
         opt.load_state_dict(ck["optim"])
         start = ck["epoch"]

@@ -45,6 +45,14 @@ def test_train_surrogate_predict_and_report(tmp_path, capsys):
     for name in ("cd_parity.png", "cp_best.png", "cp_median.png", "cp_worst.png"):
         assert (tmp_path / "rep" / name).is_file()
 
+    # a model that trained on the first model's held-out samples cannot be compared on them
+    cfg.write_text(yaml.safe_dump({**yaml.safe_load(cfg.read_text()), "holdout": 0.0}))
+    assert main(["train-surrogate", str(cfg), "--out", str(tmp_path / "all")]) == 0
+    capsys.readouterr()
+    assert main(["surrogate-report", str(model), str(tmp_path / "all" / "model.pt"), "--data", str(db),
+                 "--out", str(tmp_path / "rep2")]) == 2  # fmt: skip
+    assert "of the held-out samples" in capsys.readouterr().err and not (tmp_path / "rep2").exists()
+
 
 @pytest.mark.parametrize("argv,message", [
     (["predict", "naca:2412", "--surrogate", "gcn", "--out", "x"], "invalid choice"),

@@ -3,15 +3,13 @@ dataset), and its training is deterministic, so `aero-opt train-surrogate` repro
 
 from __future__ import annotations
 
-import dataclasses
-
 import pytest
 import torch
 
 from surrogates import FlowConditions, build_surrogate
 from surrogates.gcnn.ensemble import EnsembleTrainConfig, load_train_config, train, with_changes
 from surrogates.gcnn.surrogate import DEFAULT_CHECKPOINT
-from surrogates.gcnn.training import saw_first_n, with_defaults
+from surrogates.gcnn.training import config_differences, saw_first_n
 
 CONFIG = "surrogates/gcnn/configs/default.yaml"
 
@@ -29,10 +27,8 @@ def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset
     members = parsed.members if isinstance(parsed, EnsembleTrainConfig) else (parsed,)
     stored = ck["config"]["ensemble"] if ck["network"] == "ensemble" else [ck["config"]]
     assert len(stored) == len(members)
-    skip = ("device", "threads", "max_samples")
     for have, cfg in zip(stored, members):
-        assert {k: v for k, v in with_defaults(have).items() if k not in skip} == \
-            {k: v for k, v in dataclasses.asdict(cfg).items() if k not in skip}  # fmt: skip
+        assert config_differences(have, cfg, ignore=("device", "threads", "max_samples")) == []
         # The config's max_samples picks exactly the samples the checkpoint saw (a checkpoint trained with
         # max_samples 0 when the store held that many converged samples saw the same first N).
         assert have["max_samples"] in (0, cfg.max_samples)

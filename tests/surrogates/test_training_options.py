@@ -134,3 +134,22 @@ def test_curvature_gcnn_trains_saves_and_loads(tmp_path):
     assert torch.isfinite(sur.predict(s, FlowConditions(0.85, 0.0)).cd).all()
     with pytest.raises(ConfigError, match="curvature"):
         SurrogateTrainConfig.from_dict({**dataclasses.asdict(SurrogateTrainConfig()), "curvature": "yes"}, "cfg.yaml")
+
+
+def test_config_differences_name_the_settings_and_skip_the_ignored():
+    from surrogates.gcnn.training import config_differences
+
+    cfg = SurrogateTrainConfig(hidden=64, epochs=900)
+    stored = {**dataclasses.asdict(cfg), "hidden": 128, "epochs": 10}
+    stored.pop("curvature")  # a checkpoint from before the key existed reads the default
+    assert config_differences(stored, cfg, ignore=("epochs",)) == ["hidden: 128 in the checkpoint, 64 in the config"]
+    assert config_differences(dataclasses.asdict(cfg), cfg) == []
+
+
+def test_resume_with_another_config_names_the_setting(tmp_path):
+    db = synthetic_store(tmp_path / "d.sqlite", n=12)
+    train_surrogate(_cfg(db), tmp_path / "run", progress=False)
+    # more epochs resume; another width does not, and the error says which setting differs
+    train_surrogate(_cfg(db, epochs=6), tmp_path / "run", progress=False)
+    with pytest.raises(ConfigError, match=r"latest\.pt.*hidden: 8 in the checkpoint, 16 in the config"):
+        train_surrogate(_cfg(db, epochs=8, hidden=16), tmp_path / "run", progress=False)
