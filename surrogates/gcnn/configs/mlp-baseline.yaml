@@ -4,7 +4,7 @@
 # Reproduce the shipped checkpoint:
 #   aero-opt train-surrogate surrogates/gcnn/configs/default.yaml --out runs/gcnn-default
 data: data/cfd-dataset.sqlite
-max_samples: 285    # the converged samples the shipped checkpoint saw (first 285 by finish time), so it stays reproducible
+max_samples: 321    # the converged samples the shipped GCNN saw (first 321 by finish time), the same data
 network: mlp
 hidden: 64
 blocks: 5
