@@ -52,7 +52,7 @@ def _cmd_train_surrogate(args: argparse.Namespace) -> int:
     changes = {key: getattr(args, key) for key in ("data", "epochs", "device", "network") if getattr(args, key, None)}
     if changes:
         cfg = with_changes(cfg, **changes)
-    model = train(cfg, args.out, member=args.member)
+    model = train(cfg, args.out, member=args.member, jobs=args.jobs)
     if model is None:
         print(f"member {args.member} done; the ensemble's model.pt is written once every member is "
               f"(train the others with --member, or run again without it)")  # fmt: skip
@@ -153,6 +153,8 @@ def add_parsers(sub) -> None:
     t.add_argument("--device", choices=("auto", "cpu", "cuda"), default=None)
     t.add_argument("--member", type=int, default=None,
                    help="ensemble configs: train only this member (0-based), e.g. one per process side by side")
+    t.add_argument("--jobs", type=int, default=1,
+                   help="ensemble configs: train this many members at once, one process each (default 1)")
     t.set_defaults(func=_cmd_train_surrogate)
 
     p = sub.add_parser("predict", help="encode an airfoil and predict Cd, Cl and surface Cp with a surrogate")

@@ -33,6 +33,7 @@ class SBOConfig:
         rounds: Optimise-simulate-retrain rounds.
         initial: Airfoil specs to optimise from in every round.
         workers / scheduler: CFD executor (local processes, or a dask.distributed scheduler address).
+            ``workers`` is also how many members of an ensemble surrogate config train at once.
         controls: Solver-control overrides for the new CFD runs (e.g. ``{max_iter: 40000}``).
         doe_samples: Round 0, a local design of experiments: this many feasible variants of each initial
             airfoil are simulated before the first training.
@@ -217,7 +218,7 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
         rdir = out / f"round-{k}"
         model_path = rdir / "surrogate" / "model.pt"
         if not state.done(f"train-{k}"):
-            train(tcfg, rdir / "surrogate", progress=progress)
+            train(tcfg, rdir / "surrogate", progress=progress, jobs=cfg.workers)  # an ensemble's members side by side
             state.mark(f"train-{k}")
         scfg = dataclasses.replace(study, initial=tuple(cfg.initial), surrogate="gcnn",
                                    surrogate_options={"checkpoint": str(model_path)}, verify="none",

@@ -96,16 +96,27 @@ def with_changes(cfg, **changes):
     return dataclasses.replace(cfg, **changes)
 
 
-def train(cfg, out: str | Path, progress: bool = True, member: int | None = None) -> Path | None:
+def _train_member(cfg, out: str) -> str:
+    """One member in a worker process (spawned: no torch state is shared with the parent)."""
+    from surrogates.gcnn.training import train_surrogate
+
+    return str(train_surrogate(cfg, out, progress=False))
+
+
+def train(cfg, out: str | Path, progress: bool = True, member: int | None = None, jobs: int = 1) -> Path | None:
     """Train a single config or an ensemble into ``out``; returns ``out/model.pt``.
 
     For an ensemble, ``member`` trains only that member (so members can train side by side, one process
     each); the ensemble's ``model.pt`` is assembled once every member has its own, and ``None`` is
-    returned while some are missing.
+    returned while some are missing. ``jobs > 1`` trains up to that many members at once, each in its
+    own process (the same networks, bit for bit, as one after another: each member has its own seed and
+    its ``threads`` setting).
     """
     from surrogates.gcnn.training import train_surrogate
 
     out = Path(out)
+    if jobs < 1:
+        raise ConfigError(f"--jobs {jobs}: expected a positive number of processes")
     if not isinstance(cfg, EnsembleTrainConfig):
         if member is not None:
             raise ConfigError(f"--member {member}: the config is a single network, not an ensemble")
@@ -113,8 +124,22 @@ def train(cfg, out: str | Path, progress: bool = True, member: int | None = None
     n = len(cfg.members)
     if member is not None and not 0 <= member < n:
         raise ConfigError(f"--member {member}: the ensemble has members 0-{n - 1}")
-    for i in [member] if member is not None else range(n):
-        train_surrogate(cfg.members[i], out / f"member-{i}", progress=progress)
+    todo = [member] if member is not None else list(range(n))
+    if jobs > 1 and len(todo) > 1:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        from tqdm import tqdm
+
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=ctx) as pool:
+            futures = [pool.submit(_train_member, cfg.members[i], str(out / f"member-{i}")) for i in todo]
+            for f in tqdm(futures, desc=f"train {n} members, {min(jobs, len(todo))} at a time", unit="member",
+                          disable=not progress):
+                f.result()  # a member's error (e.g. ConfigError) is raised here, by name
+    else:
+        for i in todo:
+            train_surrogate(cfg.members[i], out / f"member-{i}", progress=progress)
     paths = [out / f"member-{i}" / "model.pt" for i in range(n)]
     if not all(p.is_file() for p in paths):
         return None

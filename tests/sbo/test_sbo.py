@@ -6,6 +6,7 @@ import dataclasses
 import json
 
 import pytest
+import torch
 import yaml
 
 from aero_opt.errors import ConfigError
@@ -30,7 +31,8 @@ def _setup(tmp_path, scheduler=None):
                  starts={"doe": "latent", "samples": 1, "radius": 0.05})  # the rounds' multi-start, kept cheap
     (tmp_path / "study.yaml").write_text(yaml.safe_dump(study))
     (tmp_path / "gcnn.yaml").write_text(yaml.safe_dump({"data": "x", "hidden": 8, "blocks": 2, "layers_per_block": 2,
-                                                         "epochs": 3, "batch_size": 4, "holdout": 0.0, "device": "cpu"}))  # fmt: skip
+                                                         "epochs": 3, "batch_size": 4, "holdout": 0.0, "device": "cpu",
+                                                         "ensemble": [{}, {"seed": 1}]}))  # members train 2 at a time  # fmt: skip
     cfg = {"name": "t", "study": str(tmp_path / "study.yaml"), "dataset": str(db), "surrogate_config": str(tmp_path / "gcnn.yaml"),
            "out": str(tmp_path / "sbo"), "initial": ["naca:0012", "naca:2412"], "rounds": 2, "workers": 2,
            "controls": FAST, "scheduler": scheduler, "doe_samples": 1, "doe_radius": 0.05}  # fmt: skip
@@ -53,6 +55,8 @@ def test_sbo_two_rounds_grow_the_dataset_and_resume(tmp_path):
     with SampleStore(base, readonly=True) as s:
         assert len(s.samples(status=None)) == n_base  # the base dataset is never modified
     rounds = json.loads((tmp_path / "sbo" / "rounds.json").read_text())
+    ck = torch.load(tmp_path / "sbo" / "round-2" / "surrogate" / "model.pt", weights_only=False)
+    assert ck["network"] == "ensemble" and len(ck["members"]) == 2
     assert [r["round"] for r in rounds] == [1, 2]
     # a rerun finds every stage done and repeats nothing
     state = (tmp_path / "sbo" / "state.json").read_text()

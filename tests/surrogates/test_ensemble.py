@@ -87,6 +87,8 @@ def test_cli_member_option(tmp_path, capsys):
     ens = _write(tmp_path, db, ensemble=[{}, {"seed": 1}])
     assert main(["train-surrogate", str(ens), "--out", str(tmp_path / "o"), "--member", "2"]) == 2
     assert "members 0-1" in capsys.readouterr().err
+    assert main(["train-surrogate", str(ens), "--out", str(tmp_path / "o"), "--jobs", "0"]) == 2
+    assert "--jobs 0" in capsys.readouterr().err and not (tmp_path / "o").exists()
     single = tmp_path / "single.yaml"
     single.write_text(yaml.safe_dump({"data": str(db), **SHARED}))
     assert main(["train-surrogate", str(single), "--out", str(tmp_path / "s"), "--member", "0"]) == 2
@@ -94,3 +96,15 @@ def test_cli_member_option(tmp_path, capsys):
     assert "member 0 done" in capsys.readouterr().out
     assert main(["train-surrogate", str(ens), "--out", str(tmp_path / "o"), "--epochs", "3"]) == 0
     assert (tmp_path / "o" / "model.pt").is_file()
+
+
+def test_members_trained_in_parallel_processes_equal_the_sequential_ones(tmp_path):
+    db = synthetic_store(tmp_path / "d.sqlite", n=12)
+    cfg = load_train_config(_write(tmp_path, db, ensemble=[{}, {"seed": 1}]))
+    seq = torch.load(train(cfg, tmp_path / "seq", progress=False), weights_only=False)
+    par = torch.load(train(cfg, tmp_path / "par", progress=False, jobs=2), weights_only=False)
+    for a, b in zip(seq["members"], par["members"]):
+        assert all(torch.equal(a["net"][k], b["net"][k]) for k in a["net"])
+    assert not all(torch.equal(x, y) for x, y in zip(seq["members"][0]["net"].values(), seq["members"][1]["net"].values()))
+    with pytest.raises(ConfigError, match="--jobs 0"):
+        train(cfg, tmp_path / "bad", progress=False, jobs=0)

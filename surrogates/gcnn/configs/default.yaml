@@ -6,9 +6,8 @@
 # samples: 19.8 drag counts, against 20.9 and 20.4 for its members alone.
 # Reproduce the shipped checkpoint (the members side by side, 54-60 min each on one core of this 2-core
 # machine, 2026-12-15; the shipped-checkpoint test checks the keys they saw):
-#   aero-opt train-surrogate surrogates/gcnn/configs/default.yaml --out runs/gcnn-default --member 0 &
-#   aero-opt train-surrogate surrogates/gcnn/configs/default.yaml --out runs/gcnn-default --member 1
-#   aero-opt train-surrogate surrogates/gcnn/configs/default.yaml --out runs/gcnn-default   # writes model.pt
+#   aero-opt train-surrogate surrogates/gcnn/configs/default.yaml --out runs/gcnn-default --jobs 2
+# (or one member per command with --member 0 / --member 1, then once without it to write model.pt)
 data: data/cfd-dataset.sqlite
 max_samples: 321    # the converged samples the shipped checkpoint saw (first 321 by finish time), so it stays reproducible
 network: gcnn
