@@ -48,3 +48,25 @@ def test_training_is_deterministic(tmp_path):
     a, b = (torch.load(train(cfg, tmp_path / d, progress=False), weights_only=False) for d in "ab")
     nets = lambda ck: [m["net"] for m in ck["members"]] if ck["network"] == "ensemble" else [ck["net"]]  # noqa: E731
     assert all(torch.equal(x[k], y[k]) for x, y in zip(nets(a), nets(b)) for k in x)
+
+
+def test_shipped_surrogate_cd_gradient_matches_finite_differences():
+    """d Cd / d vertices of the shipped surrogate (the ensemble, symmetrised; in double precision) on the
+    NACA 0012 template surface, against central differences."""
+    import numpy as np
+
+    from aero_opt.mesh.templates import build_template
+
+    sur = build_surrogate("gcnn", device="cpu")
+    sur.net.double()
+    t = build_template("coarse")
+    s = torch.tensor(t.vertices[t.surface], dtype=torch.float64)
+    cond = FlowConditions(0.85, 0.0)
+    x = s.clone().requires_grad_(True)
+    (g,) = torch.autograd.grad(sur.predict(x, cond).cd.sum(), x)
+    rng = np.random.default_rng(2)
+    for i, j in zip(rng.integers(0, len(s), 6), rng.integers(0, 2, 6)):
+        e = torch.zeros_like(s)
+        e[i, j] = 1e-7  # near the leading edge (vertex 66) a step of 1e-5 is still 11 % off: the curvature inputs
+        fd = (sur.predict(s + e, cond).cd - sur.predict(s - e, cond).cd) / 2e-7
+        assert float(g[i, j]) == pytest.approx(float(fd), rel=1e-4, abs=1e-7)
