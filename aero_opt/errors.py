@@ -33,3 +33,7 @@ class SurrogateError(AeroOptError):
 
 class OptimizationError(AeroOptError):
     """An optimiser or a study cannot run as configured."""
+
+
+class AeroOptWarning(UserWarning):
+    """Something in the input was ignored or adjusted; the message names it."""

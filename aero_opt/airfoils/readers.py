@@ -7,13 +7,14 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from aero_opt.airfoils.airfoil import Airfoil
 from aero_opt.airfoils.validation import check_outline, check_points
-from aero_opt.errors import GeometryError
+from aero_opt.errors import AeroOptWarning, GeometryError
 
 _SPLIT = re.compile(r"[,\s;]+")
 
@@ -53,7 +54,7 @@ def _pair(path: Path, lineno: int, line: str) -> tuple[float, float]:
     return nums[0], nums[1]
 
 
-def read_dat(path: str | Path, stop_at_text: bool = False) -> Airfoil:
+def read_dat(path: str | Path) -> Airfoil:
     """Read a Selig- or Lednicer-format airfoil file.
 
     Selig: a name line, then ``x y`` pairs from the trailing edge over the upper
@@ -61,10 +62,9 @@ def read_dat(path: str | Path, stop_at_text: bool = False) -> Airfoil:
     name line, a line ``NU NL`` with the point counts, then the upper and the
     lower surface, each from leading to trailing edge.
 
-    Args:
-        path: The file.
-        stop_at_text: End the coordinates at the first text line after them
-            (some UIUC files carry notes there); otherwise such a line is an error.
+    Text after the coordinate block (a URL, a credit, a note such as ``(15%)``, as files from the UIUC
+    database often carry) is ignored with an :class:`AeroOptWarning` naming its first line; a line that
+    is not a coordinate pair inside the block is an error naming file and line.
 
     Returns:
         The outline in Selig order (not normalised).
@@ -72,11 +72,7 @@ def read_dat(path: str | Path, stop_at_text: bool = False) -> Airfoil:
     path = Path(path)
     lines = _read_lines(path)
     body = [(i + 1, ln) for i, ln in enumerate(lines) if ln.strip() and not ln.lstrip().startswith("#")]
-    if stop_at_text and len(body) > 1:
-        for k in range(1, len(body)):
-            if _numbers(body[k][1]) is None:
-                body = body[:k]
-                break
+    body = _drop_trailing_text(path, body)
     if not body:
         raise GeometryError(f"{path}: file is empty")
     name = path.stem
@@ -96,6 +92,23 @@ def read_dat(path: str | Path, stop_at_text: bool = False) -> Airfoil:
     check_points(coords, source=str(path))
     _check_crossing(path, coords, line_of)
     return Airfoil(name=name, coords=coords)
+
+
+def _is_pair(line: str) -> bool:
+    nums = _numbers(line)
+    return nums is not None and len(nums) == 2
+
+
+def _drop_trailing_text(path: Path, body: list[tuple[int, str]]) -> list[tuple[int, str]]:
+    """``body`` up to its last coordinate pair; what follows is text, ignored with a warning."""
+    last = max((k for k, (_, ln) in enumerate(body) if _is_pair(ln)), default=-1)
+    if last < 1 or last == len(body) - 1:
+        return body
+    lineno, line = body[last + 1]
+    n = len(body) - last - 1
+    warnings.warn(f"{path}:{lineno}: ignored {n} line{'s' if n > 1 else ''} of text after the coordinates "
+                  f"(from {line.strip()!r})", AeroOptWarning, stacklevel=3)  # fmt: skip
+    return body[: last + 1]
 
 
 def _check_crossing(path: Path, coords: np.ndarray, line_of: np.ndarray) -> None:

@@ -54,5 +54,5 @@ def path_of(name: str) -> Path:
 
 def load(name: str) -> Airfoil:
     """Read UIUC airfoil ``name`` as stored (not normalised)."""
-    airfoil = read_dat(path_of(name), stop_at_text=True)
+    airfoil = read_dat(path_of(name))
     return Airfoil(name=f"{name.lower()} ({airfoil.name})", coords=airfoil.coords)

@@ -9,9 +9,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 from pathlib import Path
 
-from aero_opt.errors import AeroOptError, ConfigError
+from aero_opt.errors import AeroOptError, AeroOptWarning, ConfigError
 
 EXIT_USAGE = 2
 
@@ -363,11 +364,23 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    if issubclass(category, AeroOptWarning):
+        print(f"aero-opt: warning: {message}", file=file or sys.stderr)
+    else:
+        _default_showwarning(message, category, filename, lineno, file, line)
+
+
+_default_showwarning = warnings.showwarning
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args))
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return int(args.func(args))
     except AeroOptError as exc:
         print(f"aero-opt: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -1,8 +1,10 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from aero_opt.airfoils import load_airfoil, load_points, naca, read_dat, read_point_cloud, write_dat
-from aero_opt.errors import GeometryError
+from aero_opt.errors import AeroOptWarning, GeometryError
 
 
 def test_selig_round_trip(tmp_path):
@@ -75,3 +77,32 @@ def test_missing_file_and_bad_spec(tmp_path):
         load_airfoil(str(tmp_path / "nope.dat"))
     with pytest.raises(GeometryError, match="naca:"):
         load_airfoil("naca:99")
+
+
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.mark.parametrize(
+    ("name", "first_ignored", "thickness"),
+    [("selig-credit-url.dat", 64, 0.12), ("selig-note.dat", 63, 0.12), ("lednicer-note.dat", 48, 0.15)],
+)
+def test_trailing_text_after_coordinates_is_ignored_with_a_warning(name, first_ignored, thickness):
+    with pytest.warns(AeroOptWarning, match=rf"{name}:{first_ignored}: ignored \d+ lines? of text"):
+        foil = read_dat(DATA / name)
+    assert foil.max_thickness() == pytest.approx(thickness, abs=2e-3)
+    assert len(foil.coords) in (41, 61)
+
+
+def test_text_inside_the_coordinate_block_is_still_an_error(tmp_path):
+    lines = (DATA / "selig-credit-url.dat").read_text().splitlines()
+    lines[20] = "Profili-> 0.5"
+    with pytest.raises(GeometryError, match=r"bad\.dat:21: expected two numbers"):
+        read_dat(_write(tmp_path, "bad.dat", "\n".join(lines)))
+
+
+def test_cli_reads_a_file_with_a_trailer_and_prints_one_warning_line(tmp_path, capsys):
+    from aero_opt.cli.main import main
+
+    assert main(["airfoil", str(DATA / "selig-note.dat"), "--out", str(tmp_path / "a.dat")]) == 0
+    err = capsys.readouterr().err
+    assert "aero-opt: warning:" in err and "selig-note.dat:63" in err
