@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import difflib
 import importlib.util
+import warnings
 from functools import lru_cache
 from pathlib import Path
 
 from aero_opt.airfoils.airfoil import Airfoil
 from aero_opt.airfoils.readers import read_dat
-from aero_opt.errors import GeometryError
+from aero_opt.errors import AeroOptWarning, GeometryError
 
 _SUBDIR = ("geometry", "airfoil", "airfoil_database")
 
@@ -54,5 +55,7 @@ def path_of(name: str) -> Path:
 
 def load(name: str) -> Airfoil:
     """Read UIUC airfoil ``name`` as stored (not normalised)."""
-    airfoil = read_dat(path_of(name))
+    with warnings.catch_warnings():  # the database's own notes after the coordinates are known and harmless
+        warnings.simplefilter("ignore", AeroOptWarning)
+        airfoil = read_dat(path_of(name))
     return Airfoil(name=f"{name.lower()} ({airfoil.name})", coords=airfoil.coords)

@@ -93,6 +93,7 @@ def test_trailing_text_after_coordinates_is_ignored_with_a_warning(name, first_i
     assert len(foil.coords) in (41, 61)
 
 
+@pytest.mark.filterwarnings("ignore::aero_opt.errors.AeroOptWarning")
 def test_text_inside_the_coordinate_block_is_still_an_error(tmp_path):
     lines = (DATA / "selig-credit-url.dat").read_text().splitlines()
     lines[20] = "Profili-> 0.5"
