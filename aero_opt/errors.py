@@ -37,3 +37,7 @@ class OptimizationError(AeroOptError):
 
 class AeroOptWarning(UserWarning):
     """Something in the input was ignored or adjusted; the message names it."""
+
+
+class CheckpointError(ConfigError):
+    """A checkpoint file is missing, unreadable, or holds more than plain data (it is never executed)."""

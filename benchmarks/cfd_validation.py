@@ -20,11 +20,11 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from aero_opt.airfoils import naca
 import numpy as np
 
-from aero_opt.cfd.foam_files import latest_fields, read_force_coefficients, time_dirs
+from aero_opt.airfoils import naca
 from aero_opt.cfd.conditions import EulerConditions, RansConditions, SolverControls
+from aero_opt.cfd.foam_files import latest_fields, read_force_coefficients, time_dirs
 from aero_opt.cfd.mapping import map_cell_fields
 from aero_opt.cfd.references import neuralfoil_polar
 from aero_opt.cfd.result import CFDResult, CFDStatus

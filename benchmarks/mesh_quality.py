@@ -28,6 +28,7 @@ from tqdm.auto import tqdm
 
 from aero_opt.airfoils import UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_split, resample
 from aero_opt.cfd.environment import openfoam_available
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.io_utils import atomic_write_text
 from aero_opt.mesh.checkmesh import run_checkmesh
 from aero_opt.mesh.quality import mesh_quality
@@ -58,7 +59,7 @@ def rbf_morph(template, surface_new: np.ndarray) -> np.ndarray:
 
 def _train_command(path: str) -> str:
     """The command that trains the checkpoint at ``path``, from the config stored in it."""
-    ck = torch.load(path, map_location="cpu", weights_only=False)
+    ck = load_checkpoint(path, map_location="cpu")
     cfg = ck.get("config") or {}
     return (f"{Path(path).relative_to(ROOT) if Path(path).is_relative_to(ROOT) else path}: {cfg.get('epochs', '?')} epochs, "
             f"use_reg {cfg.get('use_reg', '?')}, lr_final_ratio {cfg.get('lr_final_ratio', 1.0)}")

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from aero_opt.checkpoint import load_checkpoint
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 CONFIG = ROOT / "surrogates/gcnn/configs/default.yaml"
@@ -39,11 +41,10 @@ def _config_for(n: int) -> dict:
 
 
 def _same_config(model: Path, n: int) -> bool:
-    import torch
 
     from surrogates.gcnn.training import SurrogateTrainConfig, config_differences, saw_first_n
 
-    ck = torch.load(model, map_location="cpu", weights_only=False)
+    ck = load_checkpoint(model, map_location="cpu")
     want = SurrogateTrainConfig.from_dict(_config_for(n), "learning curve")
     # max_samples itself may read 0 (all) for a model trained when the dataset held exactly n: the keys decide
     diffs = config_differences(ck.get("config", {}), want, ignore=("device", "threads", "checkpoint_every", "data", "max_samples"))
@@ -78,7 +79,6 @@ def main() -> int:
     ap.add_argument("--target", type=float, default=20.0, help="Cd MAE target in drag counts")
     args = ap.parse_args()
 
-    import torch
 
     from surrogates.dataset.store import SampleStore
     from surrogates.report import _metrics, evaluate_model
@@ -86,14 +86,14 @@ def main() -> int:
     reuse = {int(k): Path(v) for k, v in (r.split("=", 1) for r in args.reuse)}
     sizes = sorted(set(args.sizes))
     models = {n: ensure_model(n, ROOT / args.cache, reuse) for n in sizes}
-    ck = torch.load(models[sizes[-1]], map_location="cpu", weights_only=False)
+    ck = load_checkpoint(models[sizes[-1]], map_location="cpu")
     holdout = set(ck["data"]["holdout_keys"])
     with SampleStore(ROOT / args.data, readonly=True) as store:
         samples = [s for s in store.samples(status="converged") if s.key in holdout]
     cd, cl, cp = np.array([s.cd for s in samples]), np.array([s.cl for s in samples]), np.stack([s.cp for s in samples])
     rows = []
     for n in sizes:
-        c = torch.load(models[n], map_location="cpu", weights_only=False)["data"]
+        c = load_checkpoint(models[n], map_location="cpu")["data"]
         assert not holdout & set(c["train_keys"]), f"gcnn-{n} trained on a common holdout sample"
         r = evaluate_model(models[n], samples)
         m = _metrics(r["cd"], r["cl"], r["cp"], cd, cl, cp)

@@ -1,4 +1,5 @@
-# The bounding study with nlopt's MMA: only the optimizer line differs from naca0012-bounding.yaml.
+# The bounding study with nlopt's MMA: the optimizer line differs from naca0012-bounding.yaml, and the
+# bounding constraint is MMA's own inequality constraint (mode: native) instead of a penalty.
 name: naca0012-bounding-mma
 initial: naca:0012
 points: 200

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write, atomic_write_text
 from surrogates.dataset.store import SampleStore
@@ -54,21 +55,20 @@ def evaluate_model(model_path: Path, samples: list) -> dict:
 
 def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
     """Evaluate ``models`` on the held-out samples of the first one; writes ``report.md``/``.json`` and plots."""
-    import torch as _torch
 
     if not models:
         raise ConfigError("give at least one trained model.pt")
     for m in models:
         if not m.is_file():
             raise ConfigError(f"{m}: no such model file")
-    ck = _torch.load(models[0], map_location="cpu", weights_only=False)
+    ck = load_checkpoint(models[0], map_location="cpu")
     holdout = set(ck.get("data", {}).get("holdout_keys", []))
     train_keys = set(ck.get("data", {}).get("train_keys", []))
     with SampleStore(data, readonly=True) as store:
         converged = store.samples(status="converged")
     samples = [s for s in converged if s.key in holdout]
     for m in models[1:]:
-        seen = set(_torch.load(m, map_location="cpu", weights_only=False).get("data", {}).get("train_keys", []))
+        seen = set(load_checkpoint(m, map_location="cpu").get("data", {}).get("train_keys", []))
         if seen & holdout:
             raise ConfigError(f"{m}: trained on {len(seen & holdout)} of the held-out samples of {models[0]}; "
                               "models compared here must not have seen them")

@@ -2,7 +2,12 @@
 
 from aero_opt.airfoils.airfoil import Airfoil
 from aero_opt.airfoils.dataset import (
-    UIUC_TEST_AIRFOILS, AirfoilSet, naca_set, paper_split, random_naca_designations, uiuc_set,
+    UIUC_TEST_AIRFOILS,
+    AirfoilSet,
+    naca_set,
+    paper_split,
+    random_naca_designations,
+    uiuc_set,
 )  # fmt: skip
 from aero_opt.airfoils.naca import naca
 from aero_opt.airfoils.readers import read_dat, read_point_cloud

@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
 from tqdm.auto import tqdm
 
 from aero_opt.airfoils.naca import naca

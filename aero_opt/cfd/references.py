@@ -6,9 +6,7 @@ Debian's xfoil 6.99 binary stops with SIGFPE after its first viscous point here
 
 from __future__ import annotations
 
-
 import numpy as np
-
 
 
 def neuralfoil_polar(coords: np.ndarray, reynolds: float, alphas: list[float],

@@ -25,8 +25,15 @@ import numpy as np
 from aero_opt.cfd.case import write_case
 from aero_opt.cfd.conditions import Conditions, SolverControls
 from aero_opt.cfd.environment import openfoam_available, openfoam_env, run_openfoam, with_parent_death_signal
-from aero_opt.cfd.foam_files import (ForceCoefficientTail, openfoam_build, read_force_coefficients, read_internal_field,
-                                     read_residuals, time_dirs, write_internal_field)
+from aero_opt.cfd.foam_files import (
+    ForceCoefficientTail,
+    openfoam_build,
+    read_force_coefficients,
+    read_internal_field,
+    read_residuals,
+    time_dirs,
+    write_internal_field,
+)
 from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.errors import CFDError
 from aero_opt.io_utils import atomic_write_text

@@ -212,6 +212,7 @@ def default_model_path() -> Path:
 
 def _cmd_encode(args: argparse.Namespace) -> int:
     import numpy as np
+    import torch
     from tqdm.auto import tqdm
 
     from aero_opt.airfoils import load_airfoil, load_points, random_subset, resample
@@ -220,8 +221,6 @@ def _cmd_encode(args: argparse.Namespace) -> int:
     from aero_opt.mesh.io import export_all
     from aero_opt.mesh.quality import mesh_quality
     from aero_opt.representation.autodecoder import AutoDecoder, EncodeSettings
-
-    import torch
 
     torch.set_num_threads(1)  # the encoding's graphs are small: one thread is fastest, and robust next to CFD
     model_path = Path(args.model) if args.model else default_model_path()

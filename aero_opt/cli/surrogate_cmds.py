@@ -24,9 +24,8 @@ def _cmd_cfd_dataset(args: argparse.Namespace) -> int:
 
 
 def _cmd_merge_samples(args: argparse.Namespace) -> int:
-    from surrogates.dataset.store import SampleStore
-
     from surrogates.dataset.from_study import study_samples
+    from surrogates.dataset.store import SampleStore
 
     studies = {}
     for src in args.sources:

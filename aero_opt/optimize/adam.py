@@ -8,17 +8,18 @@ import torch
 
 from aero_opt.optimize.problem import DesignProblem, as_numpy
 from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
-from aero_opt.optimize.settings import OptimizerSettings
+from aero_opt.optimize.settings import OptimizerSettings, check_native_support
 
 
 def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: torch.Tensor | None = None,
                   state: dict | None = None, callback=None) -> OptimizationResult:  # fmt: skip
-    """Adam steps on ``total`` (objective + penalties); native-mode constraints count as penalties here.
+    """Adam steps on ``total`` (objective + penalties); a native-mode constraint is refused (Adam has none).
 
     ``state`` (from an earlier ``callback``) resumes: it holds ``z``, ``optim``, ``iteration``, ``history``,
     ``snapshots`` and ``best``. ``callback(iteration, z, optimizer, history, snapshots, best)`` runs after
     each step and may return True to stop.
     """
+    check_native_support(settings, problem.terms)
     t0 = time.perf_counter()
     z = (z_start if z_start is not None else problem.z0).detach().clone().float().requires_grad_(True)
     opt = torch.optim.Adam([z], lr=settings.lr)
@@ -31,13 +32,12 @@ def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: 
         opt.load_state_dict(state["optim"])
         start, history, snapshots = state["iteration"], list(state["history"]), dict(state.get("snapshots", {}))
         best = state.get("best")
-    native_as_penalty = [t for t in problem.terms if t.mode == "native"]
     status, message = OptimizationStatus.MAX_ITER, f"{settings.max_iter} iterations"
     if not state:
         best = None
     for it in range(start, settings.max_iter + 1):
         ev = problem.evaluate(z)
-        loss = ev.total + sum(t.weight * ev.penalties[t.constraint.name] for t in native_as_penalty)
+        loss = ev.total
         rec = problem.record(it, ev)
         history.append(rec)
         if it % settings.snapshot_every == 0 or it == settings.max_iter:

@@ -1,8 +1,8 @@
 """nlopt's gradient methods on the latent code, with autograd gradients.
 
 ``LD_MMA``, ``LD_CCSAQ`` and ``LD_SLSQP`` take native-mode constraints as inequality constraints
-c(z) <= 0, each vector constraint aggregated into one by the KS function; ``LD_LBFGS`` has none,
-so every constraint is a penalty there.
+c(z) <= 0, each vector constraint aggregated into one by the KS function; ``LD_LBFGS`` has none and
+refuses native-mode constraints (use penalties there).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import torch
 
 from aero_opt.optimize.problem import DesignProblem, as_numpy
 from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
-from aero_opt.optimize.settings import NATIVE_CONSTRAINTS, OptimizerSettings
+from aero_opt.optimize.settings import OptimizerSettings, check_native_support
 
 _STATUS = {nlopt.SUCCESS: OptimizationStatus.CONVERGED, nlopt.STOPVAL_REACHED: OptimizationStatus.CONVERGED,
            nlopt.FTOL_REACHED: OptimizationStatus.CONVERGED, nlopt.XTOL_REACHED: OptimizationStatus.CONVERGED,
@@ -41,8 +41,8 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
     d = len(z0)
     alg = getattr(nlopt, settings.algorithm)
     opt = nlopt.opt(alg, d)
-    native = [t for t in problem.terms if t.mode == "native" and settings.algorithm in NATIVE_CONSTRAINTS]
-    as_penalty = [t for t in problem.terms if t.mode == "native" and t not in native]
+    check_native_support(settings, problem.terms)
+    native = [t for t in problem.terms if t.mode == "native"]
     history: list[dict] = []
     snapshots: dict = {}
     cache: dict = {}
@@ -54,7 +54,7 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
             cache.clear()
             z = torch.tensor(x, dtype=torch.float32, requires_grad=True)
             ev = problem.evaluate(z)
-            total = ev.total + sum(t.weight * ev.penalties[t.constraint.name] for t in as_penalty)
+            total = ev.total
             (g,) = torch.autograd.grad(total, z, retain_graph=bool(native))
             cons_vals, cons_grads = [], []
             for t in native:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from aero_opt.errors import ConfigError
+from aero_opt.errors import ConfigError, OptimizationError
 
 ALGORITHMS = ("adam", "LD_MMA", "LD_CCSAQ", "LD_SLSQP", "LD_LBFGS")
 NATIVE_CONSTRAINTS = ("LD_MMA", "LD_CCSAQ", "LD_SLSQP")
@@ -43,3 +43,18 @@ class OptimizerSettings:
                 raise ConfigError(f"expected a positive number for optimizer.{key} (got {v!r})")
         if not isinstance(self.ftol_rel, (int, float)) or self.ftol_rel < 0:
             raise ConfigError(f"expected a non-negative number for optimizer.ftol_rel (got {self.ftol_rel!r})")
+
+
+def native_mode_error(algorithm: str, where: str = "constraint") -> str:
+    """The message for a native-mode constraint given to an optimiser without native constraints."""
+    return (f"{where}: mode native needs an optimizer with native inequality constraints "
+            f"({', '.join(NATIVE_CONSTRAINTS)}); optimizer.algorithm is '{algorithm}': use mode: penalty")
+
+
+def check_native_support(settings: OptimizerSettings, terms) -> None:
+    """Refuse native-mode terms for an optimiser that cannot take them (never a silent penalty)."""
+    if settings.algorithm in NATIVE_CONSTRAINTS:
+        return
+    for t in terms:
+        if t.mode == "native":
+            raise OptimizationError(native_mode_error(settings.algorithm, f"constraint '{t.constraint.name}'"))

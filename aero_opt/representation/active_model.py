@@ -28,8 +28,8 @@ import scipy.sparse.linalg as spla
 import torch
 from torch import nn
 
-from aero_opt.representation.kmatrix import RegularisationMatrix, com_vertices
 from aero_opt.mesh.model import Mesh
+from aero_opt.representation.kmatrix import RegularisationMatrix, com_vertices
 
 Tensor = torch.Tensor
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError, GeometryError
 from aero_opt.mesh.model import Mesh
 from aero_opt.mesh.templates import build_template
@@ -195,12 +196,7 @@ class AutoDecoder(MeshRepresentation):
     def load(cls, path: str | Path, template: str | Mesh | None = None, device: str = "auto") -> AutoDecoder:
         """Load a trained model; ``template`` overrides the training template (paper Eq. 19)."""
         path = Path(path)
-        try:
-            ck = torch.load(path, map_location="cpu", weights_only=False)
-        except FileNotFoundError:
-            raise ConfigError(f"{path}: no such model file") from None
-        except Exception as exc:  # noqa: BLE001 - torch raises many types for a bad file
-            raise ConfigError(f"{path}: not a readable model checkpoint ({exc})") from None
+        ck = load_checkpoint(path, map_location="cpu")
         if not isinstance(ck, dict) or ck.get("format") != CHECKPOINT_FORMAT:
             raise ConfigError(f"{path}: not an aero-opt auto-decoder checkpoint")
         arch = ck["arch"]
@@ -216,7 +212,7 @@ def attach_code_surfaces(path: str | Path) -> None:
     from aero_opt.io_utils import atomic_write
 
     path = Path(path)
-    ck = torch.load(path, map_location="cpu", weights_only=False)
+    ck = load_checkpoint(path, map_location="cpu")
     model = AutoDecoder.load(path, device="cpu")
     model._code_surfaces = None
     ck["code_surfaces"] = model.code_surfaces().cpu()

@@ -15,6 +15,7 @@ import yaml
 from tqdm.auto import tqdm
 
 from aero_opt.airfoils import naca_set, paper_split
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.config_utils import YamlConfig, dataclass_from_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
@@ -99,7 +100,7 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
     start = 0
     latest = out / "latest.pt"
     if latest.exists():
-        ck = torch.load(latest, map_location=device, weights_only=False)
+        ck = load_checkpoint(latest, map_location=device)
         if _resume_key(ck.get("config", {})) != _resume_key(dataclasses.asdict(cfg)):
             raise ConfigError(f"{latest}: was written with another config; use a new output folder")
         net.load_state_dict(ck["net"])

@@ -148,8 +148,8 @@ def _copy_db(src: Path, dst: Path) -> None:
 
 
 def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress: bool) -> None:
-    from aero_opt.representation.autodecoder import AutoDecoder
     from aero_opt.airfoils.spec import load_airfoil
+    from aero_opt.representation.autodecoder import AutoDecoder
     from aero_opt.sbo.doe import feasible_bump_codes, feasible_perturbations
     from aero_opt.study.runner import StudyContext, encode_initial, slug
     from surrogates.dataset.build import payloads, run_samples

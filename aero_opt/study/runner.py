@@ -23,6 +23,7 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write, atomic_write_text
 from aero_opt.study.schema import StudyConfig
@@ -213,7 +214,7 @@ def _optimised(ctx: StudyContext, spec: str, folder: Path, progress: bool) -> di
     problem = DesignProblem(ctx.model.surface_fast, ctx.surrogate, ctx.conditions, z0.to(ctx.model.device),
                             objective=cfg.objective, terms=ctx.terms, latent_weight=cfg.latent_weight)  # fmt: skip
     state_path = folder / "state.pt"
-    state = torch.load(state_path, weights_only=False) if state_path.is_file() else None
+    state = load_checkpoint(state_path) if state_path.is_file() else None
     bar = tqdm(total=ctx.settings.max_iter, desc=f"{ctx.settings.algorithm} {spec}", unit="it",
                disable=not progress or cfg.starts is not None,  # multi_start shows a bar over the starts
                initial=state["iteration"] if state and not state.get("nlopt") else 0)  # fmt: skip
@@ -399,7 +400,7 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
                         disable=not progress):  # fmt: skip
         path = keep / f"{name}.pt"
         if path.is_file():
-            r = torch.load(path, weights_only=False)
+            r = load_checkpoint(path)
         else:
             r = minimize(problem, ctx.settings, z_start=torch.as_tensor(z, dtype=torch.float32).to(ctx.model.device))
             atomic_write(path, lambda tmp, r=r: torch.save(r, tmp))

@@ -108,6 +108,7 @@ def _is_num(v) -> bool:
 def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     """Validate a study mapping (names, types, paths) and build the :class:`StudyConfig`."""
     from aero_opt.optimize import OBJECTIVES, OptimizerSettings
+    from aero_opt.optimize.settings import NATIVE_CONSTRAINTS, native_mode_error
     from constraints import constraint_class
     from surrogates import FlowConditions, surrogate_class
 
@@ -213,7 +214,9 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
         settings = OptimizerSettings(**opt)
     except ConfigError as exc:
         raise ConfigError(f"{w}{exc}") from None
-    del settings  # validated; native constraints become penalties for adam and LD_LBFGS
+    for i, c in enumerate(cons):
+        if c.mode == "native" and settings.algorithm not in NATIVE_CONSTRAINTS:
+            raise ConfigError(native_mode_error(settings.algorithm, f"{w}constraints[{i}].mode"))
 
     lw = raw.get("latent_weight", 0.0)
     _expect(_is_num(lw) and lw >= 0, f"{w}latent_weight", "a non-negative number", lw)

@@ -26,6 +26,7 @@ from pathlib import Path
 import torch
 from torch import nn
 
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.config_utils import read_yaml_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
@@ -150,7 +151,7 @@ def assemble(paths: list[Path], out: Path) -> Path:
     """Write the ensemble checkpoint ``out`` from finished member checkpoints trained on the same samples."""
     from surrogates.gcnn.training import CHECKPOINT_FORMAT
 
-    cks = [torch.load(p, map_location="cpu", weights_only=False) for p in paths]
+    cks = [load_checkpoint(p, map_location="cpu") for p in paths]
     first = cks[0]
     for p, ck in zip(paths[1:], cks[1:]):
         for key in ("conditions", "template", "n_vertices"):

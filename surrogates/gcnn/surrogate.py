@@ -6,6 +6,7 @@ from pathlib import Path
 
 import torch
 
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError, SurrogateError
 from surrogates.base import FlowConditions, Prediction, Surrogate, as_batch
 from surrogates.forces import pressure_force_coefficients
@@ -39,13 +40,10 @@ class GCNNSurrogate(Surrogate):
         from aero_opt.representation.autodecoder import resolve_device
 
         path = Path(checkpoint) if checkpoint else DEFAULT_CHECKPOINT
-        try:
-            ck = torch.load(path, map_location="cpu", weights_only=False)
-        except FileNotFoundError:
+        if not path.is_file():
             hint = " (train it: aero-opt train-surrogate surrogates/gcnn/configs/default.yaml)" if not checkpoint else ""
-            raise ConfigError(f"{path}: no such surrogate checkpoint{hint}") from None
-        except Exception as exc:  # noqa: BLE001 - torch raises many types for a bad file
-            raise ConfigError(f"{path}: not a readable surrogate checkpoint ({exc})") from None
+            raise ConfigError(f"{path}: no such surrogate checkpoint{hint}")
+        ck = load_checkpoint(path, map_location="cpu")
         if not isinstance(ck, dict) or ck.get("format") != CHECKPOINT_FORMAT:
             raise ConfigError(f"{path}: not an aero-opt pressure-surrogate checkpoint")
         if not isinstance(symmetrize, bool):

@@ -20,6 +20,7 @@ import torch
 import yaml
 from tqdm.auto import tqdm
 
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.config_utils import YamlConfig, dataclass_from_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
@@ -238,7 +239,7 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     keys = [s.key for s in train]
     start, latest = 0, out / "latest.pt"
     if latest.exists():
-        ck = torch.load(latest, map_location=device, weights_only=False)
+        ck = load_checkpoint(latest, map_location=device)
         diffs = config_differences(ck["config"], cfg, ignore=("epochs", "device", "threads"))
         if ck["train_keys"] != keys:
             diffs.append(f"training samples: {len(ck['train_keys'])} in the checkpoint, {len(keys)} now, or other keys")

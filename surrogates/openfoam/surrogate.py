@@ -77,9 +77,10 @@ class OpenFOAMEvaluator(Surrogate):
 
     def predict_mesh(self, mesh, conditions: FlowConditions):
         """Run the solver on a complete mesh; returns the :class:`CFDResult`."""
+        import dataclasses
+
         from aero_opt.cfd.conditions import SolverControls
         from aero_opt.cfd.runner import run_cfd
-        import dataclasses
 
         cond = self._conditions(conditions)
         base = dataclasses.asdict(cond.default_controls())

@@ -2,10 +2,18 @@ import numpy as np
 import pytest
 
 from aero_opt.airfoils import (
-    UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_split, random_naca_designations, random_points, random_subset,
-    naca_set, resample, uiuc_set,
+    UIUC_TEST_AIRFOILS,
+    load_airfoil,
+    naca,
+    naca_set,
+    paper_split,
+    random_naca_designations,
+    random_points,
+    random_subset,
+    resample,
+    uiuc,
+    uiuc_set,
 )  # fmt: skip
-from aero_opt.airfoils import uiuc
 from aero_opt.errors import GeometryError
 
 

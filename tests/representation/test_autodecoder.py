@@ -5,6 +5,7 @@ import pytest
 import torch
 
 from aero_opt.airfoils import naca, resample
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError, GeometryError
 from aero_opt.representation import AutoDecoder, EncodeSettings, MeshRepresentation, TrainConfig, train
 from aero_opt.representation.network import AutoDecoderNet
@@ -62,8 +63,8 @@ def test_cosine_lr_factor_and_resume_with_schedule(tmp_path):
     finally:
         training._save = real_save
     train(two, tmp_path / "b", progress=False)
-    a = torch.load(tmp_path / "a" / "model.pt", weights_only=False)
-    b = torch.load(tmp_path / "b" / "model.pt", weights_only=False)
+    a = load_checkpoint(tmp_path / "a" / "model.pt")
+    b = load_checkpoint(tmp_path / "b" / "model.pt")
     assert all(torch.equal(a["net"][k], b["net"][k]) for k in a["net"])
 
 
@@ -148,7 +149,7 @@ def test_load_rejects_bad_files(tmp_path):
     (tmp_path / "m.pt").write_bytes(b"garbage")
     with pytest.raises(ConfigError, match="m.pt"):
         AutoDecoder.load(tmp_path / "m.pt")
-    with pytest.raises(ConfigError, match="no such model"):
+    with pytest.raises(ConfigError, match="no such checkpoint"):
         AutoDecoder.load(tmp_path / "none.pt")
 
 

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.cli.main import default_model_path, main
 from aero_opt.mesh.checkmesh import run_checkmesh
 
@@ -12,9 +13,8 @@ pytestmark = pytest.mark.skipif(not default_model_path().exists(), reason="no sh
 
 
 def test_shipped_weights_come_with_their_config():
-    import torch
 
-    ck = torch.load(default_model_path(), map_location="cpu", weights_only=False)
+    ck = load_checkpoint(default_model_path(), map_location="cpu")
     assert ck["template"] == "default" and ck["config"]["epochs"] == 20
     assert ck["codes"].shape == (1000, 256) and ck["code_surfaces"].shape[0] == 1000
     # The weights were trained from the shipped config (aero-opt train CONFIG reproduces them).

@@ -6,9 +6,9 @@ import dataclasses
 import json
 
 import pytest
-import torch
 import yaml
 
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError
 from aero_opt.sbo.loop import load_sbo, run_sbo
 from surrogates.dataset.build import DatasetConfig, build_dataset
@@ -55,7 +55,7 @@ def test_sbo_two_rounds_grow_the_dataset_and_resume(tmp_path):
     with SampleStore(base, readonly=True) as s:
         assert len(s.samples(status=None)) == n_base  # the base dataset is never modified
     rounds = json.loads((tmp_path / "sbo" / "rounds.json").read_text())
-    ck = torch.load(tmp_path / "sbo" / "round-2" / "surrogate" / "model.pt", weights_only=False)
+    ck = load_checkpoint(tmp_path / "sbo" / "round-2" / "surrogate" / "model.pt")
     assert ck["network"] == "ensemble" and len(ck["members"]) == 2
     assert [r["round"] for r in rounds] == [1, 2]
     # a rerun finds every stage done and repeats nothing

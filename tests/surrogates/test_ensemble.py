@@ -8,6 +8,7 @@ import pytest
 import torch
 import yaml
 
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.cli.main import main
 from aero_opt.errors import ConfigError
 from surrogates.base import FlowConditions
@@ -67,8 +68,8 @@ def test_members_train_one_by_one_and_the_surrogate_predicts_their_mean(tmp_path
     torch.testing.assert_close(GCNNSurrogate(alone, device="cpu").predict(s, cond).cd, preds[1].cd)
     (g,) = torch.autograd.grad(pred.cd.sum(), s)
     assert g.shape == s.shape and torch.isfinite(g).all() and g.abs().sum() > 0
-    ck = torch.load(model, weights_only=False)
-    assert ck["data"] == torch.load(out / "member-0" / "model.pt", weights_only=False)["data"]
+    ck = load_checkpoint(model)
+    assert ck["data"] == load_checkpoint(out / "member-0" / "model.pt")["data"]
     assert [m["config"]["curvature"] for m in ck["members"]] == [False, True]
 
 
@@ -101,8 +102,8 @@ def test_cli_member_option(tmp_path, capsys):
 def test_members_trained_in_parallel_processes_equal_the_sequential_ones(tmp_path):
     db = synthetic_store(tmp_path / "d.sqlite", n=12)
     cfg = load_train_config(_write(tmp_path, db, ensemble=[{}, {"seed": 1}]))
-    seq = torch.load(train(cfg, tmp_path / "seq", progress=False), weights_only=False)
-    par = torch.load(train(cfg, tmp_path / "par", progress=False, jobs=2), weights_only=False)
+    seq = load_checkpoint(train(cfg, tmp_path / "seq", progress=False))
+    par = load_checkpoint(train(cfg, tmp_path / "par", progress=False, jobs=2))
     for a, b in zip(seq["members"], par["members"]):
         assert all(torch.equal(a["net"][k], b["net"][k]) for k in a["net"])
     assert not all(torch.equal(x, y) for x, y in zip(seq["members"][0]["net"].values(), seq["members"][1]["net"].values()))

@@ -9,6 +9,7 @@ import pytest
 import torch
 
 from aero_opt.airfoils.naca import naca
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError
 from surrogates.gcnn.symmetry import mirror_index, mirror_surface
 from surrogates.panel import hess_smith
@@ -79,7 +80,7 @@ def test_panel_gcnn_trains_saves_loads_and_predicts_what_it_trained_on(tmp_path)
     cfg = SurrogateTrainConfig(data=str(db), hidden=8, blocks=2, layers_per_block=2, epochs=3, batch_size=4,
                                checkpoint_every=3, device="cpu", threads=1, panel=True)  # fmt: skip
     model = train_surrogate(cfg, tmp_path / "run", progress=False)
-    ck = torch.load(model, weights_only=False)
+    ck = load_checkpoint(model)
     assert ck["arch"]["panel"] is True and ck["net"]["blocks.0.layers.0.conv.self_lin.weight"].shape[1] == 7
     sur = build_surrogate("gcnn", checkpoint=str(model), device="cpu", symmetrize=False)
     s = torch.tensor(np.stack([ellipse_loop(64, 0.12, 0.03), ellipse_loop(64, 0.1, 0.0)]), dtype=torch.float32)

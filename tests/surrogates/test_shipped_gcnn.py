@@ -6,6 +6,7 @@ from __future__ import annotations
 import pytest
 import torch
 
+from aero_opt.checkpoint import load_checkpoint
 from surrogates import FlowConditions, build_surrogate
 from surrogates.gcnn.ensemble import EnsembleTrainConfig, load_train_config, train, with_changes
 from surrogates.gcnn.surrogate import DEFAULT_CHECKPOINT
@@ -22,7 +23,7 @@ SHIPPED = [(CONFIG, DEFAULT_CHECKPOINT),
 @pytest.mark.parametrize("config, checkpoint", SHIPPED, ids=["default", "gcnn-180"])
 def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset(config, checkpoint):
     sur = build_surrogate("gcnn", checkpoint=str(checkpoint), device="cpu")
-    ck = torch.load(checkpoint, map_location="cpu", weights_only=False)
+    ck = load_checkpoint(checkpoint, map_location="cpu")
     parsed = load_train_config(config)
     members = parsed.members if isinstance(parsed, EnsembleTrainConfig) else (parsed,)
     stored = ck["config"]["ensemble"] if ck["network"] == "ensemble" else [ck["config"]]
@@ -45,7 +46,7 @@ def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset
 def test_training_is_deterministic(tmp_path):
     """Two trainings from the shipped config (a few epochs) give bit-identical weights."""
     cfg = with_changes(load_train_config(CONFIG), epochs=3, device="cpu")
-    a, b = (torch.load(train(cfg, tmp_path / d, progress=False), weights_only=False) for d in "ab")
+    a, b = (load_checkpoint(train(cfg, tmp_path / d, progress=False)) for d in "ab")
     nets = lambda ck: [m["net"] for m in ck["members"]] if ck["network"] == "ensemble" else [ck["net"]]  # noqa: E731
     assert all(torch.equal(x[k], y[k]) for x, y in zip(nets(a), nets(b)) for k in x)
 

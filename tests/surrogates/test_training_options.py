@@ -9,6 +9,7 @@ import json
 import pytest
 import torch
 
+from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError
 from surrogates.gcnn.training import SurrogateTrainConfig, train_surrogate
 from tests.surrogates.helpers import synthetic_store
@@ -23,12 +24,12 @@ def _cfg(db, **kw):
 def test_validation_split_is_disjoint_and_scored(tmp_path):
     db = synthetic_store(tmp_path / "d.sqlite", n=24)
     model = train_surrogate(_cfg(db, validation=0.3, weight_decay=0.01), tmp_path / "run", progress=False)
-    d = torch.load(model, weights_only=False)["data"]
+    d = load_checkpoint(model)["data"]
     train, hold, val = set(d["train_keys"]), set(d["holdout_keys"]), set(d["validation_keys"])
     assert val and hold and train and not (val & hold) and not (val & train) and not (train & hold)
     assert len(train | hold | val) == 24
     # the holdout is the same with or without a validation split: it depends on the key only
-    d0 = torch.load(train_surrogate(_cfg(db), tmp_path / "run0", progress=False), weights_only=False)["data"]
+    d0 = load_checkpoint(train_surrogate(_cfg(db), tmp_path / "run0", progress=False))["data"]
     assert set(d0["holdout_keys"]) == hold and set(d0["train_keys"]) == train | val
     hist = [json.loads(line) for line in (tmp_path / "run/history.jsonl").read_text().splitlines()]
     scored = [h["epoch"] for h in hist if "val_cd_counts" in h]
@@ -38,8 +39,8 @@ def test_validation_split_is_disjoint_and_scored(tmp_path):
 
 def test_weight_decay_changes_the_weights(tmp_path):
     db = synthetic_store(tmp_path / "d.sqlite", n=12)
-    a = torch.load(train_surrogate(_cfg(db), tmp_path / "a", progress=False), weights_only=False)["net"]
-    b = torch.load(train_surrogate(_cfg(db, weight_decay=0.1), tmp_path / "b", progress=False), weights_only=False)["net"]
+    a = load_checkpoint(train_surrogate(_cfg(db), tmp_path / "a", progress=False))["net"]
+    b = load_checkpoint(train_surrogate(_cfg(db, weight_decay=0.1), tmp_path / "b", progress=False))["net"]
     assert any(not torch.equal(a[k], b[k]) for k in a)
 
 
@@ -67,10 +68,10 @@ def test_dilated_gcnn_trains_saves_and_predicts_mirror_equivariantly(tmp_path):
 
     db = synthetic_store(tmp_path / "d.sqlite", n=12)
     model = train_surrogate(_cfg(db, dilations=(1, 3)), tmp_path / "run", progress=False)
-    ck = torch.load(model, weights_only=False)
+    ck = load_checkpoint(model)
     assert ck["arch"]["dilations"] == [1, 3]
-    assert "dilations" not in torch.load(train_surrogate(_cfg(db), tmp_path / "plain", progress=False),
-                                         weights_only=False)["arch"]  # an undilated arch is what it always was
+    assert "dilations" not in load_checkpoint(train_surrogate(_cfg(db), tmp_path / "plain", progress=False))[
+        "arch"]  # an undilated arch is what it always was
     assert (tmp_path / "run" / "config.yaml").read_text().count("- 3") == 1
     sur = build_surrogate("gcnn", checkpoint=str(model), device="cpu")
     assert [layer.conv.dilation for layer in sur.net.blocks[0].layers] == [1, 3]
@@ -127,7 +128,7 @@ def test_curvature_gcnn_trains_saves_and_loads(tmp_path):
 
     db = synthetic_store(tmp_path / "d.sqlite", n=12)
     model = train_surrogate(_cfg(db, curvature=True), tmp_path / "run", progress=False)
-    ck = torch.load(model, weights_only=False)
+    ck = load_checkpoint(model)
     assert ck["arch"]["curvature"] is True and ck["net"]["blocks.0.layers.0.conv.self_lin.weight"].shape[1] == 8
     sur = build_surrogate("gcnn", checkpoint=str(model), device="cpu")
     s = torch.tensor(ellipse_loop(64, thickness=0.12, camber=0.03), dtype=torch.float32)[None]
