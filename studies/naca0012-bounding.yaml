@@ -14,7 +14,7 @@ surrogate: {name: gcnn, options: {checkpoint: default}}
 conditions: {mach: 0.85, alpha: 0.0}
 objective: cd
 constraints:
-  - {name: bounding, weight: 1000000.0, mode: penalty}
+  - {name: bounding, weight: 1000000.0, mode: auto}
 optimizer: {algorithm: adam, max_iter: 300, lr: 0.005}
 starts: {doe: bumps, samples: 12, height: 0.03, centres: [0.5, 0.95]}
 verify: {solver: openfoam}

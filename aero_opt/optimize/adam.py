@@ -42,8 +42,9 @@ def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: 
         history.append(rec)
         if it % settings.snapshot_every == 0 or it == settings.max_iter:
             snapshots[it] = as_numpy(ev.surface)
-        feasible = all(float(v.detach().max()) <= settings.feasibility_tol for v in ev.values.values())
-        key = (not feasible, float(ev.objective.detach()) if feasible else float(loss.detach()))
+        violation = max((float(v.detach().max()) for v in ev.values.values()), default=0.0)
+        feasible = violation <= settings.feasibility_tol
+        key = (not feasible, float(ev.objective.detach()) if feasible else violation)  # else: the least violating
         if best is None or key < best[0]:
             best = (key, z.detach().clone(), it)
         if it == settings.max_iter:

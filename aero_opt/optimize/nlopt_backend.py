@@ -22,6 +22,9 @@ _STATUS = {nlopt.SUCCESS: OptimizationStatus.CONVERGED, nlopt.STOPVAL_REACHED: O
            nlopt.MAXEVAL_REACHED: OptimizationStatus.MAX_ITER, nlopt.MAXTIME_REACHED: OptimizationStatus.MAX_ITER}  # fmt: skip
 
 
+MAX_NATIVE_ROWS = 16  # one nlopt row per value up to this many (one backward pass each), else one KS row
+
+
 def aggregate(values: torch.Tensor, rho: float) -> torch.Tensor:
     """One smooth upper bound of max(values): the Kreisselmeier-Steinhauser function (1/rho) log sum exp(rho c).
 
@@ -58,11 +61,15 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
             (g,) = torch.autograd.grad(total, z, retain_graph=bool(native))
             cons_vals, cons_grads = [], []
             for t in native:
-                v = aggregate(ev.values[t.constraint.name], settings.ks_rho)
-                (gc,) = torch.autograd.grad(v, z, retain_graph=True)
-                cons_vals.append(float(v.detach()))
-                cons_grads.append(gc.double().numpy())
-            cache[key] = (ev, float(total.detach()), g.double().numpy(), np.array(cons_vals), np.array(cons_grads).reshape(-1, d))
+                vals = ev.values[t.constraint.name].reshape(-1)
+                v = aggregate(vals, settings.ks_rho) if vals.numel() > MAX_NATIVE_ROWS else vals.to(torch.float64)
+                v = v.reshape(-1)
+                jac = torch.stack([torch.autograd.grad(v[k], z, retain_graph=True)[0] for k in range(len(v))])
+                cons_vals.append(v.detach().double().numpy())
+                cons_grads.append(jac.double().numpy())
+            cache[key] = (ev, float(total.detach()), g.double().numpy(),
+                          np.concatenate(cons_vals) if native else np.zeros(0),
+                          np.concatenate(cons_grads).reshape(-1, d) if native else np.zeros((0, d)))
         return cache[key]
 
     # MMA and CCSA are sensitive to scaling: the objective is divided by its initial magnitude and
@@ -78,8 +85,9 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
         history.append(problem.record(it, ev))
         if it % settings.snapshot_every == 0:
             snapshots[it] = as_numpy(ev.surface)
-        feasible = all(float(v.detach().max()) <= settings.feasibility_tol for v in ev.values.values())
-        k = (not feasible, float(ev.objective.detach()) if feasible else total)
+        violation = max((float(v.detach().max()) for v in ev.values.values()), default=0.0)
+        feasible = violation <= settings.feasibility_tol
+        k = (not feasible, float(ev.objective.detach()) if feasible else violation)  # else: the least violating
         if best[0] is None or k < best[0][0]:
             best[0] = (k, x.copy(), it)
         if callback is not None and callback(it, x, history):

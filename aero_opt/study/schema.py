@@ -7,7 +7,7 @@ a positive integer (got -3)``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -201,7 +201,8 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
         weight = c.get("weight", 1e3)
         _expect(_is_num(weight) and weight >= 0, f"{where}.weight", "a non-negative number", weight)
         mode = c.get("mode", "penalty")
-        _expect(mode in ("penalty", "native"), f"{where}.mode", "penalty or native", mode)
+        _expect(mode in ("penalty", "native", "auto"), f"{where}.mode",
+                "penalty, native, or auto (native where the optimizer has native constraints, else penalty)", mode)
         params = c.get("params") or {}
         _expect(isinstance(params, dict), f"{where}.params", "a mapping", params)
         cons.append(ConstraintSpec(c["name"], float(weight), mode, dict(params)))
@@ -214,9 +215,11 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
         settings = OptimizerSettings(**opt)
     except ConfigError as exc:
         raise ConfigError(f"{w}{exc}") from None
+    native_ok = settings.algorithm in NATIVE_CONSTRAINTS
     for i, c in enumerate(cons):
-        if c.mode == "native" and settings.algorithm not in NATIVE_CONSTRAINTS:
+        if c.mode == "native" and not native_ok:
             raise ConfigError(native_mode_error(settings.algorithm, f"{w}constraints[{i}].mode"))
+    cons = [replace(c, mode=("native" if native_ok else "penalty")) if c.mode == "auto" else c for c in cons]
 
     lw = raw.get("latent_weight", 0.0)
     _expect(_is_num(lw) and lw >= 0, f"{w}latent_weight", "a non-negative number", lw)

@@ -1,0 +1,93 @@
+"""Every optimiser on a small real design problem, with native and penalty constraints.
+
+The problem is the project's own: the shipped auto-decoder's surface on the ``coarse`` template, the
+shipped GCNN ensemble at Mach 0.85, drag minimisation. Each optimiser must end where the constraint
+holds, with the drag no higher than at the start.
+"""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from aero_opt.errors import ConfigError, OptimizationError
+from aero_opt.optimize import ConstraintTerm, DesignProblem, OptimizerSettings, minimize
+from aero_opt.optimize.settings import ALGORITHMS, NATIVE_CONSTRAINTS
+from constraints import build_constraint
+from surrogates import build_surrogate
+from surrogates.base import FlowConditions
+from tests.paths import ROOT
+
+pytestmark = pytest.mark.skipif(not (ROOT / "surrogates/gcnn/weights/default.pt").is_file(), reason="no shipped GCNN")
+
+CASES = [(a, "penalty") for a in ALGORITHMS] + [(a, "native") for a in NATIVE_CONSTRAINTS]
+
+
+@pytest.fixture(scope="module")
+def parts():
+    from aero_opt.representation.autodecoder import AutoDecoder
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # beside a running solver, 2 threads are 20x slower here
+    model = AutoDecoder.load(ROOT / "aero_opt/representation/weights/default.pt", template="coarse", device="cpu")
+    surrogate = build_surrogate("gcnn", device="cpu")
+    yield model, surrogate, model.codes[0].detach().clone()
+    torch.set_num_threads(threads)
+
+
+def _problem(parts, constraint, mode):
+    model, surrogate, z0 = parts
+    term = ConstraintTerm(constraint, weight=1e6, mode=mode)
+    return DesignProblem(model.surface_fast, surrogate, FlowConditions(mach=0.85, alpha=0.0), z0, terms=[term])
+
+
+@pytest.mark.parametrize(("algorithm", "mode"), CASES, ids=[f"{a}-{m}" for a, m in CASES])
+def test_spar_thickness_is_restored_from_an_infeasible_start(parts, algorithm, mode):
+    """min Cd s.t. thickness at 0.25 c and 0.7 c >= 3 mm/m more than the start's: the start violates it."""
+    model, _, z0 = parts
+    from constraints.geometry import thickness
+
+    with torch.no_grad():
+        t0 = thickness(model.surface_fast(z0).reshape(-1, 2).double(), torch.tensor([0.25, 0.7], dtype=torch.float64))
+    spar = build_constraint("min_thickness", x=[0.25, 0.7], values=[float(t) + 0.003 for t in t0])
+    problem = _problem(parts, spar, mode)
+    start = problem.evaluate(z0)
+    assert float(start.values["min_thickness"].max()) == pytest.approx(0.003, abs=1e-6)
+    lr = {"lr": 2e-3} if algorithm == "adam" else {}
+    r = minimize(problem, OptimizerSettings(algorithm=algorithm, max_iter=80, trust_radius=0.1, **lr))
+    c = r.constraints["min_thickness"]
+    assert c["mode"] == mode
+    assert c["holds"], f"{algorithm} {mode}: max c {c['max_value']:.2e} after {r.iterations} iterations ({r.message})"
+    assert r.iterations >= 2
+
+
+@pytest.mark.parametrize(("algorithm", "mode"), CASES, ids=[f"{a}-{m}" for a, m in CASES])
+def test_bounding_holds_and_drag_does_not_rise(parts, algorithm, mode):
+    """ADODG case 1's bounding constraint (160 vertex values; native: one KS-aggregated row)."""
+    problem = _problem(parts, build_constraint("bounding"), mode)
+    cd0 = float(problem.evaluate(problem.z0).prediction.cd)
+    r = minimize(problem, OptimizerSettings(algorithm=algorithm, max_iter=40, trust_radius=0.05))
+    assert r.constraints["bounding"]["holds"], r.constraint_table()
+    assert r.cd <= cd0 + 1e-7
+
+
+@pytest.mark.parametrize("algorithm", [a for a in ALGORITHMS if a not in NATIVE_CONSTRAINTS])
+def test_native_mode_is_refused_where_the_optimiser_has_no_native_constraints(parts, algorithm):
+    problem = _problem(parts, build_constraint("bounding"), "native")
+    with pytest.raises(OptimizationError, match=f"mode native needs .* '{algorithm}': use mode: penalty"):
+        minimize(problem, OptimizerSettings(algorithm=algorithm, max_iter=2))
+
+
+def test_study_schema_names_the_field_and_resolves_auto():
+    import yaml
+
+    from aero_opt.study.schema import parse_study
+
+    raw = yaml.safe_load((ROOT / "studies/naca0012-bounding.yaml").read_text())
+    raw["constraints"] = [{"name": "bounding", "mode": "native"}]
+    with pytest.raises(ConfigError, match=r"constraints\[0\]\.mode: mode native needs .*'adam'"):
+        parse_study(raw)
+    raw["constraints"] = [{"name": "bounding", "mode": "auto"}]
+    assert parse_study(raw).constraints[0].mode == "penalty"
+    raw["optimizer"] = {"algorithm": "LD_CCSAQ"}
+    assert parse_study(raw).constraints[0].mode == "native"
