@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: install run test test-fast clean
+.PHONY: install openfoam run test test-fast clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -14,11 +14,21 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
+# OpenFOAM (Debian's v1912 package), the CFD referee: installed with apt when missing and we are root;
+# otherwise one line says the command to run, and `make run` still runs the surrogate part of the study.
+openfoam:
+	@if command -v checkMesh >/dev/null 2>&1; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing OpenFOAM (Debian package 'openfoam')"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq openfoam >/dev/null; \
+	else echo "OpenFOAM is missing: run 'sudo apt-get install -y openfoam' for the CFD verification"; fi
+
 # Main job on the shipped defaults: the flagship study (NACA 0012, Mach 0.85, bounding constraint) with the
-# shipped auto-decoder and GCNN, verified by OpenFOAM before and after (installed by .ci/run; without it
-# the study stops with the install hint).
-run: $(STAMP)
-	$(VENV)/bin/aero-opt run studies/naca0012-bounding.yaml --force
+# shipped auto-decoder and GCNN, verified by OpenFOAM before and after (without OpenFOAM: surrogate only).
+run: $(STAMP) openfoam
+	@if command -v checkMesh >/dev/null 2>&1; then \
+	    $(VENV)/bin/aero-opt run studies/naca0012-bounding.yaml --force; \
+	else $(VENV)/bin/aero-opt run studies/naca0012-bounding.yaml --force --no-verify; fi
 
 # The whole suite, slow tests included (what CI runs).
 test: $(STAMP)

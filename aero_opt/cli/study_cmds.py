@@ -18,6 +18,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
         from dataclasses import replace
 
         cfg = replace(cfg, out=args.out)
+    if args.no_verify and cfg.verify != "none":
+        from dataclasses import replace
+
+        print(f"{cfg.source}: verify: {cfg.verify} skipped (--no-verify): the surrogate's numbers only")
+        cfg = replace(cfg, verify="none")
     out = run_study(cfg, force=args.force)
     import json
 
@@ -54,6 +59,7 @@ def add_parsers(sub) -> None:
     r.add_argument("--out", default=None, help="override the study's output folder")
     r.add_argument("--max-iter", type=int, default=None, help="override optimizer.max_iter")
     r.add_argument("--force", action="store_true", help="overwrite an existing output folder")
+    r.add_argument("--no-verify", action="store_true", help="skip the study's CFD verification (e.g. without OpenFOAM)")
     r.set_defaults(func=_cmd_run)
 
     s = sub.add_parser("sbo", help="surrogate-based optimisation loop (paper Algorithm 1), resumable")
