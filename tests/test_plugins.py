@@ -1,0 +1,105 @@
+"""Third-party plug-ins found through entry points, exactly as an installed package's would be.
+
+The test writes a tiny distribution (a package plus its ``.dist-info`` with ``entry_points.txt``) into a
+folder on ``PYTHONPATH`` and runs a study YAML that names its surrogate and its constraint, in a fresh
+process started in another working directory: no code of the project changes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import yaml
+
+from tests.paths import ROOT
+
+SURROGATE = '''
+"""A toy inviscid drag model: Cd grows with the mean square ordinate (differentiable)."""
+import torch
+
+from surrogates.base import Prediction, Surrogate, as_batch
+from surrogates.registry import register_surrogate
+
+
+@register_surrogate("toy_thickness_drag")
+class ToyThicknessDrag(Surrogate):
+    differentiable = True
+
+    def __init__(self, scale: float = 2.0) -> None:
+        self.scale = scale
+
+    def predict(self, surface, conditions):
+        s, _ = as_batch(surface)
+        cd = 0.005 + self.scale * (s[..., 1] ** 2).mean(dim=1)
+        return Prediction(cp=s.new_zeros(s.shape[0], 0), cd=cd, cl=torch.zeros_like(cd))
+'''
+
+CONSTRAINT = '''
+"""Every surface point at least ``h`` from the chord line where the initial shape was (a toy bound)."""
+from constraints.base import Constraint
+from constraints.registry import register_constraint
+
+
+@register_constraint("toy_half_thickness")
+class ToyHalfThickness(Constraint):
+    params = {"fraction": 0.9}
+
+    def values(self, ctx):
+        return self.p["fraction"] * ctx.initial[:, 1].abs() - ctx.surface[:, 1].abs()
+'''
+
+ENTRY_POINTS = """
+[aero_opt.surrogates]
+toy_thickness_drag = toyaero.surrogate
+
+[aero_opt.constraints]
+toy_half_thickness = toyaero.constraint
+"""
+
+
+def _install(site):
+    pkg = site / "toyaero"
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "surrogate.py").write_text(textwrap.dedent(SURROGATE))
+    (pkg / "constraint.py").write_text(textwrap.dedent(CONSTRAINT))
+    info = site / "toyaero-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: toyaero\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(ENTRY_POINTS)
+
+
+def test_third_party_surrogate_and_constraint_run_from_a_study_yaml(tmp_path):
+    site, work = tmp_path / "site", tmp_path / "elsewhere"
+    _install(site)
+    work.mkdir()
+    study = {
+        "name": "toy", "initial": "naca:0012", "points": 100,
+        "representation": {"model": "default", "template": "coarse"},
+        "surrogate": {"name": "toy_thickness_drag", "options": {"scale": 3.0}},
+        "conditions": {"mach": 0.85, "alpha": 0.0}, "objective": "cd",
+        "constraints": [{"name": "toy_half_thickness", "weight": 1e6, "params": {"fraction": 0.9}}],
+        "optimizer": {"algorithm": "adam", "max_iter": 20, "lr": 0.005}, "verify": "none", "out": "out",
+    }  # fmt: skip
+    (work / "toy.yaml").write_text(yaml.safe_dump(study))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), str(ROOT)])}
+    proc = subprocess.run([sys.executable, "-m", "aero_opt.cli.main", "run", "toy.yaml"], cwd=work, env=env,
+                          capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    summary = json.loads((work / "out" / "summary.json").read_text())
+    assert summary["surrogate"] == "toy_thickness_drag"
+    c = summary["constraints"]["toy_half_thickness"]
+    assert c["holds"] and summary["cd_optimized"] < summary["cd_initial"]
+
+
+def test_an_unknown_plugin_name_lists_the_installed_ones(tmp_path):
+    site = tmp_path / "site"
+    _install(site)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), str(ROOT)])}
+    code = "from surrogates.registry import surrogate_names; print(surrogate_names())"
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    assert "toy_thickness_drag" in out.stdout, out.stderr
