@@ -20,7 +20,7 @@ from aero_opt.cfd.conditions import SolverControls, make_conditions
 from aero_opt.cfd.environment import die_with_parent
 from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.cfd.store import ResultStore
-from aero_opt.errors import ConfigError, MeshError
+from aero_opt.errors import CFDError, ConfigError, MeshError
 
 
 @dataclass(frozen=True)
@@ -111,6 +111,9 @@ def run_batch(jobs: Iterable[CFDJob], store: ResultStore, workers: int = 1, sche
     return counts
 
 
+SCHEDULER_TIMEOUT_S = 10  # seconds to reach a dask scheduler before giving up with one line
+
+
 def execute(tasks: list[tuple[str, dict]], fn: Callable[[dict], str], on_done: Callable[[str, str], None],
             workers: int = 1, scheduler=None) -> None:  # fmt: skip
     """Run ``fn(payload)`` for every ``(key, payload)``; ``on_done(key, text)`` in this process as each ends.
@@ -122,7 +125,14 @@ def execute(tasks: list[tuple[str, dict]], fn: Callable[[dict], str], on_done: C
     if scheduler is not None:
         from distributed import Client, as_completed
 
-        client = Client(scheduler) if isinstance(scheduler, str) else scheduler
+        if isinstance(scheduler, str):
+            try:
+                client = Client(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+            except (OSError, TimeoutError, ValueError) as exc:
+                first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+                raise CFDError(f"--scheduler {scheduler}: cannot reach the dask scheduler ({first})") from None
+        else:
+            client = scheduler
         try:
             futures = {client.submit(fn, payload, key=f"aero-opt-{key}", pure=False): key for key, payload in tasks}
             for fut in as_completed(futures):

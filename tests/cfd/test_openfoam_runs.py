@@ -180,3 +180,29 @@ def test_killed_batch_leaves_no_solver_running(tmp_path):
     for p in left:
         os.kill(p, signal.SIGKILL)
     assert not left, f"solver processes {left} outlived the killed batch"
+
+
+def test_cli_cfd_batch_on_a_dask_scheduler_address(tmp_path):
+    """`cfd-batch --scheduler tcp://...` runs the list on a dask.distributed scheduler the test starts."""
+    from distributed import LocalCluster
+
+    jobs = tmp_path / "jobs.txt"
+    jobs.write_text("".join(f"template:tri-coarse alpha={0.2 * k:.1f} max_iter=300 id=sch{k}\n" for k in range(3)))
+    db = tmp_path / "s.sqlite"
+    cmd = [sys.executable, "-m", "aero_opt.cli.main", "cfd-batch", str(jobs), "--case", "euler", "--db", str(db)]
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://")
+        proc = subprocess.run([*cmd, "--scheduler", cluster.scheduler_address], capture_output=True, text=True,
+                              timeout=600, cwd=tmp_path)  # fmt: skip
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        assert "3 jobs: 3 done, 0 failed, 0 already in" in proc.stdout
+        with ResultStore(db) as store:
+            assert json.loads(store.get("sch2").to_json())["conditions"]["alpha"] == pytest.approx(0.4)
+        again = subprocess.run([*cmd, "--scheduler", cluster.scheduler_address], capture_output=True, text=True,
+                               timeout=300, cwd=tmp_path)  # fmt: skip
+        assert "0 done, 0 failed, 3 already in" in again.stdout, again.stderr[-2000:]
+    bad = subprocess.run([*cmd, "--scheduler", "tcp://127.0.0.1:9"], capture_output=True, text=True, timeout=300,
+                         cwd=tmp_path)  # fmt: skip
+    last = bad.stderr.strip().splitlines()[-1]
+    assert bad.returncode == 2 and bad.stderr.count("aero-opt: error") == 1, bad.stderr[-2000:]
+    assert last.startswith("aero-opt: error: --scheduler tcp://127.0.0.1:9: cannot reach the dask scheduler")
