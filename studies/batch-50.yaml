@@ -59,6 +59,6 @@ conditions: {mach: 0.85, alpha: 0.0}
 objective: cd
 constraints: []
 optimizer: {algorithm: adam, max_iter: 300, lr: 0.005}
-verify: {solver: openfoam, store: data/cfd-dataset.sqlite}   # runs kept in (and reused from) the shipped dataset
+verify: {solver: openfoam, store: data/cfd-dataset.sqlite}   # runs reused from the shipped dataset (read only; add_runs: true would add new ones)
 out: runs/studies/batch-50
 seed: 0

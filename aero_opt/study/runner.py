@@ -116,8 +116,8 @@ def _verify(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, sp
     """The CFD run of ``mesh`` (decoded from latent code ``z``, shape ``(d,)``), stored at ``path``.
 
     With ``verify.store`` the run of the same case (latent code, template, conditions) is read from that
-    sample store when it holds one, and a new run is added to it at once, so that a long batch keeps its
-    finished runs where the store is kept (the shipped dataset is committed; a run folder is not).
+    sample store when it holds one; with ``verify.add_runs: true`` a new run is also added to it at once
+    (never by default: a shipped study does not write into a tracked file unless its YAML says so).
     """
     from aero_opt.cfd.result import CFDResult
     from surrogates.openfoam.surrogate import OpenFOAMEvaluator
@@ -134,7 +134,7 @@ def _verify(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, sp
                                       controls=ctx.cfg.verify_controls, warm_start=str(warm) if warm.is_file() else None)  # fmt: skip
         result = evaluator.predict_mesh(mesh, ctx.conditions)
         atomic_write_text(path, result.to_json() + "\n")
-    if store:
+    if store and ctx.cfg.verify_add_runs:
         _store_run(ctx, z, spec, path.stem.removeprefix("cfd-"), result)
     return result
 
@@ -518,7 +518,7 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
     if final.exists() and not force:
         raise ConfigError(f"{final} already exists; remove it or pass --force to overwrite it")
     ctx = prepare(cfg)
-    if cfg.verify_store:
+    if cfg.verify_store and cfg.verify_add_runs:
         from surrogates.dataset.store import SampleStore
 
         # Created (or checked) here, before any worker: a worker that found the file already made by another
@@ -526,7 +526,7 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
         with SampleStore(cfg.verify_store):
             pass
     # resources, not results: how many CFD runs at once, and the store runs are reused from and kept in
-    settings = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("verify_workers", "verify_store")}
+    settings = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("verify_workers", "verify_store", "verify_add_runs")}
     if settings.get("starts") is None:
         settings.pop("starts", None)  # a single-start study keeps the stamp it had before the key existed
     stamp = json.dumps(settings, sort_keys=True, default=str)

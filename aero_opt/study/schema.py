@@ -47,6 +47,7 @@ class StudyConfig:
     verify_controls: dict = field(default_factory=dict)
     verify_workers: int = 2
     verify_store: str | None = None
+    verify_add_runs: bool = False
     device: str = "auto"
     threads: int = 1
     seed: int = 0
@@ -228,15 +229,20 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     starts = parse_starts(raw.get("starts"), f"{w}starts")
     verify = raw.get("verify", "none")
     if isinstance(verify, dict):
-        bad = sorted(set(verify) - {"solver", "controls", "workers", "store"})
+        bad = sorted(set(verify) - {"solver", "controls", "workers", "store", "add_runs"})
         if bad:
-            raise ConfigError(f"{w}verify: unknown key(s) {bad}; expected some of ['controls', 'solver', 'store', 'workers']")
+            raise ConfigError(f"{w}verify: unknown key(s) {bad}; expected some of "
+                              "['add_runs', 'controls', 'solver', 'store', 'workers']")  # fmt: skip
+        vadd = verify.get("add_runs", False)
+        _expect(isinstance(vadd, bool), f"{w}verify.add_runs",
+                "true or false (true adds each new run to verify.store; by default the store is only read)", vadd)
         vcontrols = verify.get("controls", {}) or {}
         vworkers = verify.get("workers", 2)
         vstore = verify.get("store")
         verify = verify.get("solver", "openfoam")
     else:
-        vcontrols, vworkers, vstore = {}, 2, None
+        vcontrols, vworkers, vstore, vadd = {}, 2, None, False
+    _expect(not vadd or vstore is not None, f"{w}verify.add_runs", "set only together with verify.store", vadd)
     _expect(vstore is None or (isinstance(vstore, str) and vstore.endswith(".sqlite")), f"{w}verify.store",
             "the path of a CFD sample store ending in .sqlite (runs are reused from it and added to it)", vstore)  # fmt: skip
     _expect(isinstance(vworkers, int) and not isinstance(vworkers, bool) and vworkers >= 1, f"{w}verify.workers",
@@ -258,7 +264,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     return StudyConfig(name=name, initial=tuple(initial), out=raw["out"], points=points, model=model, template=template,
                        surrogate=sname, surrogate_options=dict(sopts), conditions=dict(cond), objective=objective,
                        constraints=tuple(cons), optimizer=dict(opt), latent_weight=float(lw), starts=starts, verify=verify,
-                       verify_controls=dict(vcontrols), verify_workers=vworkers, verify_store=vstore, device=device, threads=threads, seed=seed,
+                       verify_controls=dict(vcontrols), verify_workers=vworkers, verify_store=vstore, verify_add_runs=vadd, device=device, threads=threads, seed=seed,
                        source=source)  # fmt: skip
 
 

@@ -13,6 +13,7 @@ import pytest
 
 from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.io_utils import atomic_write_text
+from aero_opt.errors import ConfigError
 from aero_opt.study.schema import parse_study
 from tests.study.test_studies import _study
 from tests.surrogates.helpers import tiny_gcnn
@@ -89,7 +90,7 @@ def test_batch_pipelines_cfd_and_resumes_after_a_crash(tmp_path, gcnn_checkpoint
 
 
 def test_verify_store_keeps_each_run_and_a_rerun_reuses_them(tmp_path, gcnn_checkpoint, monkeypatch):
-    """With ``verify.store`` every finished CFD run is added to that sample store at once, and a batch
+    """With ``verify.store`` and ``add_runs: true`` every finished CFD run is added to that sample store at once, and a batch
     run again from scratch (its run folder lost) reads the runs of the same cases from it instead of
     running the solver again; the rows are the same."""
     import aero_opt.cfd.environment
@@ -101,7 +102,7 @@ def test_verify_store_keeps_each_run_and_a_rerun_reuses_them(tmp_path, gcnn_chec
     monkeypatch.setattr(aero_opt.cfd.environment, "openfoam_available", lambda: True)
     store = tmp_path / "kept.sqlite"
     raw = _study(tmp_path, gcnn_checkpoint, initial=["naca:0012", "naca:2412"], constraints=[],
-                 verify={"solver": "openfoam", "workers": 2, "store": str(store)})  # fmt: skip
+                 verify={"solver": "openfoam", "workers": 2, "store": str(store), "add_runs": True})  # fmt: skip
     raw["optimizer"]["max_iter"] = 5
     cfg = parse_study(raw, "test")
     calls, ready = [], []
@@ -158,4 +159,31 @@ def test_verify_store_must_be_a_sqlite_path(tmp_path, gcnn_checkpoint):
 
     raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "store": "runs/kept.db"})
     with pytest.raises(ConfigError, match=r"verify\.store.*\.sqlite"):
+        parse_study(raw, "test")
+
+
+def test_verify_store_is_read_only_unless_the_study_says_add_runs(tmp_path, gcnn_checkpoint, monkeypatch):
+    """A shipped study never writes into a tracked store by default: the runs go to the run folder only."""
+    import aero_opt.cfd.environment
+    from aero_opt.study import runner
+    from surrogates.openfoam.surrogate import OpenFOAMEvaluator
+
+    monkeypatch.setattr(aero_opt.cfd.environment, "openfoam_available", lambda: True)
+    store = tmp_path / "tracked.sqlite"
+    raw = _study(tmp_path, gcnn_checkpoint, initial=["naca:0012"], constraints=[],
+                 verify={"solver": "openfoam", "workers": 1, "store": str(store)})  # fmt: skip
+    raw["optimizer"]["max_iter"] = 3
+    cfg = parse_study(raw, "test")
+
+    def fake_run(self, mesh, conditions):
+        n = len(mesh.surface)
+        return CFDResult(status=CFDStatus.CONVERGED, case="euler", conditions={"mach": 0.85, "alpha": 0.0}, cd=0.02,
+                         cl=0.0, iterations=10, wall_time=1.0, reason="Cd settled", cp=np.zeros(n), p_surface=np.ones(n))  # fmt: skip
+
+    monkeypatch.setattr(OpenFOAMEvaluator, "predict_mesh", fake_run)
+    out = runner.run_study(cfg, progress=False)
+    assert not store.exists()
+    assert json.loads((out / "summary.json").read_text())["cd_cfd_optimized"] == 0.02
+    raw["verify"] = {"solver": "openfoam", "add_runs": True}
+    with pytest.raises(ConfigError, match=r"verify\.add_runs: expected set only together with verify\.store"):
         parse_study(raw, "test")
