@@ -23,10 +23,10 @@ def check_points(points: np.ndarray, source: str) -> None:
     bad = ~np.isfinite(points).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise GeometryError(f"{source}: point {i} is not finite ({points[i, 0]!r}, {points[i, 1]!r})")
+        raise GeometryError(f"{source}: point {i} is not finite ({float(points[i, 0])!r}, {float(points[i, 1])!r})")
     extent = np.ptp(points, axis=0)
     if extent[0] <= 1e-12 * max(1.0, float(np.abs(points).max())):
-        raise GeometryError(f"{source}: zero chord (all x values equal {points[0, 0]!r})")
+        raise GeometryError(f"{source}: zero chord (all x values equal {float(points[0, 0])!r})")
 
 
 def _segments_cross(a0: np.ndarray, a1: np.ndarray, b0: np.ndarray, b1: np.ndarray) -> np.ndarray:

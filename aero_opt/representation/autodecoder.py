@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -10,7 +11,7 @@ import numpy as np
 import torch
 
 from aero_opt.checkpoint import load_checkpoint
-from aero_opt.errors import ConfigError, GeometryError
+from aero_opt.errors import AeroOptWarning, ConfigError, GeometryError
 from aero_opt.mesh.model import Mesh
 from aero_opt.mesh.templates import build_template
 from aero_opt.representation.active_model import ActiveModelLayer, ExactEnergySolve
@@ -35,6 +36,10 @@ def resolve_device(device: str = "auto") -> torch.device:
     return torch.device(device)
 
 
+NEAREST_POINTS = 512  # target points used to pick the nearest training code
+NEAREST_BUDGET = 2e7  # surface vertices x target points per chunk when ranking training codes (~160 MB a tensor)
+
+
 @dataclass
 class EncodeSettings:
     """Inference of Eq. 3: Adam on z.
@@ -52,6 +57,7 @@ class EncodeSettings:
     am_iterations: int = 240
     post: str = "am"  # "am", "exact" or "none"
     weights: LossWeights = field(default_factory=LossWeights)
+    max_points: int = 4096  # a larger cloud is subsampled (seeded, uniformly) so memory stays bounded
 
 
 class _Graph:
@@ -150,8 +156,11 @@ class AutoDecoder(MeshRepresentation):
             return self.codes.mean(0).clone()
         if settings.init == "nearest":
             surfaces = self.code_surfaces()
+            if targets.shape[1] > NEAREST_POINTS:  # ranking the codes needs no more points than this
+                targets = targets[:, torch.linspace(0, targets.shape[1] - 1, NEAREST_POINTS).long()]
+            chunk = max(1, int(NEAREST_BUDGET // (surfaces.shape[1] * targets.shape[1])))  # bounded memory
             with torch.no_grad():
-                loss = torch.cat([distance_loss(c, targets.expand(len(c), -1, -1)) for c in torch.split(surfaces, 100)])
+                loss = torch.cat([distance_loss(c, targets.expand(len(c), -1, -1)) for c in torch.split(surfaces, chunk)])
             return self.codes[int(torch.argmin(loss))].clone()
         raise ConfigError(f"unknown encode init '{settings.init}'; choose one of: noise, mean, nearest")
 
@@ -165,6 +174,12 @@ class AutoDecoder(MeshRepresentation):
             raise GeometryError("the point cloud contains NaN or inf")
         if np.ptp(pts[:, 0]) < 0.5 or np.ptp(pts[:, 0]) > 2.0:
             raise GeometryError(f"the points span {np.ptp(pts[:, 0]):.3g} chords in x; expected a unit-chord airfoil")
+        if len(pts) > settings.max_points:
+            # The distance loss holds an (S, P) matrix and its gradient: 10^6 points would need tens of GB.
+            keep = np.sort(np.random.default_rng(settings.seed).choice(len(pts), settings.max_points, replace=False))
+            warnings.warn(f"encode: {len(pts):,} points subsampled to {settings.max_points:,} (uniformly at random, "
+                          f"seed {settings.seed}); EncodeSettings.max_points sets the limit", AeroOptWarning, stacklevel=2)  # fmt: skip
+            pts = pts[keep]
         t0 = time.perf_counter()
         targets = torch.tensor(pts, dtype=torch.float32, device=self.device).unsqueeze(0)  # a copy (pts may be read-only)
         z = self.initial_code(targets, settings).clone().requires_grad_(True)

@@ -43,3 +43,21 @@ def test_encode_clarky_gives_a_checkmesh_ok_mesh(openfoam, tmp_path):
     surf = np.loadtxt(out / "surface.dat", skiprows=1)
     d = np.min(np.linalg.norm(surf[:, None] - dense[None], axis=2), axis=1)
     assert d.max() < 5e-3
+
+
+def test_encode_of_a_million_point_cloud_stays_under_2_gb(tmp_path):
+    """A scan-sized cloud is subsampled (said in one warning line) and encodes in bounded memory."""
+    import subprocess
+    import sys
+
+    t = np.random.default_rng(1).uniform(0.0, 2 * np.pi, 1_000_000)
+    np.savetxt(tmp_path / "scan.xyz", np.c_[0.5 + 0.5 * np.cos(t), 0.06 * np.sin(t)], fmt="%.7f")
+    run = ("import resource, sys; from aero_opt.cli.main import main; rc = main(sys.argv[1:]); "
+           "print('PEAK_KB', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr); sys.exit(rc)")
+    cmd = [sys.executable, "-c", run, "encode", str(tmp_path / "scan.xyz"), "--steps", "20", "--out", str(tmp_path / "enc")]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=900, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    peak_gb = int(proc.stderr.rsplit("PEAK_KB", 1)[1].split()[0]) / 1024**2
+    assert "1,000,000 points subsampled to 4,096" in proc.stderr
+    assert (tmp_path / "enc" / "latent.npy").is_file()
+    assert peak_gb < 2.0, f"peak resident memory {peak_gb:.2f} GB"
