@@ -7,6 +7,11 @@ import os
 import pytest
 
 from aero_opt.cfd.environment import openfoam_available
+from tests.paths import ROOT
+
+# The tests name shipped files (studies/, data/, configs) by their paths in the repository, as a user in
+# its root would: the session runs there whatever folder pytest was started from.
+os.chdir(ROOT)
 
 
 @pytest.fixture(scope="session")
