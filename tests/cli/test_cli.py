@@ -25,7 +25,7 @@ def test_airfoil_from_uiuc_and_point_cloud(tmp_path):
 
 
 @pytest.mark.parametrize(("name", "text", "line"), [
-    ("bad.dat", "NAME\n1 0\n0.5 0.1\n#c\nx y z\n", 5),
+    ("bad.dat", "NAME\n1 0\n0.5 0.1\n#c\nx y z\n0 0\n", 5),  # text inside the coordinate block
     ("bad.xyz", "1 0\n0.5 0.1\n0.2 inf\n", 3),
     ("bad.csv", "x,y\n1,0\n0.5,0.1,7\n", 3),
 ])  # fmt: skip
