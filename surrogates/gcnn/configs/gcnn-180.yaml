@@ -1,4 +1,4 @@
-# The GCNN checkpoint shipped before session 13 (weights/gcnn-180.pt): the shipped config on the first 180
+# The GCNN checkpoint shipped before the curvature network (weights/gcnn-180.pt): the shipped config on the first 180
 # converged samples. The batch-50 study's results were produced with it; studies/batch-50.yaml names it.
 # Reproduce it:
 #   aero-opt train-surrogate surrogates/gcnn/configs/gcnn-180.yaml --out runs/gcnn-180
