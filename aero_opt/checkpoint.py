@@ -21,7 +21,10 @@ from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
 
 
 def _numpy_globals() -> list:
-    from numpy._core import multiarray  # numpy >= 2
+    try:
+        from numpy._core import multiarray  # numpy >= 2
+    except ImportError:  # pragma: no cover - numpy 1.x
+        from numpy.core import multiarray
 
     dtypes = [type(np.dtype(t)) for t in ("float16", "float32", "float64", "int32", "int64", "bool", "uint8")]
     return [np.ndarray, np.dtype, multiarray._reconstruct, multiarray.scalar, *dtypes]

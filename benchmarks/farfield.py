@@ -25,6 +25,7 @@ from aero_opt.cfd.conditions import EulerConditions, SolverControls
 from aero_opt.cfd.runner import run_cfd
 from aero_opt.mesh.templates import build_template
 from aero_opt.mesh.templates.cmesh import CMeshSpec, build_cmesh
+from aero_opt.mesh.templates.grading import geometric
 
 ROOT = Path(__file__).resolve().parents[1]
 CACHE = ROOT / "runs" / "bench-farfield"
@@ -36,15 +37,9 @@ def coarse_spec() -> CMeshSpec:
 
 
 def growth_ratio(length: float, n: int, first: float) -> float:
-    """Constant ratio of a geometric distribution of ``n`` points over ``length`` from ``first``."""
-    lo, hi = 1.0 + 1e-9, 2.0
-    for _ in range(200):
-        r = 0.5 * (lo + hi)
-        if first * (r ** (n - 1) - 1) / (r - 1) < length:
-            lo = r
-        else:
-            hi = r
-    return 0.5 * (lo + hi)
+    """Constant ratio of the template generator's geometric distribution of ``n`` points over ``length``."""
+    pts = geometric(length, n, first)
+    return float((pts[2] - pts[1]) / (pts[1] - pts[0]))
 
 
 def spec_for(radius: float) -> CMeshSpec:

@@ -16,21 +16,18 @@ from pathlib import Path
 
 import numpy as np
 
+from aero_opt.cfd.conditions import SolverControls
+from aero_opt.cfd.runner import cd_settled
+
 ROOT = Path(__file__).resolve().parents[1]
 CACHE = ROOT / "runs" / "bench-farfield"
 MIN_ITER = 12_000
 
 
 def band_rule(window: int, tol: float):
-    """The runner's rule: Cd's range over the last ``window`` iterations below ``tol`` times its mean."""
-
-    def stop(cd: np.ndarray) -> bool:
-        if len(cd) < max(MIN_ITER, window):
-            return False
-        t = cd[-window:]
-        return bool(np.ptp(t) <= tol * abs(np.mean(t)))
-
-    return f"band: range over {window:,} < {100 * tol:g} %", stop
+    """The runner's rule (``cd_settled``): Cd's range over the last ``window`` iterations below ``tol`` times its mean."""
+    controls = SolverControls(max_iter=10**6, min_iter=MIN_ITER, window=window, cd_tol=tol)
+    return f"band: range over {window:,} < {100 * tol:g} %", lambda cd: cd_settled(cd, controls)
 
 
 def drift_rule(window: int, band_tol: float, drift_tol: float):

@@ -20,7 +20,14 @@ def split_sides(surface: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def plot_cp_curves(curves: list[tuple[str, np.ndarray, np.ndarray]], path: str | Path, title: str = "",
                    ax=None) -> Path | None:  # fmt: skip
-    """-Cp against x/c for each ``(label, surface (S, 2), cp (S,))``, both sides of each loop in one style."""
+    """-Cp against x/c for each ``(label, surface (S, 2), cp (S,))``, both sides of each loop in one style.
+
+    A curve without one Cp per vertex (a surrogate that predicts forces only) is left out; with no curve
+    left nothing is drawn and ``None`` is returned.
+    """
+    curves = [(label, s, cp) for label, s, cp in curves if np.asarray(cp).size == len(s) > 0]
+    if not curves:
+        return None
     import matplotlib
 
     matplotlib.use("Agg")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -11,16 +12,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     cfg = load_study(args.study)
     if args.max_iter:
-        from dataclasses import replace
-
         cfg = replace(cfg, optimizer={**cfg.optimizer, "max_iter": args.max_iter})
     if args.out:
-        from dataclasses import replace
-
         cfg = replace(cfg, out=args.out)
     if args.no_verify and cfg.verify != "none":
-        from dataclasses import replace
-
         print(f"{cfg.source}: verify: {cfg.verify} skipped (--no-verify): the surrogate's numbers only")
         cfg = replace(cfg, verify="none")
     out = run_study(cfg, force=args.force)

@@ -6,7 +6,7 @@ import time
 
 import torch
 
-from aero_opt.optimize.problem import DesignProblem, as_numpy
+from aero_opt.optimize.problem import DesignProblem, as_numpy, rank_key
 from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
 from aero_opt.optimize.settings import OptimizerSettings, check_native_support
 
@@ -42,9 +42,7 @@ def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: 
         history.append(rec)
         if it % settings.snapshot_every == 0 or it == settings.max_iter:
             snapshots[it] = as_numpy(ev.surface)
-        violation = max((float(v.detach().max()) for v in ev.values.values()), default=0.0)
-        feasible = violation <= settings.feasibility_tol
-        key = (not feasible, float(ev.objective.detach()) if feasible else violation)  # else: the least violating
+        key = rank_key(ev, settings.feasibility_tol)
         if best is None or key < best[0]:
             best = (key, z.detach().clone(), it)
         if it == settings.max_iter:

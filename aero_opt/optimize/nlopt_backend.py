@@ -1,8 +1,8 @@
 """nlopt's gradient methods on the latent code, with autograd gradients.
 
 ``LD_MMA``, ``LD_CCSAQ`` and ``LD_SLSQP`` take native-mode constraints as inequality constraints
-c(z) <= 0, each vector constraint aggregated into one by the KS function; ``LD_LBFGS`` has none and
-refuses native-mode constraints (use penalties there).
+c(z) <= 0: one row per value for a constraint of up to ``MAX_NATIVE_ROWS`` values, else one row, the KS
+aggregate of all; ``LD_LBFGS`` has none and refuses native-mode constraints (use penalties there).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import nlopt
 import numpy as np
 import torch
 
-from aero_opt.optimize.problem import DesignProblem, as_numpy
+from aero_opt.optimize.problem import DesignProblem, as_numpy, rank_key
 from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
 from aero_opt.optimize.settings import OptimizerSettings, check_native_support
 
@@ -62,8 +62,7 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
             cons_vals, cons_grads = [], []
             for t in native:
                 vals = ev.values[t.constraint.name].reshape(-1)
-                v = aggregate(vals, settings.ks_rho) if vals.numel() > MAX_NATIVE_ROWS else vals.to(torch.float64)
-                v = v.reshape(-1)
+                v = (aggregate(vals, settings.ks_rho) if vals.numel() > MAX_NATIVE_ROWS else vals.to(torch.float64)).reshape(-1)
                 jac = torch.stack([torch.autograd.grad(v[k], z, retain_graph=True)[0] for k in range(len(v))])
                 cons_vals.append(v.detach().double().numpy())
                 cons_grads.append(jac.double().numpy())
@@ -85,9 +84,7 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
         history.append(problem.record(it, ev))
         if it % settings.snapshot_every == 0:
             snapshots[it] = as_numpy(ev.surface)
-        violation = max((float(v.detach().max()) for v in ev.values.values()), default=0.0)
-        feasible = violation <= settings.feasibility_tol
-        k = (not feasible, float(ev.objective.detach()) if feasible else violation)  # else: the least violating
+        k = rank_key(ev, settings.feasibility_tol)
         if best[0] is None or k < best[0][0]:
             best[0] = (k, x.copy(), it)
         if callback is not None and callback(it, x, history):

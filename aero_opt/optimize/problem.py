@@ -114,5 +114,12 @@ class DesignProblem:
         return out
 
 
+def rank_key(ev: Evaluation, feasibility_tol: float) -> tuple[bool, float]:
+    """Sort key of an evaluation for "best so far": feasible ones first by objective, then the least violating."""
+    violation = max((float(v.detach().max()) for v in ev.values.values()), default=0.0)
+    feasible = violation <= feasibility_tol
+    return (not feasible, float(ev.objective.detach()) if feasible else violation)
+
+
 def as_numpy(t: torch.Tensor) -> np.ndarray:
     return t.detach().cpu().double().numpy()

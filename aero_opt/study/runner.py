@@ -306,19 +306,17 @@ def _finish(ctx: StudyContext, folder: Path, stage: dict, runs: tuple | None) ->
     row.setdefault("surrogate", cfg.surrogate)
     s0, s1 = stage["s0"], stage["s1"]
     curves = [(f"initial, {cfg.surrogate}", s0, stage["cp0"]), (f"optimised, {cfg.surrogate}", s1, stage["cp1"])]
-    curves = [c for c in curves if len(np.asarray(c[2]).reshape(-1)) == len(c[1])]  # a surrogate may give no Cp
     if runs is not None:
         r0, r1 = runs
         row["cfd"] = {"initial": r0.summary(), "optimized": r1.summary()}
         row["cd_cfd_initial"] = r0.cd if r0.ok else None
         row["cd_cfd_optimized"] = r1.cd if r1.ok else None
         row["cl_cfd_initial"], row["cl_cfd_optimized"] = (r0.cl if r0.ok else None), (r1.cl if r1.ok else None)
-        if r0.ok and len(r0.cp) == len(s0):
+        if r0.ok:
             curves.append(("initial, OpenFOAM", s0, np.asarray(r0.cp)))
-        if r1.ok and len(r1.cp) == len(s1):
+        if r1.ok:
             curves.append(("optimised, OpenFOAM", s1, np.asarray(r1.cp)))
-    if curves:
-        plot_cp_curves(curves, folder / "cp.png", title=f"{cfg.name}: {row['spec']}")
+    plot_cp_curves(curves, folder / "cp.png", title=f"{cfg.name}: {row['spec']}")
     atomic_write_text(folder / "summary.md", _airfoil_markdown(cfg, row, stage["constraint_table"]))
     atomic_write_text(folder / "summary.json", json.dumps(row, indent=2) + "\n")
     for name in ("optimized.json", "optimized.npz"):

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from aero_opt.cfd.result import CFDResult, CFDStatus
-from aero_opt.io_utils import atomic_write_text
 from aero_opt.errors import ConfigError
+from aero_opt.io_utils import atomic_write_text
 from aero_opt.study.schema import parse_study
 from tests.study.test_studies import _study
 from tests.surrogates.helpers import tiny_gcnn
