@@ -30,6 +30,9 @@ from surrogates.gcnn.model import NETWORKS
 from surrogates.gcnn.symmetry import mirror_index, mirror_surface, symmetrized
 
 CHECKPOINT_FORMAT = "aero-opt-pressure-surrogate"
+SPLITS = ("family", "key")
+LEGACY_DEFAULTS = {"split": "key"}
+"""What a checkpoint written before a setting existed was trained with, where that differs from today's default."""
 
 
 @dataclass(frozen=True)
@@ -41,8 +44,12 @@ class SurrogateTrainConfig(YamlConfig):
         max_samples: Use only the first N converged samples in the order they finished (0 = all), so that a
             shipped checkpoint can be reproduced after the dataset has grown.
         network: ``gcnn`` (paper) or ``mlp`` (the plain baseline).
-        holdout: Fraction of samples held out for the accuracy report (fixed by a hash of each key,
-            so a sample stays on its side as the dataset grows).
+        holdout: Fraction of samples held out for the accuracy report (fixed by a hash, so a sample stays on
+            its side as the dataset grows).
+        split: What the holdout and validation hashes are taken of: ``family`` (the key up to its ``@``,
+            so a design-of-experiments or optimised variant ``naca:0012@doe3`` lands on the side of its
+            parent ``naca:0012``: the holdout holds shapes unlike any training shape) or ``key`` (each
+            sample on its own; near-duplicates of training shapes land in the holdout).
         lr_final: When positive, the learning rate decays from ``lr`` to ``lr_final`` on a cosine over the
             epochs (0 keeps it constant, the paper's setting).
         mirror: At alpha 0, also train on every sample mirrored about the chord line (the mirrored airfoil
@@ -75,6 +82,7 @@ class SurrogateTrainConfig(YamlConfig):
     w_cd: float = 1000.0
     w_cl: float = 10.0
     holdout: float = 0.2
+    split: str = "family"
     mirror: bool = True
     weight_decay: float = 0.0
     validation: float = 0.0
@@ -88,6 +96,8 @@ class SurrogateTrainConfig(YamlConfig):
         cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "max_samples"))
         if cfg.network not in NETWORKS:
             raise ConfigError(f"{source}: unknown network '{cfg.network}'; choose one of: {', '.join(sorted(NETWORKS))}")
+        if cfg.split not in SPLITS:
+            raise ConfigError(f"{source}: unknown split '{cfg.split}'; choose one of: {', '.join(SPLITS)}")
         for key in ("holdout", "validation"):
             if not 0.0 <= getattr(cfg, key) < 1.0:
                 raise ConfigError(f"{source}: expected {key} in [0, 1) (got {getattr(cfg, key)})")
@@ -104,7 +114,7 @@ class SurrogateTrainConfig(YamlConfig):
 
 def with_defaults(config: dict) -> dict:
     """A checkpoint's stored config with the defaults of keys added since it was written."""
-    return {**dataclasses.asdict(SurrogateTrainConfig()), **config}
+    return {**dataclasses.asdict(SurrogateTrainConfig()), **LEGACY_DEFAULTS, **config}
 
 
 def config_differences(stored: dict, cfg: SurrogateTrainConfig, ignore: tuple[str, ...] = ()) -> list[str]:
@@ -116,17 +126,26 @@ def config_differences(stored: dict, cfg: SurrogateTrainConfig, ignore: tuple[st
             for k in sorted(set(have) | set(want)) if k not in ignore and have.get(k) != want.get(k)]
 
 
-def is_holdout(key: str, fraction: float, salt: str = "") -> bool:
-    """Deterministic split by the key's hash (``salt`` gives an independent second split)."""
-    h = int(hashlib.sha1((salt + key).encode()).hexdigest()[:8], 16) / 0xFFFFFFFF
+def family(key: str) -> str:
+    """The shape family of a sample key: the parent before any ``@variant`` (``naca:0012@doe3`` ->
+    ``naca:0012``)."""
+    return key.split("@", 1)[0]
+
+
+def is_holdout(key: str, fraction: float, salt: str = "", split: str = "key") -> bool:
+    """Deterministic split by the hash of the key (``split="key"``) or of its :func:`family`
+    (``split="family"``); ``salt`` gives an independent second split."""
+    name = family(key) if split == "family" else key
+    h = int(hashlib.sha1((salt + name).encode()).hexdigest()[:8], 16) / 0xFFFFFFFF
     return h < fraction
 
 
-def split_samples(samples: list[Sample], fraction: float, salt: str = "") -> tuple[list[Sample], list[Sample]]:
+def split_samples(samples: list[Sample], fraction: float, salt: str = "",
+                  split: str = "key") -> tuple[list[Sample], list[Sample]]:
     """``(kept, held out)`` by :func:`is_holdout`."""
     out = ([], [])
     for s in samples:
-        out[is_holdout(s.key, fraction, salt)].append(s)
+        out[is_holdout(s.key, fraction, salt, split)].append(s)
     return out
 
 
@@ -215,8 +234,8 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
 
     out = Path(out)
     samples = load_training_samples(cfg.data, cfg.max_samples)
-    train, test = split_samples(samples, cfg.holdout)
-    train, val = split_samples(train, cfg.validation, salt="validation:")
+    train, test = split_samples(samples, cfg.holdout, split=cfg.split)
+    train, val = split_samples(train, cfg.validation, salt="validation:", split=cfg.split)
     if not train:
         raise ConfigError(f"{cfg.data}: the holdout of {cfg.holdout} leaves no training samples")
     out.mkdir(parents=True, exist_ok=True)

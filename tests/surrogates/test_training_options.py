@@ -154,3 +154,33 @@ def test_resume_with_another_config_names_the_setting(tmp_path):
     train_surrogate(_cfg(db, epochs=6), tmp_path / "run", progress=False)
     with pytest.raises(ConfigError, match=r"latest\.pt.*hidden: 8 in the checkpoint, 16 in the config"):
         train_surrogate(_cfg(db, epochs=8, hidden=16), tmp_path / "run", progress=False)
+
+
+def _keyed(keys):
+    from surrogates.dataset.store import Sample
+
+    return [Sample(key=k, spec=k, source="test", status="converged", conditions={}, template="coarse") for k in keys]
+
+
+def test_family_split_keeps_variants_with_their_parent():
+    from surrogates.gcnn.training import family, split_samples
+
+    keys = [f"naca:{i:04d}" for i in range(40)] + [f"naca:{i:04d}@doe{j}" for i in range(40) for j in range(3)]
+    kept, held = split_samples(_keyed(keys), 0.25, split="family")
+    held_fams = {family(s.key) for s in held}
+    assert family("naca:0012@doe3") == "naca:0012" and family("uiuc:e168@batch-50-initial-f4") == "uiuc:e168"
+    assert held_fams and not held_fams & {family(s.key) for s in kept}
+    assert len(held) == 4 * len(held_fams)  # each held-out family with its three variants
+    # the key split scatters variants: some family is on both sides
+    kept_k, held_k = split_samples(_keyed(keys), 0.25, split="key")
+    assert {family(s.key) for s in held_k} & {family(s.key) for s in kept_k}
+
+
+def test_unknown_split_is_a_config_error_and_old_checkpoints_read_as_key_split():
+    from surrogates.gcnn.training import config_differences
+
+    with pytest.raises(ConfigError, match="unknown split 'shape'; choose one of: family, key"):
+        SurrogateTrainConfig.from_dict({"split": "shape"}, "c.yaml")
+    old = {k: v for k, v in dataclasses.asdict(SurrogateTrainConfig(split="key")).items() if k != "split"}
+    assert config_differences(old, SurrogateTrainConfig(split="key")) == []
+    assert config_differences(old, SurrogateTrainConfig()) == ["split: 'key' in the checkpoint, 'family' in the config"]

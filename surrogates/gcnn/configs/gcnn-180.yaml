@@ -16,6 +16,7 @@ lr_final: 0.00002   # cosine decay to 2e-5 (the paper keeps 5e-4): measured on 2
 w_cd: 1000.0
 w_cl: 10.0
 holdout: 0.2
+split: key          # each sample hashed on its own (the split this checkpoint was trained with)
 mirror: true        # at alpha 0 every sample also counts mirrored about the chord line
 seed: 0
 device: auto
