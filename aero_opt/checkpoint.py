@@ -2,7 +2,8 @@
 
 Every checkpoint (weights, training state, optimiser resume state, stored optimisation results) is read
 with ``torch.load(..., weights_only=True)``: tensors, plain containers and numbers, numpy arrays, and the
-few project classes listed in :data:`SAFE_GLOBALS`. A file that asks the unpickler for anything else (a
+few classes that modules allow-list with :func:`allow_globals` (the optimisation result types do, as they are
+imported). A file that asks the unpickler for anything else (a
 crafted ``--checkpoint`` carrying a callable, say) is refused with a :class:`CheckpointError` before any of
 its code can run.
 """
@@ -17,7 +18,6 @@ import numpy as np
 import torch
 
 from aero_opt.errors import CheckpointError
-from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
 
 
 def _numpy_globals() -> list:
@@ -30,7 +30,12 @@ def _numpy_globals() -> list:
     return [np.ndarray, np.dtype, multiarray._reconstruct, multiarray.scalar, *dtypes]
 
 
-SAFE_GLOBALS: list = [*_numpy_globals(), OptimizationResult, OptimizationStatus]
+SAFE_GLOBALS: list = _numpy_globals()
+
+
+def allow_globals(*objs) -> None:
+    """Let :func:`load_checkpoint` rebuild these classes (plain-data dataclasses and enums a module saves)."""
+    SAFE_GLOBALS.extend(o for o in objs if o not in SAFE_GLOBALS)
 
 
 def load_checkpoint(path: str | Path, map_location: str | torch.device | None = "cpu"):

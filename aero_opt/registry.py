@@ -96,6 +96,9 @@ class Registry(Generic[T]):
         """The entry for ``name``; an unknown name lists the valid choices."""
         self._load()
         if name not in self._entries:
+            if not self._entries and self.entry_point_group:
+                raise ConfigError(f"unknown {self.kind} '{name}': no {self.kind} is registered in the entry-point group "
+                                  f"'{self.entry_point_group}'; install the project ('pip install -e .') to declare its own")
             raise ConfigError(f"unknown {self.kind} '{name}'; choose one of: {', '.join(sorted(self._entries))}")
         return self._entries[name]
 

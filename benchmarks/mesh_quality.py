@@ -27,11 +27,11 @@ from scipy.interpolate import RBFInterpolator
 from tqdm.auto import tqdm
 
 from aero_opt.airfoils import UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_split, resample
-from aero_opt.cfd.environment import openfoam_available
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.io_utils import atomic_write_text
 from aero_opt.mesh.checkmesh import run_checkmesh
 from aero_opt.mesh.quality import mesh_quality
+from aero_opt.openfoam_env import openfoam_available
 from aero_opt.representation import AutoDecoder, EncodeSettings
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -22,9 +22,9 @@ from aero_opt.airfoils.spec import load_airfoil
 from aero_opt.optimize import ConstraintTerm, DesignProblem, OptimizerSettings, minimize
 from aero_opt.representation import AutoDecoder, EncodeSettings
 from aero_opt.representation.autodecoder import DEFAULT_MODEL
+from aero_opt.samples.store import SampleStore
 from constraints import build_constraint
 from surrogates import FlowConditions, build_surrogate
-from surrogates.dataset.store import SampleStore
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -20,7 +20,7 @@ from tqdm.auto import tqdm
 
 from aero_opt.airfoils import UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_split, resample
 from aero_opt.airfoils.cst import cst_eval, cst_fit
-from aero_opt.airfoils.sampling import OutlineSpline
+from aero_opt.airfoils.spline import OutlineSpline
 from aero_opt.mesh.checkmesh import run_checkmesh
 from aero_opt.representation import AutoDecoder, EncodeSettings
 from aero_opt.representation.losses import chamfer_distance

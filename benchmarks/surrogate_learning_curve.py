@@ -80,8 +80,8 @@ def main() -> int:
     args = ap.parse_args()
 
 
-    from surrogates.dataset.store import SampleStore
-    from surrogates.report import _metrics, evaluate_model
+    from aero_opt.samples.store import SampleStore
+    from surrogates.gcnn.report import _metrics, evaluate_model
 
     reuse = {int(k): Path(v) for k, v in (r.split("=", 1) for r in args.reuse)}
     sizes = sorted(set(args.sizes))

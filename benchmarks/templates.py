@@ -12,10 +12,10 @@ import sys
 import time
 from pathlib import Path
 
-from aero_opt.cfd.environment import openfoam_available
 from aero_opt.mesh.checkmesh import run_checkmesh
 from aero_opt.mesh.quality import mesh_quality
 from aero_opt.mesh.templates import build_template, template_names
+from aero_opt.openfoam_env import openfoam_available
 
 REPEATS = 3
 

@@ -5,8 +5,14 @@ class with ``@register_constraint("my_name")`` and expose the module through the
 ``aero_opt.constraints`` entry-point group (or drop the file into ``constraints/builtin``).
 """
 
-from constraints.base import Constraint, ConstraintContext
-from constraints.registry import build_constraint, constraint_class, constraint_names, register_constraint
+from aero_opt.constraint import (
+           Constraint,
+           ConstraintContext,
+           build_constraint,
+           constraint_class,
+           constraint_names,
+           register_constraint,
+)
 
 __all__ = ["Constraint", "ConstraintContext", "build_constraint", "constraint_class", "constraint_names",
            "register_constraint"]  # fmt: skip

@@ -6,7 +6,7 @@ import os
 
 import pytest
 
-from aero_opt.cfd.environment import openfoam_available
+from aero_opt.openfoam_env import openfoam_available
 from tests.paths import ROOT
 
 # The tests name shipped files (studies/, data/, configs) by their paths in the repository, as a user in

@@ -1,7 +1,7 @@
 """Third-party plug-ins found through entry points, exactly as an installed package's would be.
 
 The test writes a tiny distribution (a package plus its ``.dist-info`` with ``entry_points.txt``) into a
-folder on ``PYTHONPATH`` and runs a study YAML that names its surrogate and its constraint, in a fresh
+folder on ``PYTHONPATH`` and runs a study YAML that names its surrogate, constraint and optimiser, in a fresh
 process started in another working directory: no code of the project changes.
 """
 
@@ -21,8 +21,8 @@ SURROGATE = '''
 """A toy inviscid drag model: Cd grows with the mean square ordinate (differentiable)."""
 import torch
 
-from surrogates.base import Prediction, Surrogate, as_batch
-from surrogates.registry import register_surrogate
+from aero_opt.surrogate.base import Prediction, Surrogate, as_batch
+from aero_opt.surrogate.registry import register_surrogate
 
 
 @register_surrogate("toy_thickness_drag")
@@ -40,8 +40,8 @@ class ToyThicknessDrag(Surrogate):
 
 CONSTRAINT = '''
 """Every surface point at least ``h`` from the chord line where the initial shape was (a toy bound)."""
-from constraints.base import Constraint
-from constraints.registry import register_constraint
+from aero_opt.constraint.base import Constraint
+from aero_opt.constraint.registry import register_constraint
 
 
 @register_constraint("toy_half_thickness")
@@ -52,12 +52,53 @@ class ToyHalfThickness(Constraint):
         return self.p["fraction"] * ctx.initial[:, 1].abs() - ctx.surface[:, 1].abs()
 '''
 
+OPTIMIZER = '''
+"""Normalised steepest descent on the penalised objective, a toy back-end of the Optimizer interface."""
+import time
+
+import torch
+
+from aero_opt.optimize import OptimizationResult, OptimizationStatus, Optimizer, Progress, register_optimizer
+from aero_opt.optimize.problem import as_numpy, rank_key
+
+
+@register_optimizer("toy_descent")
+class ToyDescent(Optimizer):
+    def minimize(self, problem, settings, start=None, callback=None, resume=None):
+        t0 = time.perf_counter()
+        z = (resume["z"] if resume and resume.get("optimizer") == self.name else
+             start if start is not None else problem.z0).detach().clone().requires_grad_(True)
+        history, best = [], None
+        for it in range(settings.max_iter):
+            ev = problem.evaluate(z)
+            history.append(problem.record(it, ev))
+            key = rank_key(ev, settings.feasibility_tol)
+            if best is None or key < best[0]:
+                best = (key, z.detach().clone())
+            (g,) = torch.autograd.grad(ev.total, z)
+            with torch.no_grad():
+                z -= settings.lr * g / (g.norm() + 1e-12)
+            state = lambda z=z: {"optimizer": self.name, "z": z.detach().clone()}
+            if callback is not None and callback(Progress(it + 1, history, state)):
+                break
+        with torch.no_grad():
+            ev = problem.evaluate(best[1])
+        return OptimizationResult(status=OptimizationStatus.MAX_ITER, algorithm=self.name, iterations=len(history),
+                                  z=as_numpy(best[1]), objective=float(ev.objective),
+                                  cd=float(ev.prediction.cd.reshape(-1)[0]), cl=float(ev.prediction.cl.reshape(-1)[0]),
+                                  constraints=problem.constraint_report(ev, settings.feasibility_tol),
+                                  message="toy descent", seconds=time.perf_counter() - t0, history=history)
+'''
+
 ENTRY_POINTS = """
 [aero_opt.surrogates]
 toy_thickness_drag = toyaero.surrogate
 
 [aero_opt.constraints]
 toy_half_thickness = toyaero.constraint
+
+[aero_opt.optimizers]
+toy_descent = toyaero.optimizer
 """
 
 
@@ -67,13 +108,14 @@ def _install(site):
     (pkg / "__init__.py").write_text("")
     (pkg / "surrogate.py").write_text(textwrap.dedent(SURROGATE))
     (pkg / "constraint.py").write_text(textwrap.dedent(CONSTRAINT))
+    (pkg / "optimizer.py").write_text(textwrap.dedent(OPTIMIZER))
     info = site / "toyaero-0.1.dist-info"
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: toyaero\nVersion: 0.1\n")
     (info / "entry_points.txt").write_text(ENTRY_POINTS)
 
 
-def test_third_party_surrogate_and_constraint_run_from_a_study_yaml(tmp_path):
+def test_third_party_surrogate_constraint_and_optimizer_run_from_a_study_yaml(tmp_path):
     site, work = tmp_path / "site", tmp_path / "elsewhere"
     _install(site)
     work.mkdir()
@@ -83,7 +125,7 @@ def test_third_party_surrogate_and_constraint_run_from_a_study_yaml(tmp_path):
         "surrogate": {"name": "toy_thickness_drag", "options": {"scale": 3.0}},
         "conditions": {"mach": 0.85, "alpha": 0.0}, "objective": "cd",
         "constraints": [{"name": "toy_half_thickness", "weight": 1e6, "params": {"fraction": 0.9}}],
-        "optimizer": {"algorithm": "adam", "max_iter": 20, "lr": 0.005}, "verify": "none", "out": "out",
+        "optimizer": {"algorithm": "toy_descent", "max_iter": 20, "lr": 0.005}, "verify": "none", "out": "out",
     }  # fmt: skip
     (work / "toy.yaml").write_text(yaml.safe_dump(study))
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), str(ROOT)])}
@@ -91,7 +133,7 @@ def test_third_party_surrogate_and_constraint_run_from_a_study_yaml(tmp_path):
                           capture_output=True, text=True, timeout=600)  # fmt: skip
     assert proc.returncode == 0, proc.stderr[-2000:]
     summary = json.loads((work / "out" / "summary.json").read_text())
-    assert summary["surrogate"] == "toy_thickness_drag"
+    assert summary["surrogate"] == "toy_thickness_drag" and summary["algorithm"] == "toy_descent"
     c = summary["constraints"]["toy_half_thickness"]
     assert c["holds"] and summary["cd_optimized"] < summary["cd_initial"]
 
@@ -100,6 +142,8 @@ def test_an_unknown_plugin_name_lists_the_installed_ones(tmp_path):
     site = tmp_path / "site"
     _install(site)
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(site), str(ROOT)])}
-    code = "from surrogates.registry import surrogate_names; print(surrogate_names())"
+    code = ("from aero_opt.surrogate.registry import surrogate_names; from aero_opt.optimize import OptimizerSettings\n"
+            "print(surrogate_names())\nOptimizerSettings(algorithm='nope')")
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
     assert "toy_thickness_drag" in out.stdout, out.stderr
+    assert "unknown optimizer 'nope'; choose one of: LD_CCSAQ, LD_LBFGS, LD_MMA, LD_SLSQP, adam, toy_descent" in out.stderr

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aero_opt.airfoils.spline import OutlineSpline
 from aero_opt.airfoils.validation import check_outline, check_points
 
 # Relative tolerance below which the trailing edge counts as closed.
@@ -83,8 +84,6 @@ class Airfoil:
         midpoint (refined on a cubic spline of the outline), as in the paper
         (Sec. III.D: chord 1, LE at (0,0), TE at (1,0)).
         """
-        from aero_opt.airfoils.sampling import OutlineSpline
-
         spline = OutlineSpline(self)
         te = 0.5 * (self.coords[0] + self.coords[-1])
         le = spline.point(spline.leading_edge_parameter())

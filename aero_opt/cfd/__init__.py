@@ -1,5 +1,5 @@
 """OpenFOAM: locating the installation and running its tools."""
 
-from aero_opt.cfd.environment import openfoam_available, openfoam_env, run_openfoam
+from aero_opt.openfoam_env import openfoam_available, openfoam_env, run_openfoam
 
 __all__ = ["openfoam_available", "openfoam_env", "run_openfoam"]

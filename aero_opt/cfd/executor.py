@@ -17,10 +17,10 @@ from pathlib import Path
 from tqdm.auto import tqdm
 
 from aero_opt.cfd.conditions import SolverControls, make_conditions
-from aero_opt.cfd.environment import die_with_parent
 from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.cfd.store import ResultStore
 from aero_opt.errors import CFDError, ConfigError, MeshError
+from aero_opt.openfoam_env import die_with_parent
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,6 @@ import numpy as np
 
 from aero_opt.cfd.case import write_case
 from aero_opt.cfd.conditions import Conditions, SolverControls
-from aero_opt.cfd.environment import openfoam_available, openfoam_env, run_openfoam, with_parent_death_signal
 from aero_opt.cfd.foam_files import (
     ForceCoefficientTail,
     openfoam_build,
@@ -39,6 +38,7 @@ from aero_opt.errors import CFDError
 from aero_opt.io_utils import atomic_write_text
 from aero_opt.mesh.model import Mesh
 from aero_opt.mesh.polymesh import extrude
+from aero_opt.openfoam_env import openfoam_available, openfoam_env, run_openfoam, with_parent_death_signal
 
 SOLVERS = {"euler": "rhoCentralFoam", "rans": "simpleFoam"}
 KeepCase = Literal["always", "on_failure", "never"]

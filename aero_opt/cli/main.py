@@ -360,7 +360,20 @@ def build_parser() -> argparse.ArgumentParser:
 
     surrogate_cmds.add_parsers(sub)
     study_cmds.add_parsers(sub)
+    add_plugin_commands(sub)
     return p
+
+
+COMMANDS_GROUP = "aero_opt.commands"
+
+
+def add_plugin_commands(sub) -> None:
+    """The commands of installed plug-ins: each entry point of :data:`COMMANDS_GROUP` names a module (or
+    object) with ``add_parsers(sub)``."""
+    import importlib.metadata
+
+    for ep in sorted(importlib.metadata.entry_points(group=COMMANDS_GROUP), key=lambda e: e.name):
+        ep.load().add_parsers(sub)
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:

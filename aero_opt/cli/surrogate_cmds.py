@@ -1,4 +1,7 @@
-"""CLI commands of the surrogate layer: ``cfd-dataset``, ``train-surrogate``, ``predict``, ``surrogate-report``."""
+"""CLI commands of CFD samples and surrogates: ``cfd-dataset``, ``merge-samples``, ``predict``.
+
+A surrogate plug-in adds its own commands (the GCNN's ``train-surrogate`` and ``surrogate-report``) through
+the ``aero_opt.commands`` entry-point group."""
 
 from __future__ import annotations
 
@@ -10,8 +13,8 @@ from aero_opt.errors import ConfigError
 
 
 def _cmd_cfd_dataset(args: argparse.Namespace) -> int:
-    from surrogates.dataset.build import DatasetConfig, build_dataset
-    from surrogates.dataset.store import SampleStore
+    from aero_opt.samples.build import DatasetConfig, build_dataset
+    from aero_opt.samples.store import SampleStore
 
     cfg = DatasetConfig.from_yaml(args.config)
     db = Path(args.db or cfg.db)
@@ -24,8 +27,8 @@ def _cmd_cfd_dataset(args: argparse.Namespace) -> int:
 
 
 def _cmd_merge_samples(args: argparse.Namespace) -> int:
-    from surrogates.dataset.from_study import study_samples
-    from surrogates.dataset.store import SampleStore
+    from aero_opt.samples.from_study import study_samples
+    from aero_opt.samples.store import SampleStore
 
     studies = {}
     for src in args.sources:
@@ -44,28 +47,9 @@ def _cmd_merge_samples(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_train_surrogate(args: argparse.Namespace) -> int:
-    from surrogates.gcnn.ensemble import load_train_config, train, with_changes
-
-    cfg = load_train_config(args.config)
-    changes = {key: getattr(args, key) for key in ("data", "epochs", "device", "network") if getattr(args, key, None)}
-    if changes:
-        cfg = with_changes(cfg, **changes)
-    model = train(cfg, args.out, member=args.member, jobs=args.jobs)
-    if model is None:
-        print(f"member {args.member} done; the ensemble's model.pt is written once every member is "
-              f"(train the others with --member, or run again without it)")  # fmt: skip
-    else:
-        print(f"wrote {model}")
-    return 0
-
-
 def surrogate_options(args: argparse.Namespace) -> dict:
-    if args.surrogate == "gcnn":
-        return {"checkpoint": args.checkpoint} if args.checkpoint else {}
-    if args.checkpoint:
-        raise ConfigError(f"--checkpoint applies to the gcnn surrogate only (got --surrogate {args.surrogate})")
-    return {}
+    """``--checkpoint`` as the surrogate's ``checkpoint`` option (a surrogate without one refuses it by name)."""
+    return {"checkpoint": args.checkpoint} if args.checkpoint else {}
 
 
 def _cmd_predict(args: argparse.Namespace) -> int:
@@ -78,21 +62,23 @@ def _cmd_predict(args: argparse.Namespace) -> int:
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.io_utils import atomic_write_text
     from aero_opt.representation.autodecoder import DEFAULT_MODEL, AutoDecoder, EncodeSettings
-    from surrogates import FlowConditions, build_surrogate
-    from surrogates.plot import plot_cp_curves
+    from aero_opt.samples.openfoam import OpenFOAMEvaluator
+    from aero_opt.surrogate import FlowConditions, build_surrogate
+    from aero_opt.surrogate.plot import plot_cp_curves
 
     torch.set_num_threads(1)  # small graphs: one thread is fastest, and robust next to CFD
     surrogate = build_surrogate(args.surrogate, **surrogate_options(args))
     conditions = FlowConditions(mach=args.mach, alpha=args.alpha, reynolds=args.reynolds)
-    template = args.template or getattr(surrogate, "template", None) or "coarse"
-    if not isinstance(template, str):
-        template = surrogate.template_name
+    if isinstance(surrogate, OpenFOAMEvaluator):
+        template = args.template or surrogate.template_name
+    else:
+        template = args.template or surrogate.surface_template or "coarse"
     model = AutoDecoder.load(Path(args.model) if args.model else DEFAULT_MODEL, template=template, device=args.device)
     pts = random_points(load_airfoil(args.spec), args.points, seed=0)
     enc = model.encode(pts, EncodeSettings(init="nearest"))
     surface = enc.mesh.vertices[enc.mesh.surface]
     t0 = time.perf_counter()
-    if args.surrogate == "openfoam":
+    if isinstance(surrogate, OpenFOAMEvaluator):  # a whole mesh: the decoded one, not a rebuilt volume
         r = surrogate.predict_mesh(enc.mesh, conditions)
         cd, cl, cp = r.cd, r.cl, np.asarray(r.cp)
         status = r.status.value
@@ -115,19 +101,11 @@ def _cmd_predict(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_surrogate_report(args: argparse.Namespace) -> int:
-    from surrogates.report import accuracy_report
-
-    path = accuracy_report([Path(m) for m in args.models], args.data, Path(args.out))
-    print(f"wrote {path}")
-    return 0
-
-
 def add_parsers(sub) -> None:
-    from surrogates import surrogate_names
+    from aero_opt.surrogate import surrogate_names
 
     d = sub.add_parser("cfd-dataset", help="build or grow the surrogate's CFD dataset (restartable, one SQLite row per run)")
-    d.add_argument("config", help="YAML, e.g. surrogates/dataset/configs/default.yaml")
+    d.add_argument("config", help="YAML, e.g. aero_opt/samples/configs/default.yaml")
     d.add_argument("--db", default=None, help="SQLite dataset (default: the config's db)")
     d.add_argument("--workers", type=int, default=None, help="local worker processes (default: the config's)")
     d.add_argument("--scheduler", default=None, help="dask.distributed scheduler address to run on instead")
@@ -143,23 +121,10 @@ def add_parsers(sub) -> None:
     m.add_argument("--source-prefix", default="", help="only samples whose source starts with this (e.g. sbo-)")
     m.set_defaults(func=_cmd_merge_samples)
 
-    t = sub.add_parser("train-surrogate", help="train the GCNN pressure surrogate (or the MLP baseline) on a CFD dataset")
-    t.add_argument("config", help="YAML, e.g. surrogates/gcnn/configs/default.yaml")
-    t.add_argument("--out", required=True, help="output folder (checkpoints, history, model.pt)")
-    t.add_argument("--data", default=None, help="override the config's dataset")
-    t.add_argument("--epochs", type=int, default=None, help="override the config's epochs")
-    t.add_argument("--network", choices=("gcnn", "mlp"), default=None)
-    t.add_argument("--device", choices=("auto", "cpu", "cuda"), default=None)
-    t.add_argument("--member", type=int, default=None,
-                   help="ensemble configs: train only this member (0-based), e.g. one per process side by side")
-    t.add_argument("--jobs", type=int, default=1,
-                   help="ensemble configs: train this many members at once, one process each (default 1)")
-    t.set_defaults(func=_cmd_train_surrogate)
-
     p = sub.add_parser("predict", help="encode an airfoil and predict Cd, Cl and surface Cp with a surrogate")
     p.add_argument("spec", help="naca:XXXX, uiuc:NAME or a .dat file")
     p.add_argument("--surrogate", choices=surrogate_names(), default="gcnn")
-    p.add_argument("--checkpoint", default=None, help="gcnn: a trained model.pt (default: the shipped one)")
+    p.add_argument("--checkpoint", default=None, help="the surrogate's checkpoint option (gcnn: a trained model.pt; default: the shipped one)")
     p.add_argument("--mach", type=float, default=0.85)
     p.add_argument("--alpha", type=float, default=0.0)
     p.add_argument("--reynolds", type=float, default=None, help="neuralfoil/rans: Reynolds number")
@@ -169,9 +134,3 @@ def add_parsers(sub) -> None:
     p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_predict)
-
-    r = sub.add_parser("surrogate-report", help="accuracy of trained surrogates on the held-out CFD samples")
-    r.add_argument("models", nargs="+", help="model.pt files (GCNN and baselines)")
-    r.add_argument("--data", required=True, help="the CFD dataset")
-    r.add_argument("--out", required=True, help="output folder (report .md/.json and Cp plots)")
-    r.set_defaults(func=_cmd_surrogate_report)

@@ -7,10 +7,10 @@ import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from aero_opt.cfd.environment import run_openfoam
 from aero_opt.errors import CFDError
 from aero_opt.mesh.io.openfoam import write_openfoam_case
 from aero_opt.mesh.model import Mesh
+from aero_opt.openfoam_env import run_openfoam
 
 _NUM = r"([-+0-9.eE]+|nan|inf)"
 

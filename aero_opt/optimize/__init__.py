@@ -1,26 +1,21 @@
-"""Gradient optimisers over the latent code: torch Adam and nlopt's gradient methods, one signature, one result."""
+"""Gradient optimisers over the latent code behind one interface: torch Adam, nlopt's methods, plug-ins."""
 
 from __future__ import annotations
 
 import torch
 
+from aero_opt.optimize.backend import Callback, Optimizer, Progress, get_optimizer, optimizer_names, register_optimizer
 from aero_opt.optimize.problem import OBJECTIVES, ConstraintTerm, DesignProblem
 from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
-from aero_opt.optimize.settings import ALGORITHMS, OptimizerSettings
+from aero_opt.optimize.settings import OptimizerSettings
 
 
-def minimize(problem: DesignProblem, settings: OptimizerSettings, z_start: torch.Tensor | None = None,
-             **kwargs) -> OptimizationResult:  # fmt: skip
-    """Run ``settings.algorithm`` on ``problem``; Adam and every nlopt method return the same result type."""
-    if settings.algorithm == "adam":
-        from aero_opt.optimize.adam import minimize_adam
-
-        return minimize_adam(problem, settings, z_start=z_start, **kwargs)
-    from aero_opt.optimize.nlopt_backend import minimize_nlopt
-
-    kwargs.pop("state", None)
-    return minimize_nlopt(problem, settings, z_start=z_start, **kwargs)
+def minimize(problem: DesignProblem, settings: OptimizerSettings, start: torch.Tensor | None = None,
+             callback: Callback | None = None, resume: dict | None = None) -> OptimizationResult:  # fmt: skip
+    """Run the registered optimizer ``settings.algorithm`` on ``problem`` (see :meth:`Optimizer.minimize`)."""
+    return get_optimizer(settings.algorithm).minimize(problem, settings, start, callback, resume)
 
 
-__all__ = ["ALGORITHMS", "OBJECTIVES", "ConstraintTerm", "DesignProblem", "OptimizationResult", "OptimizationStatus",
-           "OptimizerSettings", "minimize"]  # fmt: skip
+__all__ = ["OBJECTIVES", "Callback", "ConstraintTerm", "DesignProblem", "OptimizationResult", "OptimizationStatus",
+           "Optimizer", "OptimizerSettings", "Progress", "get_optimizer", "minimize", "optimizer_names",
+           "register_optimizer"]  # fmt: skip

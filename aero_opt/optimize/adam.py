@@ -6,19 +6,33 @@ import time
 
 import torch
 
+from aero_opt.optimize.backend import Callback, Optimizer, Progress, register_optimizer
 from aero_opt.optimize.problem import DesignProblem, as_numpy, rank_key
 from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
 from aero_opt.optimize.settings import OptimizerSettings, check_native_support
 
 
-def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: torch.Tensor | None = None,
-                  state: dict | None = None, callback=None) -> OptimizationResult:  # fmt: skip
-    """Adam steps on ``total`` (objective + penalties); a native-mode constraint is refused (Adam has none).
+def _is_adam_state(state: dict | None) -> bool:
+    """A resume state this back-end wrote (older files have no ``optimizer`` key, nlopt's had ``nlopt``)."""
+    return bool(state) and state.get("optimizer", "nlopt" if state.get("nlopt") else "adam") == "adam"
 
-    ``state`` (from an earlier ``callback``) resumes: it holds ``z``, ``optim``, ``iteration``, ``history``,
-    ``snapshots`` and ``best``. ``callback(iteration, z, optimizer, history, snapshots, best)`` runs after
-    each step and may return True to stop.
+
+@register_optimizer("adam")
+class Adam(Optimizer):
+    """torch Adam on ``total`` (objective + penalties) at ``settings.lr``; native-mode constraints are refused.
+
+    Resume state: ``z``, ``optim`` (Adam's moments), ``iteration``, ``history``, ``snapshots`` and ``best``,
+    so a resumed run takes the same steps as an unbroken one.
     """
+
+    def minimize(self, problem: DesignProblem, settings: OptimizerSettings, start: torch.Tensor | None = None,
+                 callback: Callback | None = None, resume: dict | None = None) -> OptimizationResult:  # fmt: skip
+        return minimize_adam(problem, settings, start, resume if _is_adam_state(resume) else None, callback)
+
+
+def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: torch.Tensor | None = None,
+                  state: dict | None = None, callback: Callback | None = None) -> OptimizationResult:  # fmt: skip
+    """Adam steps on ``total``; ``state`` (a :class:`Progress` resume state) resumes."""
     check_native_support(settings, problem.terms)
     t0 = time.perf_counter()
     z = (z_start if z_start is not None else problem.z0).detach().clone().float().requires_grad_(True)
@@ -58,7 +72,11 @@ def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: 
             status, message = OptimizationStatus.FAILED, f"non-finite gradient at iteration {it}"
             break
         opt.step()
-        if callback is not None and callback(it + 1, z.detach(), opt, history, snapshots, best):
+        def resume_state(it=it + 1, best=best) -> dict:
+            return {"optimizer": "adam", "z": z.detach().cpu().clone(), "optim": opt.state_dict(), "iteration": it,
+                    "history": history, "snapshots": snapshots, "best": best}  # fmt: skip
+
+        if callback is not None and callback(Progress(it + 1, history, resume_state)):
             status, message = OptimizationStatus.STOPPED, f"stopped at iteration {it + 1}"
             break
     z_best = best[1]

@@ -13,9 +13,15 @@ import nlopt
 import numpy as np
 import torch
 
+from aero_opt.optimize.backend import Callback, Optimizer, Progress, register_optimizer
 from aero_opt.optimize.problem import DesignProblem, as_numpy, rank_key
 from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
 from aero_opt.optimize.settings import OptimizerSettings, check_native_support
+
+METHODS = ("LD_MMA", "LD_CCSAQ", "LD_SLSQP", "LD_LBFGS")
+"""nlopt's gradient methods, each registered under its nlopt name."""
+NATIVE = ("LD_MMA", "LD_CCSAQ", "LD_SLSQP")
+"""Those that take inequality constraints."""
 
 _STATUS = {nlopt.SUCCESS: OptimizationStatus.CONVERGED, nlopt.STOPVAL_REACHED: OptimizationStatus.CONVERGED,
            nlopt.FTOL_REACHED: OptimizationStatus.CONVERGED, nlopt.XTOL_REACHED: OptimizationStatus.CONVERGED,
@@ -36,13 +42,34 @@ def aggregate(values: torch.Tensor, rho: float) -> torch.Tensor:
     return torch.logsumexp(rho * values.to(torch.float64), dim=0) / rho
 
 
+class NloptMethod(Optimizer):
+    """One nlopt method (:attr:`method`). Resume state: the last point, ``z``; a resumed run starts there
+    afresh (nlopt keeps no state between calls), with its iteration count and history from zero."""
+
+    method: str = ""
+
+    def minimize(self, problem: DesignProblem, settings: OptimizerSettings, start: torch.Tensor | None = None,
+                 callback: Callback | None = None, resume: dict | None = None) -> OptimizationResult:  # fmt: skip
+        legacy = bool(resume) and "optimizer" not in resume and resume.get("nlopt")
+        if resume and (resume.get("optimizer") == self.name or legacy):
+            start = torch.as_tensor(resume["z"])
+        return minimize_nlopt(problem, settings, start, callback, method=self.method)
+
+
+for _method in METHODS:
+    register_optimizer(_method)(type(f"Nlopt{_method}", (NloptMethod,),
+                                     {"method": _method, "native_constraints": _method in NATIVE,
+                                      "__doc__": f"nlopt's {_method}."}))  # fmt: skip
+
+
 def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start: torch.Tensor | None = None,
-                   callback=None) -> OptimizationResult:  # fmt: skip
-    """Run ``settings.algorithm``; ``max_iter`` counts objective evaluations."""
+                   callback: Callback | None = None, method: str | None = None) -> OptimizationResult:  # fmt: skip
+    """Run ``method`` (default ``settings.algorithm``); ``max_iter`` counts objective evaluations."""
+    method = method or settings.algorithm
     t0 = time.perf_counter()
     z0 = as_numpy(z_start if z_start is not None else problem.z0)
     d = len(z0)
-    alg = getattr(nlopt, settings.algorithm)
+    alg = getattr(nlopt, method)
     opt = nlopt.opt(alg, d)
     check_native_support(settings, problem.terms)
     native = [t for t in problem.terms if t.mode == "native"]
@@ -87,7 +114,8 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
         k = rank_key(ev, settings.feasibility_tol)
         if best[0] is None or k < best[0][0]:
             best[0] = (k, x.copy(), it)
-        if callback is not None and callback(it, x, history):
+        if callback is not None and callback(Progress(it, history, lambda x=x.copy(): {"optimizer": method,
+                                                                                   "z": torch.tensor(x)})):
             raise nlopt.ForcedStop
         return total / f_scale
 
@@ -120,7 +148,7 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
     z_best = torch.tensor(best[0][1], dtype=torch.float32)
     with torch.no_grad():
         ev = problem.evaluate(z_best)
-    return OptimizationResult(status=status, algorithm=settings.algorithm, iterations=len(history), z=as_numpy(z_best),
+    return OptimizationResult(status=status, algorithm=method, iterations=len(history), z=as_numpy(z_best),
                               objective=float(ev.objective), cd=float(ev.prediction.cd.reshape(-1)[0]),
                               cl=float(ev.prediction.cl.reshape(-1)[0]),
                               constraints=problem.constraint_report(ev, settings.feasibility_tol),

@@ -8,8 +8,8 @@ from typing import Callable
 import numpy as np
 import torch
 
+from aero_opt.constraint.base import Constraint, ConstraintContext
 from aero_opt.errors import ConfigError
-from constraints.base import Constraint, ConstraintContext
 
 OBJECTIVES: dict[str, Callable] = {
     "cd": lambda p: p.cd,  # minimise drag
@@ -49,7 +49,7 @@ class DesignProblem:
 
     Args:
         surface_fn: ``z (d,) -> (S, 2)`` surface, differentiable (e.g. ``AutoDecoder.surface_fast``).
-        surrogate: A differentiable :class:`~surrogates.base.Surrogate`.
+        surrogate: A differentiable :class:`~aero_opt.surrogate.base.Surrogate`.
         conditions: Flow conditions for the surrogate.
         z0: ``(d,)`` initial latent code (the encoded initial airfoil, Eq. 20).
         objective: A key of :data:`OBJECTIVES`.

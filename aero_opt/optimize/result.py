@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from aero_opt.checkpoint import allow_globals
+
 
 class OptimizationStatus(str, enum.Enum):
     CONVERGED = "converged"  # a tolerance was met
@@ -57,3 +59,6 @@ class OptimizationResult:
         return {"status": self.status.value, "algorithm": self.algorithm, "iterations": self.iterations,
                 "objective": self.objective, "cd": self.cd, "cl": self.cl, "constraints": self.constraints,
                 "feasible": self.feasible, "message": self.message, "seconds": self.seconds}  # fmt: skip
+
+
+allow_globals(OptimizationResult, OptimizationStatus)

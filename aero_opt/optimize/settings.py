@@ -6,14 +6,13 @@ from dataclasses import dataclass
 
 from aero_opt.errors import ConfigError, OptimizationError
 
-ALGORITHMS = ("adam", "LD_MMA", "LD_CCSAQ", "LD_SLSQP", "LD_LBFGS")
-NATIVE_CONSTRAINTS = ("LD_MMA", "LD_CCSAQ", "LD_SLSQP")
 
 
 @dataclass(frozen=True)
 class OptimizerSettings:
     """Attributes:
-        algorithm: ``adam`` (torch) or an nlopt gradient method (``LD_MMA``, ``LD_CCSAQ``, ``LD_SLSQP``, ``LD_LBFGS``).
+        algorithm: A registered optimizer (:mod:`aero_opt.optimize.backend`): ``adam`` (torch) or an nlopt gradient
+            method (``LD_MMA``, ``LD_CCSAQ``, ``LD_SLSQP``, ``LD_LBFGS``), or a plug-in's.
         max_iter: Iterations (Adam steps; nlopt objective evaluations). Paper: up to 300.
         lr: Adam learning rate on z.
         ftol_rel: Stop when the objective changes less than this fraction (nlopt; Adam over 20 steps).
@@ -33,8 +32,9 @@ class OptimizerSettings:
     ks_rho: float = 1e5
 
     def __post_init__(self) -> None:
-        if self.algorithm not in ALGORITHMS:
-            raise ConfigError(f"unknown optimizer '{self.algorithm}'; choose one of: {', '.join(ALGORITHMS)}")
+        from aero_opt.optimize.backend import OPTIMIZERS
+
+        OPTIMIZERS.get(self.algorithm)  # an unknown name lists the valid choices
         if not isinstance(self.max_iter, int) or self.max_iter < 1:
             raise ConfigError(f"expected a positive integer for optimizer.max_iter (got {self.max_iter!r})")
         for key in ("lr", "trust_radius"):
@@ -45,15 +45,28 @@ class OptimizerSettings:
             raise ConfigError(f"expected a non-negative number for optimizer.ftol_rel (got {self.ftol_rel!r})")
 
 
+def native_optimizers() -> list[str]:
+    """The registered optimizers that take native inequality constraints."""
+    from aero_opt.optimize.backend import OPTIMIZERS
+
+    return [n for n in OPTIMIZERS.names() if OPTIMIZERS.get(n).native_constraints]
+
+
+def supports_native(algorithm: str) -> bool:
+    from aero_opt.optimize.backend import OPTIMIZERS
+
+    return OPTIMIZERS.get(algorithm).native_constraints
+
+
 def native_mode_error(algorithm: str, where: str = "constraint") -> str:
     """The message for a native-mode constraint given to an optimiser without native constraints."""
     return (f"{where}: mode native needs an optimizer with native inequality constraints "
-            f"({', '.join(NATIVE_CONSTRAINTS)}); optimizer.algorithm is '{algorithm}': use mode: penalty")
+            f"({', '.join(native_optimizers())}); optimizer.algorithm is '{algorithm}': use mode: penalty")
 
 
 def check_native_support(settings: OptimizerSettings, terms) -> None:
     """Refuse native-mode terms for an optimiser that cannot take them (never a silent penalty)."""
-    if settings.algorithm in NATIVE_CONSTRAINTS:
+    if supports_native(settings.algorithm):
         return
     for t in terms:
         if t.mode == "native":

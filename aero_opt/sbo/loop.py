@@ -27,9 +27,11 @@ from aero_opt.io_utils import atomic_write, atomic_write_text
 class SBOConfig:
     """Attributes:
         study: A study YAML whose representation, conditions, objective, constraints and optimiser are used;
-            its ``initial`` is replaced by ``initial`` here and its surrogate by each round's GCNN.
+            its ``initial`` is replaced by ``initial`` here and its surrogate by each round's retrained one.
         dataset: The base CFD dataset (copied into ``out``, never modified).
-        surrogate_config: GCNN training config; ``epochs`` overrides its epochs for every round.
+        surrogate_config: The trainer's config file; ``epochs`` overrides its epochs for every round.
+        trainer: The registered :class:`~aero_opt.surrogate.training.SurrogateTrainer` that retrains the
+            surrogate each round (``gcnn``); its checkpoints load into the surrogate it names.
         rounds: Optimise-simulate-retrain rounds.
         initial: Airfoil specs to optimise from in every round.
         workers / scheduler: CFD executor (local processes, or a dask.distributed scheduler address).
@@ -48,6 +50,7 @@ class SBOConfig:
     surrogate_config: str
     out: str
     initial: tuple[str, ...]
+    trainer: str = "gcnn"
     rounds: int = 2
     epochs: int = 0
     workers: int = 1
@@ -89,7 +92,7 @@ def load_sbo(path: str | Path) -> SBOConfig:
     radius = raw.get("doe_radius", 0.1)
     if not isinstance(radius, (int, float)) or isinstance(radius, bool) or not radius > 0:
         raise ConfigError(f"{w}doe_radius: expected a positive number (got {radius!r})")
-    from aero_opt.sbo.doe import DOE_KINDS, check_bumps
+    from aero_opt.study.doe import DOE_KINDS, check_bumps
 
     doe = raw.get("doe", "latent")
     if doe not in DOE_KINDS:
@@ -100,11 +103,18 @@ def load_sbo(path: str | Path) -> SBOConfig:
     if sched is not None and not isinstance(sched, str):
         raise ConfigError(f"{w}scheduler: expected a scheduler address such as tcp://host:8786 (got {sched!r})")
     from aero_opt.study.schema import load_study
-    from surrogates.gcnn.ensemble import load_train_config
+    from aero_opt.surrogate.training import build_trainer
 
+    trainer = raw.get("trainer", "gcnn")
+    if not isinstance(trainer, str):
+        raise ConfigError(f"{w}trainer: expected the name of a surrogate trainer such as gcnn (got {trainer!r})")
+    try:
+        recipe = build_trainer(trainer)
+    except ConfigError as exc:
+        raise ConfigError(f"{w}trainer: {exc}") from None
+    recipe.check_config(raw["surrogate_config"])
     load_study(raw["study"])
-    load_train_config(raw["surrogate_config"])
-    return SBOConfig(name=str(raw["name"]), study=raw["study"], dataset=raw["dataset"],
+    return SBOConfig(trainer=trainer, name=str(raw["name"]), study=raw["study"], dataset=raw["dataset"],
                      surrogate_config=raw["surrogate_config"], out=str(raw["out"]), initial=tuple(init),
                      rounds=raw.get("rounds", 2), epochs=raw.get("epochs", 0), workers=raw.get("workers", 1),
                      scheduler=sched, controls=dict(controls), doe_samples=raw.get("doe_samples", 0),
@@ -133,7 +143,7 @@ def shape_name(spec: str, stage: str, index: int, z: np.ndarray) -> str:
     holds another run's ``naca:0012@sbo1`` (merged from an earlier loop) does not pass that sample off
     as this round's, while the very same code is still recognised as done after a restart.
     """
-    from surrogates.dataset.store import latent_hash
+    from aero_opt.samples.store import latent_hash
 
     return f"{spec}@{stage}{index}-{latent_hash(z)}"
 
@@ -150,10 +160,10 @@ def _copy_db(src: Path, dst: Path) -> None:
 def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress: bool) -> None:
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.representation.autodecoder import AutoDecoder
-    from aero_opt.sbo.doe import feasible_bump_codes, feasible_perturbations
+    from aero_opt.samples.build import payloads, run_samples
+    from aero_opt.samples.store import SampleStore
+    from aero_opt.study.doe import feasible_bump_codes, feasible_perturbations
     from aero_opt.study.runner import StudyContext, encode_initial, slug
-    from surrogates.dataset.build import payloads, run_samples
-    from surrogates.dataset.store import SampleStore
 
     model = AutoDecoder.load(study.model_path(), template=study.template, device="cpu")
     ctx = StudyContext(study, model, None, study.build_terms(), study.optimizer_settings(), study.flow_conditions())
@@ -179,11 +189,11 @@ def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress:
 
 def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
     """Run (or resume) the loop; returns the per-round table as markdown (also ``OUT/rounds.md``)."""
+    from aero_opt.samples.build import DatasetConfig, payloads, run_samples
+    from aero_opt.samples.store import SampleStore
     from aero_opt.study.runner import prepare, slug
     from aero_opt.study.schema import load_study
-    from surrogates.dataset.build import DatasetConfig, payloads, run_samples
-    from surrogates.dataset.store import SampleStore
-    from surrogates.gcnn.ensemble import load_train_config, train, with_changes
+    from aero_opt.surrogate.training import build_trainer
 
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -203,9 +213,7 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
         import torch
 
         torch.set_num_threads(study.threads)  # small graphs: one thread; more only oversubscribe next to CFD
-    tcfg = load_train_config(cfg.surrogate_config)
-    # every sample of the loop's dataset: a shipped config's max_samples pins the shipped checkpoint, not a round's
-    tcfg = with_changes(tcfg, data=str(db), max_samples=0, **({"epochs": cfg.epochs} if cfg.epochs else {}))
+    trainer = build_trainer(cfg.trainer)
     rows = state.data.get("rows", [])
     dcfg = DatasetConfig(db=str(db), template=study.template, model=study.model if study.model != "default" else "",
                          conditions={kk: v for kk, v in study.conditions.items() if kk in ("mach", "alpha")},
@@ -218,9 +226,12 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
         rdir = out / f"round-{k}"
         model_path = rdir / "surrogate" / "model.pt"
         if not state.done(f"train-{k}"):
-            train(tcfg, rdir / "surrogate", progress=progress, jobs=cfg.workers)  # an ensemble's members side by side
+            # every sample of the loop's dataset (a shipped config's max_samples pins the shipped checkpoint, not a
+            # round's); an ensemble's members side by side
+            trainer.train(cfg.surrogate_config, rdir / "surrogate", data=db, epochs=cfg.epochs, progress=progress,
+                          jobs=cfg.workers, max_samples=0)  # fmt: skip
             state.mark(f"train-{k}")
-        scfg = dataclasses.replace(study, initial=tuple(cfg.initial), surrogate="gcnn",
+        scfg = dataclasses.replace(study, initial=tuple(cfg.initial), surrogate=trainer.surrogate,
                                    surrogate_options={"checkpoint": str(model_path)}, verify="none",
                                    out=str(rdir / "optimised"))  # fmt: skip
         ctx = prepare(scfg)

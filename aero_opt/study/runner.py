@@ -51,7 +51,7 @@ def prepare(cfg: StudyConfig) -> StudyContext:
     from aero_opt.representation.autodecoder import AutoDecoder
 
     if cfg.verify == "openfoam":
-        from aero_opt.cfd.environment import openfoam_available
+        from aero_opt.openfoam_env import openfoam_available
 
         if not openfoam_available():
             raise ConfigError(f"{cfg.source}: verify: openfoam needs OpenFOAM: run 'apt-get install -y openfoam' "
@@ -61,12 +61,11 @@ def prepare(cfg: StudyConfig) -> StudyContext:
     model = AutoDecoder.load(cfg.model_path(), template=cfg.template, device=cfg.device)
     surrogate = cfg.build_surrogate()
     conditions = cfg.flow_conditions()
-    if hasattr(surrogate, "check_conditions"):
-        surrogate.check_conditions(conditions)
+    surrogate.check_conditions(conditions)
     n_surf = len(model.template.surface)
-    if getattr(surrogate, "n_vertices", n_surf) != n_surf and getattr(surrogate, "network", "") == "mlp":
-        raise ConfigError(f"{cfg.source}: the surrogate takes {surrogate.n_vertices} surface vertices but template "
-                          f"'{cfg.template}' has {n_surf}")  # fmt: skip
+    if surrogate.required_vertices is not None and surrogate.required_vertices != n_surf:
+        raise ConfigError(f"{cfg.source}: the surrogate takes {surrogate.required_vertices} surface vertices but "
+                          f"template '{cfg.template}' has {n_surf}")  # fmt: skip
     return StudyContext(cfg, model, surrogate, cfg.build_terms(), cfg.optimizer_settings(), conditions)
 
 
@@ -75,7 +74,7 @@ def slug(spec: str) -> str:
 
 
 def _selig(surface: np.ndarray) -> np.ndarray:
-    from surrogates.neuralfoil.kulfan import to_selig
+    from aero_opt.mesh.loops import to_selig
 
     return to_selig(torch.as_tensor(surface)[None])[0].numpy()
 
@@ -120,7 +119,7 @@ def _verify(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, sp
     (never by default: a shipped study does not write into a tracked file unless its YAML says so).
     """
     from aero_opt.cfd.result import CFDResult
-    from surrogates.openfoam.surrogate import OpenFOAMEvaluator
+    from aero_opt.samples.openfoam import OpenFOAMEvaluator
 
     store = ctx.cfg.verify_store if z is not None else None
     if path.is_file():
@@ -145,8 +144,8 @@ def _stored_run(ctx: StudyContext, z: np.ndarray):
     controls it ran with: a stored run settled by the same Cd rule (or capped) is the same answer within that
     rule's tolerance."""
     from aero_opt.cfd.result import CFDResult, CFDStatus
-    from surrogates.dataset.build import SOLVER_CRASH
-    from surrogates.dataset.store import SampleStore
+    from aero_opt.samples.build import SOLVER_CRASH
+    from aero_opt.samples.store import SampleStore
 
     if not Path(ctx.cfg.verify_store).is_file():
         return None
@@ -164,9 +163,9 @@ def _stored_run(ctx: StudyContext, z: np.ndarray):
 def _store_run(ctx: StudyContext, z: np.ndarray, spec: str, which: str, result) -> None:
     """Add the run to ``verify.store`` unless that case is there already (``SampleStore.add_new``); a run
     of a case stored as a transient failure (solver crash, wall-time limit) takes that sample's place."""
-    from surrogates.dataset.build import SOLVER_CRASH
-    from surrogates.dataset.from_study import run_sample
-    from surrogates.dataset.store import SampleStore
+    from aero_opt.samples.build import SOLVER_CRASH
+    from aero_opt.samples.from_study import run_sample
+    from aero_opt.samples.store import SampleStore
 
     sample = run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, ctx.cfg.conditions, ctx.cfg.template)
     with SampleStore(ctx.cfg.verify_store) as st:
@@ -215,24 +214,16 @@ def _optimised(ctx: StudyContext, spec: str, folder: Path, progress: bool) -> di
                             objective=cfg.objective, terms=ctx.terms, latent_weight=cfg.latent_weight)  # fmt: skip
     state_path = folder / "state.pt"
     state = load_checkpoint(state_path) if state_path.is_file() else None
+    resumed = state["iteration"] if state and state.get("optimizer", "adam") == "adam" and "optim" in state else 0
     bar = tqdm(total=ctx.settings.max_iter, desc=f"{ctx.settings.algorithm} {spec}", unit="it",
                disable=not progress or cfg.starts is not None,  # multi_start shows a bar over the starts
-               initial=state["iteration"] if state and not state.get("nlopt") else 0)  # fmt: skip
+               initial=resumed)  # fmt: skip
 
-    def adam_callback(it, z, opt, history, snapshots, best):
+    def callback(p) -> bool:
         bar.update(1)
-        bar.set_postfix(cd=f"{history[-1]['cd']:.5f}")
-        if it % STATE_EVERY == 0:
-            st = {"z": z.cpu().clone(), "optim": opt.state_dict(), "iteration": it, "history": history,
-                  "snapshots": snapshots, "best": best}  # fmt: skip
-            atomic_write(state_path, lambda tmp: torch.save(st, tmp))
-        return False
-
-    def nlopt_callback(it, x, history):
-        bar.update(1)
-        bar.set_postfix(cd=f"{history[-1]['cd']:.5f}")
-        if it % STATE_EVERY == 0:
-            st = {"z": torch.tensor(np.array(x)), "iteration": 0, "history": [], "nlopt": True}
+        bar.set_postfix(cd=f"{p.history[-1]['cd']:.5f}")
+        if p.iteration % STATE_EVERY == 0:
+            st = p.resume_state()
             atomic_write(state_path, lambda tmp: torch.save(st, tmp))
         return False
 
@@ -240,12 +231,8 @@ def _optimised(ctx: StudyContext, spec: str, folder: Path, progress: bool) -> di
     try:
         if cfg.starts is not None:
             result, winner, start_rows = multi_start(ctx, problem, spec, z0, folder, progress)
-        elif ctx.settings.algorithm == "adam":
-            result = minimize(problem, ctx.settings, state=None if (state or {}).get("nlopt") else state,
-                              callback=adam_callback)  # fmt: skip
         else:
-            z_start = torch.as_tensor(state["z"]) if state else None
-            result = minimize(problem, ctx.settings, z_start=z_start, callback=nlopt_callback)
+            result = minimize(problem, ctx.settings, callback=callback, resume=state)
     finally:
         bar.close()
     z_opt = torch.as_tensor(result.z, dtype=torch.float32)
@@ -277,7 +264,7 @@ def _optimised(ctx: StudyContext, spec: str, folder: Path, progress: bool) -> di
         row["start"], row["starts"] = winner, start_rows
         plot_starts(start_rows, winner, folder / "starts.png",
                     title=f"{cfg.name}: {spec}\noptimised {cfg.objective} per start (red: best feasible; hatched: infeasible)")  # fmt: skip
-    row["surrogate_checkpoint"] = _checkpoint_id(ctx.surrogate)
+    row["surrogate_checkpoint"] = ctx.surrogate.checkpoint_id()
     row["warnings"] = []
     if result.cd <= 0:
         row["warnings"].append(f"the surrogate predicts Cd = {result.cd:.5f} <= 0 at the optimum: it extrapolates beyond its "
@@ -300,7 +287,7 @@ def _submit_verify(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Path, sp
 def _finish(ctx: StudyContext, folder: Path, stage: dict, runs: tuple | None) -> dict:
     """Add the CFD runs ``(initial, optimised)`` (or none) to the stage record; write ``cp.png``,
     ``summary.md`` and, last, ``summary.json``. Returns the row."""
-    from surrogates.plot import plot_cp_curves
+    from aero_opt.surrogate.plot import plot_cp_curves
 
     cfg, row = ctx.cfg, dict(stage["row"])
     row.setdefault("surrogate", cfg.surrogate)
@@ -403,7 +390,7 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
         if path.is_file():
             r = load_checkpoint(path)
         else:
-            r = minimize(problem, ctx.settings, z_start=torch.as_tensor(z, dtype=torch.float32).to(ctx.model.device))
+            r = minimize(problem, ctx.settings, start=torch.as_tensor(z, dtype=torch.float32).to(ctx.model.device))
             atomic_write(path, lambda tmp, r=r: torch.save(r, tmp))
         results.append((name, r))
     rows = [{"start": n, "objective": r.objective, "cd": r.cd, "cl": r.cl, "feasible": r.feasible,
@@ -415,18 +402,6 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
     else:
         i = min(range(len(rows)), key=lambda i: rows[i]["max_violation"])
     return results[i][1], rows[i]["start"], rows
-
-
-def _checkpoint_id(surrogate) -> str | None:
-    """``NAME sha1 HASH12`` of a trained surrogate's checkpoint, plus ``symmetrized`` when the gcnn averages
-    each surface with its mirror (a batch resumed after a retrain or a change of mode shows it), else None."""
-    import hashlib
-
-    path = getattr(surrogate, "path", None)
-    if path is None or not Path(path).is_file():
-        return None
-    mode = ", symmetrized" if getattr(surrogate, "symmetrize", False) else ""
-    return f"{Path(path).name} sha1 {hashlib.sha1(Path(path).read_bytes()).hexdigest()[:12]}{mode}"
 
 
 def _pct(a, b) -> str:
@@ -517,7 +492,7 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
         raise ConfigError(f"{final} already exists; remove it or pass --force to overwrite it")
     ctx = prepare(cfg)
     if cfg.verify_store and cfg.verify_add_runs:
-        from surrogates.dataset.store import SampleStore
+        from aero_opt.samples.store import SampleStore
 
         # Created (or checked) here, before any worker: a worker that found the file already made by another
         # one, but not yet its table, would fail to read it.

@@ -60,7 +60,7 @@ class StudyConfig:
         return OptimizerSettings(**self.optimizer)
 
     def flow_conditions(self):
-        from surrogates import FlowConditions
+        from aero_opt.surrogate import FlowConditions
 
         return FlowConditions(**self.conditions)
 
@@ -70,16 +70,13 @@ class StudyConfig:
         return DEFAULT_MODEL if self.model == DEFAULT else Path(self.model)
 
     def build_surrogate(self):
-        from surrogates import build_surrogate
+        from aero_opt.surrogate import build_surrogate
 
-        opts = dict(self.surrogate_options)
-        if self.surrogate == "gcnn" and opts.get("checkpoint", DEFAULT) == DEFAULT:
-            opts.pop("checkpoint", None)
-        return build_surrogate(self.surrogate, **opts)
+        return build_surrogate(self.surrogate, **self.surrogate_options)
 
     def build_terms(self):
+        from aero_opt.constraint import build_constraint
         from aero_opt.optimize import ConstraintTerm
-        from constraints import build_constraint
 
         return [ConstraintTerm(build_constraint(c.name, **c.params), weight=c.weight, mode=c.mode) for c in self.constraints]
 
@@ -108,10 +105,10 @@ def _is_num(v) -> bool:
 
 def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     """Validate a study mapping (names, types, paths) and build the :class:`StudyConfig`."""
+    from aero_opt.constraint import constraint_class
     from aero_opt.optimize import OBJECTIVES, OptimizerSettings
-    from aero_opt.optimize.settings import NATIVE_CONSTRAINTS, native_mode_error
-    from constraints import constraint_class
-    from surrogates import FlowConditions, surrogate_class
+    from aero_opt.optimize.settings import native_mode_error, supports_native
+    from aero_opt.surrogate import FlowConditions, surrogate_class
 
     w = f"{source}: "
     _expect(isinstance(raw, dict), source, "a mapping of study settings", raw)
@@ -216,7 +213,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
         settings = OptimizerSettings(**opt)
     except ConfigError as exc:
         raise ConfigError(f"{w}{exc}") from None
-    native_ok = settings.algorithm in NATIVE_CONSTRAINTS
+    native_ok = supports_native(settings.algorithm)
     for i, c in enumerate(cons):
         if c.mode == "native" and not native_ok:
             raise ConfigError(native_mode_error(settings.algorithm, f"{w}constraints[{i}].mode"))

@@ -47,7 +47,7 @@ class StartsSpec:
 
 def parse_starts(raw, where: str) -> StartsSpec | None:
     """``raw`` from the study's ``starts`` key (None or a mapping); errors name ``where``."""
-    from aero_opt.sbo.doe import DOE_KINDS, check_bumps
+    from aero_opt.study.doe import DOE_KINDS, check_bumps
 
     if raw is None:
         return None
@@ -72,7 +72,7 @@ def parse_starts(raw, where: str) -> StartsSpec | None:
 def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool = False) -> list[np.ndarray]:
     """The extra starting codes ``(d,)`` for ``spec`` (cached in ``folder/starts.npz``, so a resumed run reuses them)."""
     from aero_opt.airfoils.spec import load_airfoil
-    from aero_opt.sbo.doe import feasible_bump_codes, feasible_perturbations
+    from aero_opt.study.doe import feasible_bump_codes, feasible_perturbations
 
     st: StartsSpec = ctx.cfg.starts
     path = folder / "starts.npz"

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import torch
 
-from constraints.base import Constraint, ConstraintContext
-from constraints.registry import register_constraint
+from aero_opt.constraint.base import Constraint, ConstraintContext
+from aero_opt.constraint.registry import register_constraint
 
 
 @register_constraint("bounding")

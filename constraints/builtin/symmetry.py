@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import torch
 
-from constraints.base import Constraint, ConstraintContext
+from aero_opt.constraint.base import Constraint, ConstraintContext
+from aero_opt.constraint.registry import register_constraint
 from constraints.geometry import stations, upper_lower
-from constraints.registry import register_constraint
 
 
 @register_constraint("symmetry")

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import torch
 
+from aero_opt.constraint.base import Constraint, ConstraintContext
+from aero_opt.constraint.registry import register_constraint
 from aero_opt.errors import ConfigError
-from constraints.base import Constraint, ConstraintContext
 from constraints.geometry import thickness
-from constraints.registry import register_constraint
 
 
 @register_constraint("trailing_edge_thickness")

@@ -8,12 +8,12 @@ import torch
 
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError, SurrogateError
-from surrogates.base import FlowConditions, Prediction, Surrogate, as_batch
+from aero_opt.surrogate.base import FlowConditions, Prediction, Surrogate, as_batch
+from aero_opt.surrogate.registry import register_surrogate
 from surrogates.forces import pressure_force_coefficients
 from surrogates.gcnn.ensemble import describe, network_from_checkpoint
 from surrogates.gcnn.symmetry import symmetrized
 from surrogates.gcnn.training import CHECKPOINT_FORMAT
-from surrogates.registry import register_surrogate
 
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parent / "weights" / "default.pt"
 
@@ -23,7 +23,8 @@ class GCNNSurrogate(Surrogate):
     """Cp at every surface vertex from the GCNN; Cd and Cl by the pressure integral (inviscid).
 
     Args:
-        checkpoint: A ``model.pt`` from ``aero-opt train-surrogate`` (default: the shipped one); an ensemble's
+        checkpoint: A ``model.pt`` from ``aero-opt train-surrogate`` (default or ``"default"``: the shipped
+            one); an ensemble's
             (:mod:`surrogates.gcnn.ensemble`) predicts the mean Cp of its members.
         device: ``auto``, ``cpu`` or ``cuda``.
         symmetrize: At alpha 0, average the network over the surface and its mirror image about the
@@ -39,7 +40,7 @@ class GCNNSurrogate(Surrogate):
     def __init__(self, checkpoint: str | Path | None = None, device: str = "auto", symmetrize: bool = True) -> None:
         from aero_opt.representation.autodecoder import resolve_device
 
-        path = Path(checkpoint) if checkpoint else DEFAULT_CHECKPOINT
+        path = Path(checkpoint) if checkpoint and checkpoint != "default" else DEFAULT_CHECKPOINT
         if not path.is_file():
             hint = " (train it: aero-opt train-surrogate surrogates/gcnn/configs/default.yaml)" if not checkpoint else ""
             raise ConfigError(f"{path}: no such surrogate checkpoint{hint}")
@@ -57,8 +58,10 @@ class GCNNSurrogate(Surrogate):
         for p in self.net.parameters():
             p.requires_grad_(False)
         self.conditions = dict(ck["conditions"])
-        self.template = ck.get("template", "")
+        self.surface_template = ck.get("template", "")
         self.n_vertices = int(ck["n_vertices"])
+        # the MLP baseline reads a fixed-size vector; the graph convolutions take any loop
+        self.required_vertices = self.n_vertices if self.network == "mlp" else None
         self.metadata = {k: ck[k] for k in ("config", "data") if k in ck}
 
     def check_conditions(self, conditions: FlowConditions) -> None:
@@ -66,6 +69,13 @@ class GCNNSurrogate(Surrogate):
             if key in self.conditions and abs(getattr(conditions, key) - float(self.conditions[key])) > 1e-9:
                 raise SurrogateError(f"the {self.network} surrogate {self.path.name} was trained at {key} = "
                                      f"{self.conditions[key]:g} (asked for {getattr(conditions, key):g})")  # fmt: skip
+
+    def checkpoint_id(self) -> str:
+        """``NAME sha1 HASH12``, plus ``symmetrized`` when it averages each surface with its mirror."""
+        import hashlib
+
+        mode = ", symmetrized" if self.symmetrize else ""
+        return f"{self.path.name} sha1 {hashlib.sha1(self.path.read_bytes()).hexdigest()[:12]}{mode}"
 
     def predict(self, surface: torch.Tensor, conditions: FlowConditions) -> Prediction:
         """Shapes: surface ``(S, 2)`` or ``(B, S, 2)`` -> cp ``(B, S)``, cd ``(B,)``, cl ``(B,)``."""

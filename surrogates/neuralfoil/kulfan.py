@@ -16,32 +16,6 @@ import torch
 N_WEIGHTS = 8
 
 
-def to_selig(surface: torch.Tensor) -> torch.Tensor | list[torch.Tensor]:
-    """Closed surface loops ``(B, S, 2)`` -> Selig order: from the upper trailing-edge point over the
-    upper surface to the leading edge and along the lower surface to the lower trailing-edge point.
-
-    A sharp trailing edge (one vertex) is repeated at the end; a blunt one (two vertices joined by a
-    mostly vertical base edge) is not. Returns a list of ``(P, 2)`` tensors (P may differ per loop).
-    """
-    out = []
-    for s in surface:
-        area = 0.5 * (s[:, 0] * torch.roll(s[:, 1], -1) - torch.roll(s[:, 0], -1) * s[:, 1]).sum()
-        if float(area.detach()) < 0:
-            s = torch.flip(s, dims=[0])  # counter-clockwise: upper surface from TE to LE first
-        n, sd = len(s), s.detach()
-        j = int(torch.argmax(sd[:, 0]))
-        nxt, prv = (j + 1) % n, (j - 1) % n
-        d_next, d_prev = (sd[nxt] - sd[j]).abs(), (sd[j] - sd[prv]).abs()
-        if float(d_next[1]) > float(d_next[0]):  # j is the lower TE point, the next one the upper
-            out.append(torch.roll(s, -nxt, dims=0))
-        elif float(d_prev[1]) > float(d_prev[0]):  # j is the upper TE point
-            out.append(torch.roll(s, -j, dims=0))
-        else:
-            r = torch.roll(s, -j, dims=0)
-            out.append(torch.cat([r, r[:1]], dim=0))
-    return out
-
-
 def normalize(coords: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Selig coordinates ``(P, 2)`` -> normalised coordinates, rotation angle (deg) and scale factor."""
     te = 0.5 * (coords[0] + coords[-1])

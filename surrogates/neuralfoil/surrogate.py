@@ -5,10 +5,11 @@ from __future__ import annotations
 import torch
 
 from aero_opt.errors import SurrogateError
-from surrogates.base import FlowConditions, Prediction, Surrogate, as_batch
-from surrogates.neuralfoil.kulfan import kulfan_parameters, normalize, to_selig
+from aero_opt.mesh.loops import to_selig
+from aero_opt.surrogate.base import FlowConditions, Prediction, Surrogate, as_batch
+from aero_opt.surrogate.registry import register_surrogate
+from surrogates.neuralfoil.kulfan import kulfan_parameters, normalize
 from surrogates.neuralfoil.network import MODEL_SIZES, bl_x_points, evaluate
-from surrogates.registry import register_surrogate
 
 
 @register_surrogate("neuralfoil")
@@ -52,7 +53,7 @@ class NeuralFoilSurrogate(Surrogate):
 
     @staticmethod
     def _vertex_cp(s: torch.Tensor, out: dict[str, torch.Tensor]) -> torch.Tensor:
-        from surrogates.plot import split_sides
+        from aero_opt.mesh.loops import split_sides
 
         xs = torch.as_tensor(bl_x_points(), dtype=s.dtype, device=s.device)
         cps = []

@@ -10,9 +10,9 @@ import torch
 from aero_opt.airfoils.naca import naca
 from aero_opt.airfoils.sampling import resample
 from aero_opt.errors import ConfigError
+from aero_opt.surrogate.base import Prediction
 from constraints import Constraint, ConstraintContext, build_constraint, constraint_names, register_constraint
 from constraints.geometry import area, cubic_spline, leading_edge_radius, thickness
-from surrogates.base import Prediction
 
 # parameters for the contract; constraints not listed run with their defaults
 CONTRACT_PARAMS = {"lift": {"min": 0.1}, "trailing_edge_thickness": {"min": 0.0}}

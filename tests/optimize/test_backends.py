@@ -12,15 +12,16 @@ import torch
 
 from aero_opt.errors import ConfigError, OptimizationError
 from aero_opt.optimize import ConstraintTerm, DesignProblem, OptimizerSettings, minimize
-from aero_opt.optimize.settings import ALGORITHMS, NATIVE_CONSTRAINTS
+from aero_opt.optimize.nlopt_backend import METHODS, NATIVE
+from aero_opt.surrogate.base import FlowConditions
 from constraints import build_constraint
 from surrogates import build_surrogate
-from surrogates.base import FlowConditions
 from tests.paths import ROOT
 
 pytestmark = pytest.mark.skipif(not (ROOT / "surrogates/gcnn/weights/default.pt").is_file(), reason="no shipped GCNN")
 
-CASES = [(a, "penalty") for a in ALGORITHMS] + [(a, "native") for a in NATIVE_CONSTRAINTS]
+ALGORITHMS = ("adam", *METHODS)
+CASES = [(a, "penalty") for a in ALGORITHMS] + [(a, "native") for a in NATIVE]
 
 
 @pytest.fixture(scope="module")
@@ -71,7 +72,7 @@ def test_bounding_holds_and_drag_does_not_rise(parts, algorithm, mode):
     assert r.cd <= cd0 + 1e-7
 
 
-@pytest.mark.parametrize("algorithm", [a for a in ALGORITHMS if a not in NATIVE_CONSTRAINTS])
+@pytest.mark.parametrize("algorithm", [a for a in ALGORITHMS if a not in NATIVE])
 def test_native_mode_is_refused_where_the_optimiser_has_no_native_constraints(parts, algorithm):
     problem = _problem(parts, build_constraint("bounding"), "native")
     with pytest.raises(OptimizationError, match=f"mode native needs .* '{algorithm}': use mode: penalty"):
@@ -91,3 +92,40 @@ def test_study_schema_names_the_field_and_resolves_auto():
     assert parse_study(raw).constraints[0].mode == "penalty"
     raw["optimizer"] = {"algorithm": "LD_CCSAQ"}
     assert parse_study(raw).constraints[0].mode == "native"
+
+
+def test_the_registry_holds_every_builtin_and_refuses_unknown_names():
+    from aero_opt.optimize import get_optimizer, optimizer_names
+
+    assert set(ALGORITHMS) <= set(optimizer_names())
+    assert [n for n in ALGORITHMS if get_optimizer(n).native_constraints] == list(NATIVE)
+    with pytest.raises(ConfigError, match="unknown optimizer 'LD_FOO'; choose one of: .*LD_MMA.*adam"):
+        OptimizerSettings(algorithm="LD_FOO")
+
+
+@pytest.mark.parametrize("algorithm", ["adam", "LD_MMA"])
+def test_a_resumed_run_continues_from_its_own_state(parts, algorithm):
+    """Each back-end owns its resume state: stopped by the callback and resumed, Adam takes the same steps
+    as one unbroken run; nlopt starts afresh at its last point. A state of the other back-end is ignored."""
+    problem = _problem(parts, build_constraint("bounding"), "penalty")
+    settings = OptimizerSettings(algorithm=algorithm, max_iter=12, trust_radius=0.05)
+    whole = minimize(problem, settings)
+    saved = {}
+
+    def stop_at_6(p):
+        if p.iteration == 6:
+            saved.update(p.resume_state())
+            return True
+        return False
+
+    first = minimize(problem, settings, callback=stop_at_6)
+    assert first.status.value == "stopped" and saved["optimizer"] == algorithm
+    resumed = minimize(problem, settings, resume=saved)
+    if algorithm == "adam":
+        assert resumed.iterations == whole.iterations
+        assert torch.allclose(torch.as_tensor(resumed.z), torch.as_tensor(whole.z), atol=1e-6)
+    else:
+        assert resumed.history[0]["cd"] == pytest.approx(first.history[6]["cd"], rel=1e-6)
+    other = minimize(problem, settings, resume={"optimizer": "LD_SLSQP" if algorithm == "adam" else "adam",
+                                                "z": torch.zeros_like(problem.z0)})  # fmt: skip
+    assert other.history[0]["cd"] == pytest.approx(whole.history[0]["cd"], rel=1e-6)

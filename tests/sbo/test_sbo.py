@@ -10,9 +10,9 @@ import yaml
 
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError
+from aero_opt.samples.build import DatasetConfig, build_dataset
+from aero_opt.samples.store import SampleStore
 from aero_opt.sbo.loop import load_sbo, run_sbo
-from surrogates.dataset.build import DatasetConfig, build_dataset
-from surrogates.dataset.store import SampleStore
 
 FAST = {"max_iter": 300, "min_iter": 100, "window": 100, "cd_tol": 0.5}
 
@@ -82,4 +82,19 @@ def test_sbo_config_errors(tmp_path):
     (tmp_path / "s.yaml").write_text(yaml.safe_dump({"name": "x", "study": "nope.yaml", "dataset": "d", "surrogate_config": "c",
                                                      "out": "o", "initial": ["naca:0012"]}))  # fmt: skip
     with pytest.raises(ConfigError, match="nope.yaml"):
+        load_sbo(tmp_path / "s.yaml")
+
+
+def test_sbo_trainer_is_a_registered_name(tmp_path):
+    cfg = tmp_path / "gcnn.yaml"
+    cfg.write_text(yaml.safe_dump({"data": "x", "hidden": 8}))
+    base = {"name": "x", "study": "studies/naca0012-bounding.yaml", "dataset": "data/cfd-dataset.sqlite",
+            "surrogate_config": str(cfg), "out": "o", "initial": ["naca:0012"]}  # fmt: skip
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, "trainer": "nope"}))
+    with pytest.raises(ConfigError, match=r"s.yaml: trainer: unknown surrogate trainer 'nope'; choose one of: gcnn"):
+        load_sbo(tmp_path / "s.yaml")
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(base))
+    assert load_sbo(tmp_path / "s.yaml").trainer == "gcnn"
+    cfg.write_text(yaml.safe_dump({"data": "x", "hiden": 8}))
+    with pytest.raises(ConfigError, match="hiden"):
         load_sbo(tmp_path / "s.yaml")

@@ -27,11 +27,11 @@ def gcnn_checkpoint(tmp_path_factory):
 
 
 def test_batch_pipelines_cfd_and_resumes_after_a_crash(tmp_path, gcnn_checkpoint, monkeypatch):
-    import aero_opt.cfd.environment
+    import aero_opt.openfoam_env
     import aero_opt.optimize
     from aero_opt.study import runner
 
-    monkeypatch.setattr(aero_opt.cfd.environment, "openfoam_available", lambda: True)
+    monkeypatch.setattr(aero_opt.openfoam_env, "openfoam_available", lambda: True)
     raw = _study(tmp_path, gcnn_checkpoint, initial=["naca:0012", "naca:2412"], constraints=[],
                  verify={"solver": "openfoam", "workers": 2})  # fmt: skip
     raw["optimizer"]["max_iter"] = 5
@@ -93,13 +93,13 @@ def test_verify_store_keeps_each_run_and_a_rerun_reuses_them(tmp_path, gcnn_chec
     """With ``verify.store`` and ``add_runs: true`` every finished CFD run is added to that sample store at once, and a batch
     run again from scratch (its run folder lost) reads the runs of the same cases from it instead of
     running the solver again; the rows are the same."""
-    import aero_opt.cfd.environment
+    import aero_opt.openfoam_env
     from aero_opt.errors import ConfigError
+    from aero_opt.samples.openfoam import OpenFOAMEvaluator
+    from aero_opt.samples.store import SampleStore
     from aero_opt.study import runner
-    from surrogates.dataset.store import SampleStore
-    from surrogates.openfoam.surrogate import OpenFOAMEvaluator
 
-    monkeypatch.setattr(aero_opt.cfd.environment, "openfoam_available", lambda: True)
+    monkeypatch.setattr(aero_opt.openfoam_env, "openfoam_available", lambda: True)
     store = tmp_path / "kept.sqlite"
     raw = _study(tmp_path, gcnn_checkpoint, initial=["naca:0012", "naca:2412"], constraints=[],
                  verify={"solver": "openfoam", "workers": 2, "store": str(store), "add_runs": True})  # fmt: skip
@@ -164,11 +164,11 @@ def test_verify_store_must_be_a_sqlite_path(tmp_path, gcnn_checkpoint):
 
 def test_verify_store_is_read_only_unless_the_study_says_add_runs(tmp_path, gcnn_checkpoint, monkeypatch):
     """A shipped study never writes into a tracked store by default: the runs go to the run folder only."""
-    import aero_opt.cfd.environment
+    import aero_opt.openfoam_env
+    from aero_opt.samples.openfoam import OpenFOAMEvaluator
     from aero_opt.study import runner
-    from surrogates.openfoam.surrogate import OpenFOAMEvaluator
 
-    monkeypatch.setattr(aero_opt.cfd.environment, "openfoam_available", lambda: True)
+    monkeypatch.setattr(aero_opt.openfoam_env, "openfoam_available", lambda: True)
     store = tmp_path / "tracked.sqlite"
     raw = _study(tmp_path, gcnn_checkpoint, initial=["naca:0012"], constraints=[],
                  verify={"solver": "openfoam", "workers": 1, "store": str(store)})  # fmt: skip

@@ -59,7 +59,7 @@ def _study(tmp_path, ck, **changes) -> dict:
 @pytest.mark.parametrize("change,message", [
     ({"optimiser": {"algorithm": "adam"}}, "unknown key(s) ['optimiser']"),
     ({"constraints": [{"name": "aera"}]}, "unknown constraint 'aera'; choose one of: area, bounding"),
-    ({"optimizer": {"algorithm": "LD_NEWTON"}}, "unknown optimizer 'LD_NEWTON'; choose one of: adam, LD_MMA"),
+    ({"optimizer": {"algorithm": "LD_NEWTON"}}, "unknown optimizer 'LD_NEWTON'; choose one of: LD_CCSAQ, LD_LBFGS, LD_MMA, LD_SLSQP, adam"),
     ({"optimizer": {"max_iter": -3}}, "expected a positive integer for optimizer.max_iter (got -3)"),
     ({"surrogate": {"name": "gcnn", "options": {"checkpoint": "missing.pt"}}}, "missing.pt: no such file"),
     ({"initial": "nothere.dat"}, "nothere.dat"),
@@ -184,7 +184,7 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
 
     # Both runs become CFD samples of a dataset (Algorithm 1's new data), surface in mesh order.
     from aero_opt.mesh.model import load_mesh
-    from surrogates.dataset.store import SampleStore, latent_hash
+    from aero_opt.samples.store import SampleStore, latent_hash
 
     db = tmp_path / "data.sqlite"
     assert main(["merge-samples", str(out), "--db", str(db)]) == 0
@@ -208,8 +208,8 @@ def test_verify_workers_must_be_a_positive_integer(tmp_path, gcnn_checkpoint):
 
 
 def test_only_a_verified_study_gives_samples(tmp_path, gcnn_checkpoint):
+    from aero_opt.samples.from_study import study_samples
     from aero_opt.study.runner import run_study
-    from surrogates.dataset.from_study import study_samples
 
     out = run_study(parse_study(_study(tmp_path, gcnn_checkpoint), "test"), progress=False)
     with pytest.raises(ConfigError, match="not verified with OpenFOAM"):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from aero_opt.errors import ConfigError
-from surrogates.coverage import error_by_distance, nearest_distance
+from surrogates.gcnn.coverage import error_by_distance, nearest_distance
 from tests.surrogates.helpers import ellipse_loop
 
 

@@ -15,8 +15,8 @@ import pytest
 import yaml
 
 from aero_opt.errors import ConfigError
-from surrogates.dataset.build import DatasetConfig, build_dataset
-from surrogates.dataset.store import Sample, SampleStore, latent_hash
+from aero_opt.samples.build import DatasetConfig, build_dataset
+from aero_opt.samples.store import Sample, SampleStore, latent_hash
 
 FAST = {"max_iter": 300, "min_iter": 100, "window": 100, "cd_tol": 0.5}  # a pipeline check, not converged physics
 
@@ -49,7 +49,7 @@ def test_config_errors(raw, message):
 
 
 def test_shipped_config_selects_interleaved_sources():
-    cfg = DatasetConfig.from_yaml("surrogates/dataset/configs/default.yaml")
+    cfg = DatasetConfig.from_yaml("aero_opt/samples/configs/default.yaml")
     items = cfg.airfoils()
     assert len(items) == cfg.naca_train + cfg.uiuc
     assert {s for s, _ in items[:10]} == {"naca-train", "uiuc"}
@@ -153,7 +153,7 @@ def test_find_case_matches_latent_template_and_conditions_only(tmp_path):
 
 
 def test_retry_failed_reruns_only_solver_crashes_and_wall_time_limits(tmp_path):
-    from surrogates.dataset.build import pending
+    from aero_opt.samples.build import pending
 
     reasons = {"crash": "rhoCentralFoam failed (exit code 1); started from naca:0012",
                "mesh": "mesh fails checkMesh (3 failed checks: E1=9 E2=52 E3=0 E4=8)", "cap": None,

@@ -11,7 +11,7 @@ import yaml
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.cli.main import main
 from aero_opt.errors import ConfigError
-from surrogates.base import FlowConditions
+from aero_opt.surrogate.base import FlowConditions
 from surrogates.gcnn.ensemble import EnsembleTrainConfig, MemberMean, assemble, load_train_config, train, with_changes
 from surrogates.gcnn.surrogate import GCNNSurrogate
 from surrogates.gcnn.training import SurrogateTrainConfig, train_surrogate

@@ -34,7 +34,7 @@ def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset
         # max_samples 0 when the store held that many converged samples saw the same first N).
         assert have["max_samples"] in (0, cfg.max_samples)
     assert saw_first_n(ck, members[0].data, members[0].max_samples)
-    assert sur.template == "coarse" and sur.conditions == {"alpha": 0.0, "mach": 0.85}
+    assert sur.surface_template == "coarse" and sur.conditions == {"alpha": 0.0, "mach": 0.85}
     from aero_opt.mesh.templates import build_template
 
     t = build_template("coarse")

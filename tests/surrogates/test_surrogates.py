@@ -7,8 +7,8 @@ import pytest
 import torch
 
 from aero_opt.errors import AeroOptError, ConfigError, SurrogateError
+from aero_opt.surrogate.base import Prediction
 from surrogates import FlowConditions, Surrogate, build_surrogate, register_surrogate, surrogate_names
-from surrogates.base import Prediction
 from tests.surrogates.helpers import ellipse_loop, tiny_gcnn
 
 

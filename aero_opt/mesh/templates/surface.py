@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from aero_opt.airfoils import naca, resample
-from aero_opt.airfoils.sampling import OutlineSpline
+from aero_opt.airfoils.spline import OutlineSpline
 from aero_opt.mesh.templates.grading import graded
 
 

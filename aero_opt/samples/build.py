@@ -22,7 +22,7 @@ from tqdm.auto import tqdm
 from aero_opt.config_utils import YamlConfig, dataclass_from_mapping
 from aero_opt.errors import AeroOptError, CFDError, ConfigError
 from aero_opt.io_utils import atomic_write
-from surrogates.dataset.store import Sample, SampleStore
+from aero_opt.samples.store import Sample, SampleStore
 
 
 @dataclass(frozen=True)

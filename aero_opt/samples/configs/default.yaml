@@ -3,7 +3,7 @@
 # the `coarse` template (9,680 cells, 160 surface vertices; the decoder trained on `default` decodes
 # on it without retraining, Eq. 19), and simulated with rhoCentralFoam from the template's converged
 # solution. Build or grow it (restartable; finished samples are skipped):
-#   aero-opt cfd-dataset surrogates/dataset/configs/default.yaml
+#   aero-opt cfd-dataset aero_opt/samples/configs/default.yaml
 db: data/cfd-dataset.sqlite
 naca_train: 200     # the first 200 of the auto-decoder's 1,000 NACA training profiles
 uiuc: 300           # a seeded draw of UIUC airfoils, the 50 UIUC test airfoils left out

@@ -9,8 +9,8 @@ import yaml
 
 from aero_opt.airfoils.spec import load_airfoil
 from aero_opt.errors import ConfigError
-from aero_opt.sbo.doe import bump_designs, feasible_bump_codes, hicks_henne, thickened
 from aero_opt.sbo.loop import load_sbo
+from aero_opt.study.doe import bump_designs, feasible_bump_codes, hicks_henne, thickened
 
 
 def test_hicks_henne_bump_peaks_at_its_centre_and_vanishes_at_the_edges():
@@ -48,9 +48,9 @@ def test_bump_designs_are_seeded_and_bounded():
 
 @pytest.mark.slow
 def test_feasible_bump_codes_satisfy_the_bounding_constraint():
+    from aero_opt.constraint.base import ConstraintContext
     from aero_opt.representation.autodecoder import DEFAULT_MODEL, AutoDecoder
     from aero_opt.study.schema import load_study
-    from constraints.base import ConstraintContext
 
     study = load_study("studies/naca0012-bounding.yaml")
     model = AutoDecoder.load(DEFAULT_MODEL, template=study.template, device="cpu")

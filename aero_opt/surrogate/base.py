@@ -76,10 +76,22 @@ class Surrogate(ABC):
     Attributes:
         name: The registry (YAML) name.
         differentiable: Whether gradients of the outputs reach the vertex positions.
+        surface_template: The mesh template whose surfaces it was trained on, the default template to
+            decode on for it (``""``: none in particular).
+        required_vertices: The number of surface vertices it takes (``None``: any).
     """
 
     name: str = ""
     differentiable: bool = True
+    surface_template: str = ""
+    required_vertices: int | None = None
+
+    def check_conditions(self, conditions: FlowConditions) -> None:
+        """Raise :class:`SurrogateError` when it cannot predict at ``conditions`` (default: it can at any)."""
+
+    def checkpoint_id(self) -> str | None:
+        """What identifies its trained state in reports (e.g. a file name and hash); ``None`` when it has none."""
+        return None
 
     @abstractmethod
     def predict(self, surface: torch.Tensor, conditions: FlowConditions) -> Prediction:

@@ -1,4 +1,9 @@
-"""Surrogates registered by the names study YAML files use (``gcnn``, ``neuralfoil``, ``openfoam``)."""
+"""Surrogates registered by the names study YAML files use (``gcnn``, ``neuralfoil``, ``openfoam``).
+
+Every surrogate, built in or not, is found through the ``aero_opt.surrogates`` entry-point group: each
+entry point names a module whose import registers its surrogates (the project's own ``pyproject.toml``
+declares its built-ins there, as a third party's package would).
+"""
 
 from __future__ import annotations
 
@@ -6,12 +11,10 @@ from collections.abc import Callable
 
 from aero_opt.errors import ConfigError
 from aero_opt.registry import Registry
-from surrogates.base import Surrogate
+from aero_opt.surrogate.base import Surrogate
 
 ENTRY_POINT_GROUP = "aero_opt.surrogates"
-SURROGATES: Registry[Callable[..., Surrogate]] = Registry(
-    "surrogate", ("surrogates.gcnn.surrogate", "surrogates.neuralfoil.surrogate", "surrogates.openfoam.surrogate"),
-    ENTRY_POINT_GROUP)  # fmt: skip
+SURROGATES: Registry[Callable[..., Surrogate]] = Registry("surrogate", entry_point_group=ENTRY_POINT_GROUP)
 
 
 def register_surrogate(name: str):

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from aero_opt.errors import ConfigError
-from surrogates.dataset.build import sample_key
-from surrogates.dataset.store import Sample, latent_hash
+from aero_opt.samples.build import sample_key
+from aero_opt.samples.store import Sample, latent_hash
 
 WHICH = ("initial", "optimized")
 

@@ -18,7 +18,7 @@ import torch
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write, atomic_write_text
-from surrogates.dataset.store import SampleStore
+from aero_opt.samples.store import SampleStore
 from surrogates.forces import edge_drag_contributions, pressure_force_coefficients
 
 
@@ -32,7 +32,7 @@ def _metrics(pred_cd, pred_cl, pred_cp, cd, cl, cp) -> dict:
 
 
 def evaluate_model(model_path: Path, samples: list) -> dict:
-    from surrogates.base import FlowConditions
+    from aero_opt.surrogate.base import FlowConditions
     from surrogates.gcnn.surrogate import GCNNSurrogate
 
     sur = GCNNSurrogate(model_path, device="cpu")
@@ -119,7 +119,7 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
 
 def _coverage(train: list, samples: list, first: dict, cd: np.ndarray) -> dict:
     """The first model's Cd error by the held-out shape's distance to its nearest training shape."""
-    from surrogates.coverage import error_by_distance, nearest_distance
+    from surrogates.gcnn.coverage import error_by_distance, nearest_distance
 
     if not train:
         return {"bins": [], "lines": []}
@@ -172,7 +172,7 @@ def _plots(results: list[dict], samples: list, cd: np.ndarray, out: Path) -> Non
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from surrogates.plot import plot_cp_curves
+    from aero_opt.surrogate.plot import plot_cp_curves
 
     fig, ax = plt.subplots(figsize=(5.5, 5.5), dpi=110)
     lo, hi = cd.min() * 0.9, cd.max() * 1.1

@@ -18,7 +18,7 @@ class ConstraintContext:
     Attributes:
         surface: ``(S, 2)`` optimised surface vertices (differentiable in the latent code).
         initial: ``(S, 2)`` the initial (encoded) surface, vertex for vertex.
-        prediction: The surrogate's :class:`~surrogates.base.Prediction` for ``surface`` (batch of one), if any.
+        prediction: The surrogate's :class:`~aero_opt.surrogate.base.Prediction` for ``surface`` (batch of one), if any.
     """
 
     surface: torch.Tensor

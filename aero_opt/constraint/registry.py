@@ -1,24 +1,17 @@
 """Constraints registered by the names study YAML files use (``@register_constraint("area")``).
 
-Third-party packages add constraints through the ``aero_opt.constraints`` entry-point group:
-each entry point names a module (or object) whose import registers its constraints.
+Every constraint, built in or not, is found through the ``aero_opt.constraints`` entry-point group: each
+entry point names a module (or object) whose import registers its constraints (the project's own
+``pyproject.toml`` declares its built-ins there, as a third party's package would).
 """
 
 from __future__ import annotations
 
-import pkgutil
-
+from aero_opt.constraint.base import Constraint
 from aero_opt.errors import ConfigError
 from aero_opt.registry import Registry
-from constraints.base import Constraint
 
 ENTRY_POINT_GROUP = "aero_opt.constraints"
-
-
-def _builtin_modules() -> list[str]:
-    import constraints.builtin as builtin
-
-    return [f"constraints.builtin.{m.name}" for m in pkgutil.iter_modules(builtin.__path__)]
 
 
 def _check(name: str, cls) -> None:
@@ -26,7 +19,7 @@ def _check(name: str, cls) -> None:
         raise ConfigError(f"@register_constraint('{name}') must decorate a Constraint subclass")
 
 
-CONSTRAINTS: Registry[type[Constraint]] = Registry("constraint", _builtin_modules, ENTRY_POINT_GROUP, _check)
+CONSTRAINTS: Registry[type[Constraint]] = Registry("constraint", entry_point_group=ENTRY_POINT_GROUP, check=_check)
 
 
 def register_constraint(name: str):

@@ -22,7 +22,7 @@ import numpy as np
 import torch
 
 from aero_opt.airfoils.airfoil import Airfoil
-from constraints.base import ConstraintContext
+from aero_opt.constraint.base import ConstraintContext
 
 DOE_KINDS = ("latent", "bumps")
 

@@ -7,15 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from aero_opt.io_utils import atomic_write
-
-
-def split_sides(surface: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Vertex indices of the two sides of a closed loop ``(S, 2)``, split at the trailing and leading edges."""
-    n = len(surface)
-    te, le = int(np.argmax(surface[:, 0])), int(np.argmin(surface[:, 0]))
-    a = np.arange(te, te + ((le - te) % n) + 1) % n
-    b = np.arange(le, le + ((te - le) % n) + 1) % n
-    return (a, b) if surface[a, 1].mean() >= surface[b, 1].mean() else (b, a)
+from aero_opt.mesh.loops import split_sides
 
 
 def plot_cp_curves(curves: list[tuple[str, np.ndarray, np.ndarray]], path: str | Path, title: str = "",
