@@ -9,7 +9,7 @@ differentiable in the vertex positions.
 It is the cheap physics a learned transonic surrogate can start from: the GCNN's ``panel`` option feeds
 the incompressible Cp at each vertex as one more input. The panel method knows nothing of shocks; the
 network learns the compressible correction on top of it. On the shipped Mach 0.85 data it did not help
-(35.0 against 25.7 validation counts, ``benchmarks/results/surrogate_tuning.md``), so the option is off by default.
+(35.0 against 25.7 validation counts, ``docs/surrogate-tuning.md``), so the option is off by default.
 """
 
 from __future__ import annotations

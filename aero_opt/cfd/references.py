@@ -1,7 +1,7 @@
 """Independent low-speed reference: NeuralFoil (a network trained on XFoil polars).
 
-Debian's xfoil 6.99 binary stops with SIGFPE after its first viscous point here
-(measured 2026-12-13), so NeuralFoil stands in for it.
+Debian's xfoil 6.99 binary stops with SIGFPE after its first viscous point
+on this machine, so NeuralFoil stands in for it.
 """
 
 from __future__ import annotations

@@ -12,12 +12,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     cfg = load_study(args.study)
     if args.max_iter:
-        cfg = replace(cfg, optimizer={**cfg.optimizer, "max_iter": args.max_iter})
+        cfg = replace(cfg, optimizer=replace(cfg.optimizer, max_iter=args.max_iter))
     if args.out:
         cfg = replace(cfg, out=args.out)
-    if args.no_verify and cfg.verify != "none":
-        print(f"{cfg.source}: verify: {cfg.verify} skipped (--no-verify): the surrogate's numbers only")
-        cfg = replace(cfg, verify="none")
+    if args.no_verify and cfg.verify.enabled:
+        print(f"{cfg.source}: verify: {cfg.verify.solver} skipped (--no-verify): the surrogate's numbers only")
+        cfg = replace(cfg, verify=replace(cfg.verify, solver="none"))
     out = run_study(cfg, force=args.force)
     import json
 

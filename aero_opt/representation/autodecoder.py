@@ -46,7 +46,7 @@ class EncodeSettings:
 
     800 steps as in the paper, but lr 3e-2 (paper 5e-4): with the shipped model the mean of the max
     surface error over 6 UIUC airfoils (100 points) was 16.7e-3 c at 5e-4, 6.5e-3 at 3e-3, 2.6e-3 at 1e-2,
-    1.8e-3 at 3e-2 and 2.3e-3 at 1e-1 (measured 2026-12-13).
+    1.8e-3 at 3e-2 and 2.3e-3 at 1e-1 (the model shipped at the time).
     """
 
     steps: int = 800

@@ -42,8 +42,10 @@ def study_samples(study: str | Path) -> list[Sample]:
     if not marker.is_file():
         raise ConfigError(f"{study}: not a finished study folder (no study.json)")
     cfg = json.loads(marker.read_text())
-    if cfg.get("verify") != "openfoam":
-        raise ConfigError(f"{study}: the study was not verified with OpenFOAM (verify: {cfg.get('verify')!r})")
+    verify = cfg.get("verify")
+    solver = verify.get("solver") if isinstance(verify, dict) else verify  # a plain string in older folders
+    if solver != "openfoam":
+        raise ConfigError(f"{study}: the study was not verified with OpenFOAM (verify: {solver!r})")
     model_path = DEFAULT_MODEL if cfg["model"] == "default" else Path(cfg["model"])
     model = AutoDecoder.load(model_path, template=cfg["template"], device="cpu")
     out = []

@@ -166,7 +166,7 @@ def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress:
     from aero_opt.study.runner import StudyContext, encode_initial, slug
 
     model = AutoDecoder.load(study.model_path(), template=study.template, device="cpu")
-    ctx = StudyContext(study, model, None, study.build_terms(), study.optimizer_settings(), study.flow_conditions())
+    ctx = StudyContext(study, model, None, study.build_terms(), study.optimizer, study.conditions)
     latents: dict[str, np.ndarray] = {}
     for spec in cfg.initial:
         f = Path(cfg.out) / "doe" / f"{slug(spec)}{'' if cfg.doe == 'latent' else '-bumps'}.npz"
@@ -192,7 +192,7 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
     from aero_opt.samples.build import DatasetConfig, payloads, run_samples
     from aero_opt.samples.store import SampleStore
     from aero_opt.study.runner import prepare, slug
-    from aero_opt.study.schema import load_study
+    from aero_opt.study.schema import VerifySpec, load_study
     from aero_opt.surrogate.training import build_trainer
 
     out = Path(cfg.out)
@@ -216,7 +216,7 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
     trainer = build_trainer(cfg.trainer)
     rows = state.data.get("rows", [])
     dcfg = DatasetConfig(db=str(db), template=study.template, model=study.model if study.model != "default" else "",
-                         conditions={kk: v for kk, v in study.conditions.items() if kk in ("mach", "alpha")},
+                         conditions={"mach": study.conditions.mach, "alpha": study.conditions.alpha},
                          controls=dict(cfg.controls), workers=cfg.workers)  # fmt: skip
     warm = db.with_suffix(".warmstart.npz")
     if cfg.doe_samples and not state.done("doe"):
@@ -232,7 +232,7 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
                           jobs=cfg.workers, max_samples=0)  # fmt: skip
             state.mark(f"train-{k}")
         scfg = dataclasses.replace(study, initial=tuple(cfg.initial), surrogate=trainer.surrogate,
-                                   surrogate_options={"checkpoint": str(model_path)}, verify="none",
+                                   surrogate_options={"checkpoint": str(model_path)}, verify=VerifySpec(),
                                    out=str(rdir / "optimised"))  # fmt: skip
         ctx = prepare(scfg)
         latents: dict[str, np.ndarray] = {}

@@ -26,7 +26,7 @@ from tqdm.auto import tqdm
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write, atomic_write_text
-from aero_opt.study.schema import StudyConfig
+from aero_opt.study.schema import StudyConfig, conditions_record
 
 STATE_EVERY = 25
 
@@ -50,7 +50,7 @@ def prepare(cfg: StudyConfig) -> StudyContext:
     """Load everything a study needs (model, surrogate, constraints); any problem is a ConfigError before work starts."""
     from aero_opt.representation.autodecoder import AutoDecoder
 
-    if cfg.verify == "openfoam":
+    if cfg.verify.solver == "openfoam":
         from aero_opt.openfoam_env import openfoam_available
 
         if not openfoam_available():
@@ -60,13 +60,13 @@ def prepare(cfg: StudyConfig) -> StudyContext:
         torch.set_num_threads(cfg.threads)
     model = AutoDecoder.load(cfg.model_path(), template=cfg.template, device=cfg.device)
     surrogate = cfg.build_surrogate()
-    conditions = cfg.flow_conditions()
+    conditions = cfg.conditions
     surrogate.check_conditions(conditions)
     n_surf = len(model.template.surface)
     if surrogate.required_vertices is not None and surrogate.required_vertices != n_surf:
         raise ConfigError(f"{cfg.source}: the surrogate takes {surrogate.required_vertices} surface vertices but "
                           f"template '{cfg.template}' has {n_surf}")  # fmt: skip
-    return StudyContext(cfg, model, surrogate, cfg.build_terms(), cfg.optimizer_settings(), conditions)
+    return StudyContext(cfg, model, surrogate, cfg.build_terms(), cfg.optimizer, conditions)
 
 
 def slug(spec: str) -> str:
@@ -121,7 +121,7 @@ def _verify(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, sp
     from aero_opt.cfd.result import CFDResult
     from aero_opt.samples.openfoam import OpenFOAMEvaluator
 
-    store = ctx.cfg.verify_store if z is not None else None
+    store = ctx.cfg.verify.store if z is not None else None
     if path.is_file():
         result = CFDResult.from_json(path.read_text())
     elif store and (result := _stored_run(ctx, z)) is not None:
@@ -130,10 +130,10 @@ def _verify(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, sp
     else:
         warm = Path("data/cfd-dataset.warmstart.npz")
         evaluator = OpenFOAMEvaluator(template=ctx.cfg.template, case=ctx.cfd_case,
-                                      controls=ctx.cfg.verify_controls, warm_start=str(warm) if warm.is_file() else None)  # fmt: skip
+                                      controls=ctx.cfg.verify.controls, warm_start=str(warm) if warm.is_file() else None)  # fmt: skip
         result = evaluator.predict_mesh(mesh, ctx.conditions)
         atomic_write_text(path, result.to_json() + "\n")
-    if store and ctx.cfg.verify_add_runs:
+    if store and ctx.cfg.verify.add_runs:
         _store_run(ctx, z, spec, path.stem.removeprefix("cfd-"), result)
     return result
 
@@ -147,17 +147,17 @@ def _stored_run(ctx: StudyContext, z: np.ndarray):
     from aero_opt.samples.build import SOLVER_CRASH
     from aero_opt.samples.store import SampleStore
 
-    if not Path(ctx.cfg.verify_store).is_file():
+    if not Path(ctx.cfg.verify.store).is_file():
         return None
-    with SampleStore(ctx.cfg.verify_store, readonly=True) as st:
-        s = st.find_case(z, ctx.cfg.conditions, ctx.cfg.template)
+    with SampleStore(ctx.cfg.verify.store, readonly=True) as st:
+        s = st.find_case(z, conditions_record(ctx.cfg.conditions), ctx.cfg.template)
     if s is None or (s.status == "failed" and SOLVER_CRASH.match(s.reason or "")):
         return None
     return CFDResult(status=CFDStatus(s.status), case=ctx.cfd_case,
-                     conditions=dict(ctx.cfg.conditions), cd=s.cd, cl=s.cl, iterations=s.iterations,
+                     conditions=conditions_record(ctx.cfg.conditions), cd=s.cd, cl=s.cl, iterations=s.iterations,
                      wall_time=s.wall_time, reason=s.reason, openfoam=s.openfoam or "unknown",
-                     case_dir=f"{ctx.cfg.verify_store}:{s.key}", cp=np.asarray(s.cp), p_surface=np.asarray(s.p),
-                     log_tail=f"reused from {ctx.cfg.verify_store} (sample {s.key})")  # fmt: skip
+                     case_dir=f"{ctx.cfg.verify.store}:{s.key}", cp=np.asarray(s.cp), p_surface=np.asarray(s.p),
+                     log_tail=f"reused from {ctx.cfg.verify.store} (sample {s.key})")  # fmt: skip
 
 
 def _store_run(ctx: StudyContext, z: np.ndarray, spec: str, which: str, result) -> None:
@@ -167,9 +167,9 @@ def _store_run(ctx: StudyContext, z: np.ndarray, spec: str, which: str, result) 
     from aero_opt.samples.from_study import run_sample
     from aero_opt.samples.store import SampleStore
 
-    sample = run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, ctx.cfg.conditions, ctx.cfg.template)
-    with SampleStore(ctx.cfg.verify_store) as st:
-        old = st.find_case(z, ctx.cfg.conditions, ctx.cfg.template)
+    sample = run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, conditions_record(ctx.cfg.conditions), ctx.cfg.template)
+    with SampleStore(ctx.cfg.verify.store) as st:
+        old = st.find_case(z, conditions_record(ctx.cfg.conditions), ctx.cfg.template)
         if old is not None and old.status == "failed" and SOLVER_CRASH.match(old.reason or ""):
             st.put(dataclasses.replace(sample, key=old.key))  # the same key: a dataset build sees it done
         else:
@@ -184,9 +184,9 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
         return json.loads(done.read_text())
     stage = _optimised(ctx, spec, folder, progress)
     runs = None
-    if ctx.cfg.verify == "openfoam":
+    if ctx.cfg.verify.solver == "openfoam":
         # The two runs are independent subprocesses: with 2 workers they run side by side.
-        with ThreadPoolExecutor(max(1, min(2, ctx.cfg.verify_workers))) as pool:
+        with ThreadPoolExecutor(max(1, min(2, ctx.cfg.verify.workers))) as pool:
             runs = tuple(f.result() for f in _submit_verify(pool, ctx, folder, spec))
     return _finish(ctx, folder, stage, runs)
 
@@ -349,7 +349,7 @@ def _run_batch_verified(ctx: StudyContext, folders: list[tuple[str, Path]], prog
                 stage, fs = pending.pop(i)
                 rows[i] = _finish(ctx, folders[i][1], stage, tuple(f.result() for f in fs))
 
-    pool = ThreadPoolExecutor(max(1, ctx.cfg.verify_workers))
+    pool = ThreadPoolExecutor(max(1, ctx.cfg.verify.workers))
     try:
         for i in todo:
             spec, folder = folders[i]
@@ -408,15 +408,19 @@ def _pct(a, b) -> str:
     return f"{100 * (b - a) / a:+.1f} %" if (a and b is not None) else "n/a"
 
 
+def _command(cfg: StudyConfig) -> str:
+    return f"Command: `aero-opt run {cfg.source}`."
+
+
 def _airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
-    lines = [f"# {cfg.name}: {row['spec']}", "",
+    lines = [f"# {cfg.name}: {row['spec']}", "", _command(cfg), "",
              f"Optimiser {row['algorithm']}: {row['status']} after {row['iterations']} iterations in {row['seconds']:.2f} s "
              f"({row['message']}). Surrogate `{cfg.surrogate}` ({row.get('surrogate_checkpoint') or 'no checkpoint'}), "
-             f"conditions {cfg.conditions}, objective `{cfg.objective}`.", "",
+             f"conditions {conditions_record(cfg.conditions)}, objective `{cfg.objective}`.", "",
              "| | initial | optimised | change |", "|---|---|---|---|",
              f"| Cd (surrogate) | {row['cd_initial']:.5f} | {row['cd_optimized']:.5f} | {_pct(row['cd_initial'], row['cd_optimized'])} |",
              f"| Cl (surrogate) | {row['cl_initial']:.4f} | {row['cl_optimized']:.4f} | |"]  # fmt: skip
-    if cfg.verify == "openfoam":
+    if cfg.verify.solver == "openfoam":
         c0, c1 = row["cd_cfd_initial"], row["cd_cfd_optimized"]
         f = lambda v: f"{v:.5f}" if v is not None else "failed"  # noqa: E731
         lines.append(f"| Cd (OpenFOAM) | {f(c0)} | {f(c1)} | {_pct(c0, c1)} |")
@@ -440,7 +444,7 @@ def _airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str
 
 
 def _batch_markdown(cfg: StudyConfig, rows: list[dict]) -> str:
-    lines = [f"# {cfg.name}: {len(rows)} airfoils", "",
+    lines = [f"# {cfg.name}: {len(rows)} airfoils", "", _command(cfg), "",
              "| airfoil | Cd init (sur.) | Cd opt (sur.) | change | Cd init (CFD) | Cd opt (CFD) | change | feasible | s |",
              "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
 
@@ -491,15 +495,17 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
     if final.exists() and not force:
         raise ConfigError(f"{final} already exists; remove it or pass --force to overwrite it")
     ctx = prepare(cfg)
-    if cfg.verify_store and cfg.verify_add_runs:
+    if cfg.verify.store and cfg.verify.add_runs:
         from aero_opt.samples.store import SampleStore
 
         # Created (or checked) here, before any worker: a worker that found the file already made by another
         # one, but not yet its table, would fail to read it.
-        with SampleStore(cfg.verify_store):
+        with SampleStore(cfg.verify.store):
             pass
     # resources, not results: how many CFD runs at once, and the store runs are reused from and kept in
-    settings = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("verify_workers", "verify_store", "verify_add_runs")}
+    settings = dataclasses.asdict(cfg)
+    settings["verify"] = {k: settings["verify"][k] for k in ("solver", "controls")}
+    settings["conditions"] = conditions_record(cfg.conditions)
     if settings.get("starts") is None:
         settings.pop("starts", None)  # a single-start study keeps the stamp it had before the key existed
     stamp = json.dumps(settings, sort_keys=True, default=str)
@@ -510,7 +516,7 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
     atomic_write_text(marker, stamp)
     batch = len(cfg.initial) > 1
     folders = [(spec, work / slug(spec) if batch else work) for spec in cfg.initial]
-    if batch and cfg.verify == "openfoam":
+    if batch and cfg.verify.solver == "openfoam":
         rows = _run_batch_verified(ctx, folders, progress)
     else:
         rows = [optimise_airfoil(ctx, spec, folder, progress=progress) for spec, folder in folders]

@@ -13,6 +13,8 @@ from typing import Any
 
 from aero_opt.config_utils import read_yaml_mapping
 from aero_opt.errors import ConfigError
+from aero_opt.optimize.settings import OptimizerSettings
+from aero_opt.surrogate.base import FlowConditions
 
 DEFAULT = "default"  # the shipped checkpoint
 
@@ -26,8 +28,37 @@ class ConstraintSpec:
 
 
 @dataclass(frozen=True)
+class VerifySpec:
+    """``verify:``, the CFD check of the initial and optimised shapes.
+
+    Attributes:
+        solver: ``none`` or ``openfoam``.
+        controls: Solver-control overrides (:class:`~aero_opt.cfd.conditions.SolverControls` fields).
+        workers: CFD runs at once.
+        store: A CFD sample store (``.sqlite``) whose runs of the same case are reused.
+        add_runs: Also add each new run to ``store`` (by default it is only read).
+    """
+
+    solver: str = "none"
+    controls: dict = field(default_factory=dict)
+    workers: int = 2
+    store: str | None = None
+    add_runs: bool = False
+
+    @property
+    def enabled(self) -> bool:
+        return self.solver != "none"
+
+
+def conditions_record(c: FlowConditions) -> dict:
+    """The flow conditions as the CFD sample stores key them: ``{"mach": .., "alpha": ..}`` (+ ``reynolds``)."""
+    return {"mach": c.mach, "alpha": c.alpha, **({"reynolds": c.reynolds} if c.reynolds is not None else {})}
+
+
+@dataclass(frozen=True)
 class StudyConfig:
-    """A validated study. ``initial`` holds one or more airfoil specs (a batch study when more)."""
+    """A validated study, every section parsed into its typed object once. ``initial`` holds one or more
+    airfoil specs (a batch study when more)."""
 
     name: str
     initial: tuple[str, ...]
@@ -37,33 +68,19 @@ class StudyConfig:
     template: str = "coarse"
     surrogate: str = "gcnn"
     surrogate_options: dict = field(default_factory=dict)
-    conditions: dict = field(default_factory=lambda: {"mach": 0.85, "alpha": 0.0})
+    conditions: FlowConditions = FlowConditions()
     objective: str = "cd"
     constraints: tuple[ConstraintSpec, ...] = ()
-    optimizer: dict = field(default_factory=dict)
+    optimizer: OptimizerSettings = OptimizerSettings()
     latent_weight: float = 0.0
     starts: object = None  # aero_opt.study.starts.StartsSpec, or None: one start (the encoded initial airfoil)
-    verify: str = "none"
-    verify_controls: dict = field(default_factory=dict)
-    verify_workers: int = 2
-    verify_store: str | None = None
-    verify_add_runs: bool = False
+    verify: VerifySpec = VerifySpec()
     device: str = "auto"
     threads: int = 1
     seed: int = 0
     source: str = "study"
 
     # ------------------------------------------------------------------ build
-    def optimizer_settings(self):
-        from aero_opt.optimize import OptimizerSettings
-
-        return OptimizerSettings(**self.optimizer)
-
-    def flow_conditions(self):
-        from aero_opt.surrogate import FlowConditions
-
-        return FlowConditions(**self.conditions)
-
     def model_path(self) -> Path:
         from aero_opt.representation.autodecoder import DEFAULT_MODEL
 
@@ -103,21 +120,9 @@ def _is_num(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
-def parse_study(raw: dict, source: str = "study") -> StudyConfig:
-    """Validate a study mapping (names, types, paths) and build the :class:`StudyConfig`."""
-    from aero_opt.constraint import constraint_class
-    from aero_opt.optimize import OBJECTIVES, OptimizerSettings
-    from aero_opt.optimize.settings import native_mode_error, supports_native
-    from aero_opt.surrogate import FlowConditions, surrogate_class
+def _parse_initial(raw: dict, w: str) -> tuple[str, tuple[str, ...], str, int]:
+    from aero_opt.airfoils.spec import load_airfoil
 
-    w = f"{source}: "
-    _expect(isinstance(raw, dict), source, "a mapping of study settings", raw)
-    unknown = sorted(set(raw) - _TOP)
-    if unknown:
-        raise ConfigError(f"{w}unknown key(s) {unknown}; expected some of {sorted(_TOP)}")
-    for key in ("name", "initial", "out"):
-        if key not in raw:
-            raise ConfigError(f"{w}missing required key '{key}'")
     name = raw["name"]
     _expect(isinstance(name, str) and name.strip() != "", f"{w}name", "a non-empty string", name)
     initial = raw["initial"]
@@ -125,8 +130,6 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
         initial = [initial]
     _expect(isinstance(initial, list) and initial and all(isinstance(s, str) for s in initial), f"{w}initial",
             "an airfoil spec or a list of them (naca:0012, uiuc:NAME, a .dat path)", initial)  # fmt: skip
-    from aero_opt.airfoils.spec import load_airfoil
-
     for spec in initial:
         try:
             load_airfoil(spec)
@@ -135,6 +138,11 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     _expect(isinstance(raw["out"], str) and raw["out"], f"{w}out", "an output folder path", raw["out"])
     points = raw.get("points", 200)
     _expect(isinstance(points, int) and not isinstance(points, bool) and points >= 20, f"{w}points", "an integer >= 20", points)
+    return name, tuple(initial), raw["out"], points
+
+
+def _parse_representation(raw: dict, w: str) -> tuple[str, str]:
+    from aero_opt.mesh.templates import template_names
 
     rep = _mapping(raw, "representation", w, {"model", "template"})
     model = rep.get("model", DEFAULT)
@@ -142,9 +150,12 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     if model != DEFAULT and not Path(model).is_file():
         raise ConfigError(f"{w}representation.model: {model}: no such file")
     template = rep.get("template", "coarse")
-    from aero_opt.mesh.templates import template_names
-
     _expect(template in template_names(), f"{w}representation.template", f"one of {template_names()}", template)
+    return model, template
+
+
+def _parse_surrogate(raw: dict, w: str) -> tuple[str, dict]:
+    from aero_opt.surrogate import surrogate_class
 
     sur = raw.get("surrogate", {"name": "gcnn"})
     if isinstance(sur, str):
@@ -166,19 +177,21 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     if not getattr(scls, "differentiable", False):
         raise ConfigError(f"{w}surrogate.name: '{sname}' is not differentiable; optimise with gcnn or neuralfoil "
                           "(use verify: openfoam for the real solver)")  # fmt: skip
+    return sname, dict(sopts)
 
+
+def _parse_conditions(raw: dict, w: str) -> FlowConditions:
     cond = _mapping(raw, "conditions", w, {"mach", "alpha", "reynolds"}) or {"mach": 0.85, "alpha": 0.0}
     for k, v in cond.items():
         _expect(_is_num(v), f"{w}conditions.{k}", "a number", v)
     try:
-        FlowConditions(**cond)
-    except ConfigError as exc:
-        raise ConfigError(f"{w}conditions: {exc}") from None
-    except Exception as exc:  # SurrogateError
+        return FlowConditions(**cond)
+    except Exception as exc:  # noqa: BLE001 - SurrogateError or ConfigError: the study's error
         raise ConfigError(f"{w}conditions: {exc}") from None
 
-    objective = raw.get("objective", "cd")
-    _expect(objective in OBJECTIVES, f"{w}objective", f"one of {sorted(OBJECTIVES)}", objective)
+
+def _parse_constraints(raw: dict, w: str) -> list[ConstraintSpec]:
+    from aero_opt.constraint import constraint_class
 
     cons_raw = raw.get("constraints", []) or []
     _expect(isinstance(cons_raw, list), f"{w}constraints", "a list of {name, weight, mode, params}", cons_raw)
@@ -207,6 +220,12 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     names = [c.name for c in cons]
     if len(set(names)) != len(names):
         raise ConfigError(f"{w}constraints: a constraint is listed twice ({names})")
+    return cons
+
+
+def _parse_optimizer(raw: dict, w: str, cons: list[ConstraintSpec]) -> tuple[OptimizerSettings, tuple[ConstraintSpec, ...]]:
+    """The optimiser settings, and the constraints with ``mode: auto`` resolved for that optimiser."""
+    from aero_opt.optimize.settings import native_mode_error, supports_native
 
     opt = _mapping(raw, "optimizer", w, set(OptimizerSettings.__dataclass_fields__))
     try:
@@ -217,13 +236,12 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     for i, c in enumerate(cons):
         if c.mode == "native" and not native_ok:
             raise ConfigError(native_mode_error(settings.algorithm, f"{w}constraints[{i}].mode"))
-    cons = [replace(c, mode=("native" if native_ok else "penalty")) if c.mode == "auto" else c for c in cons]
+    return settings, tuple(replace(c, mode=("native" if native_ok else "penalty")) if c.mode == "auto" else c for c in cons)
 
-    lw = raw.get("latent_weight", 0.0)
-    _expect(_is_num(lw) and lw >= 0, f"{w}latent_weight", "a non-negative number", lw)
-    from aero_opt.study.starts import parse_starts
 
-    starts = parse_starts(raw.get("starts"), f"{w}starts")
+def _parse_verify(raw: dict, w: str) -> VerifySpec:
+    from aero_opt.cfd.conditions import SolverControls
+
     verify = raw.get("verify", "none")
     if isinstance(verify, dict):
         bad = sorted(set(verify) - {"solver", "controls", "workers", "store", "add_runs"})
@@ -246,11 +264,13 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
             "a positive integer (CFD runs at once: the initial and the optimised shape)", vworkers)  # fmt: skip
     _expect(verify in ("none", "openfoam"), f"{w}verify", "none or openfoam", verify)
     _expect(isinstance(vcontrols, dict), f"{w}verify.controls", "a mapping of solver controls", vcontrols)
-    from aero_opt.cfd.conditions import SolverControls
-
     bad = sorted(set(vcontrols) - set(SolverControls.__dataclass_fields__))
     if bad:
         raise ConfigError(f"{w}verify.controls: unknown key(s) {bad}; expected some of {sorted(SolverControls.__dataclass_fields__)}")
+    return VerifySpec(solver=verify, controls=dict(vcontrols), workers=vworkers, store=vstore, add_runs=vadd)
+
+
+def _parse_run(raw: dict, w: str) -> tuple[str, int, int]:
     device = raw.get("device", "auto")
     _expect(device in ("auto", "cpu", "cuda"), f"{w}device", "auto, cpu or cuda", device)
     threads = raw.get("threads", 1)
@@ -258,11 +278,38 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
             "a non-negative integer (torch threads; 0 keeps torch's default)", threads)  # fmt: skip
     seed = raw.get("seed", 0)
     _expect(isinstance(seed, int) and not isinstance(seed, bool) and seed >= 0, f"{w}seed", "a non-negative integer", seed)
-    return StudyConfig(name=name, initial=tuple(initial), out=raw["out"], points=points, model=model, template=template,
-                       surrogate=sname, surrogate_options=dict(sopts), conditions=dict(cond), objective=objective,
-                       constraints=tuple(cons), optimizer=dict(opt), latent_weight=float(lw), starts=starts, verify=verify,
-                       verify_controls=dict(vcontrols), verify_workers=vworkers, verify_store=vstore, verify_add_runs=vadd, device=device, threads=threads, seed=seed,
-                       source=source)  # fmt: skip
+    return device, threads, seed
+
+
+def parse_study(raw: dict, source: str = "study") -> StudyConfig:
+    """Validate a study mapping (names, types, paths), one section at a time, into a :class:`StudyConfig`."""
+    from aero_opt.optimize import OBJECTIVES
+    from aero_opt.study.starts import parse_starts
+
+    w = f"{source}: "
+    _expect(isinstance(raw, dict), source, "a mapping of study settings", raw)
+    unknown = sorted(set(raw) - _TOP)
+    if unknown:
+        raise ConfigError(f"{w}unknown key(s) {unknown}; expected some of {sorted(_TOP)}")
+    for key in ("name", "initial", "out"):
+        if key not in raw:
+            raise ConfigError(f"{w}missing required key '{key}'")
+    name, initial, out, points = _parse_initial(raw, w)
+    model, template = _parse_representation(raw, w)
+    surrogate, surrogate_options = _parse_surrogate(raw, w)
+    conditions = _parse_conditions(raw, w)
+    objective = raw.get("objective", "cd")
+    _expect(objective in OBJECTIVES, f"{w}objective", f"one of {sorted(OBJECTIVES)}", objective)
+    optimizer, constraints = _parse_optimizer(raw, w, _parse_constraints(raw, w))
+    lw = raw.get("latent_weight", 0.0)
+    _expect(_is_num(lw) and lw >= 0, f"{w}latent_weight", "a non-negative number", lw)
+    starts = parse_starts(raw.get("starts"), f"{w}starts")
+    verify = _parse_verify(raw, w)
+    device, threads, seed = _parse_run(raw, w)
+    return StudyConfig(name=name, initial=initial, out=out, points=points, model=model, template=template,
+                       surrogate=surrogate, surrogate_options=surrogate_options, conditions=conditions,
+                       objective=objective, constraints=constraints, optimizer=optimizer, latent_weight=float(lw),
+                       starts=starts, verify=verify, device=device, threads=threads, seed=seed, source=source)  # fmt: skip
 
 
 def load_study(path: str | Path) -> StudyConfig:

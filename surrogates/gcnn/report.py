@@ -53,16 +53,22 @@ def evaluate_model(model_path: Path, samples: list) -> dict:
             "inference_ms": 1e3 * float(np.median(t))}  # one thread  # fmt: skip
 
 
-def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
-    """Evaluate ``models`` on the held-out samples of the first one; writes ``report.md``/``.json`` and plots."""
+SPLITS = {"holdout": "held-out", "validation": "validation"}
+
+
+def accuracy_report(models: list[Path], data: str | Path, out: Path, split: str = "holdout", preamble: str = "") -> Path:
+    """Evaluate ``models`` on the held-out (test) samples of the first one, or on its ``validation`` samples;
+    writes ``report.md``/``.json`` (``preamble`` lines after the title) and plots."""
 
     if not models:
         raise ConfigError("give at least one trained model.pt")
     for m in models:
         if not m.is_file():
             raise ConfigError(f"{m}: no such model file")
+    if split not in SPLITS:
+        raise ConfigError(f"unknown split '{split}'; choose one of: {', '.join(SPLITS)}")
     ck = load_checkpoint(models[0], map_location="cpu")
-    holdout = set(ck.get("data", {}).get("holdout_keys", []))
+    holdout = set(ck.get("data", {}).get(f"{split}_keys", []))
     train_keys = set(ck.get("data", {}).get("train_keys", []))
     with SampleStore(data, readonly=True) as store:
         converged = store.samples(status="converged")
@@ -70,11 +76,11 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
     for m in models[1:]:
         seen = set(load_checkpoint(m, map_location="cpu").get("data", {}).get("train_keys", []))
         if seen & holdout:
-            raise ConfigError(f"{m}: trained on {len(seen & holdout)} of the held-out samples of {models[0]}; "
+            raise ConfigError(f"{m}: trained on {len(seen & holdout)} of the {SPLITS[split]} samples of {models[0]}; "
                               "models compared here must not have seen them")
     train = [s for s in converged if s.key in train_keys]
     if len(samples) < 2:
-        raise ConfigError(f"{data}: only {len(samples)} of the model's held-out samples are in the dataset")
+        raise ConfigError(f"{data}: only {len(samples)} of the model's {SPLITS[split]} samples are in the dataset")
     cd = np.array([s.cd for s in samples])
     cl = np.array([s.cl for s in samples])
     cp = np.stack([s.cp for s in samples])
@@ -98,8 +104,9 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
              f"the median OpenFOAM run of these samples ({cfd_s:.0f} s)." for r in results]  # fmt: skip
     coverage = _coverage(train, samples, results[0], cd)
     regions = _error_by_region(samples, results[0], cd)
-    text = "\n".join(["# Pressure-surrogate accuracy on held-out CFD samples", "",
-                      f"Dataset `{data}`: {len(samples)} held-out converged Euler samples (Mach/alpha "
+    text = "\n".join([f"# Pressure-surrogate accuracy on {SPLITS[split]} CFD samples", "",
+                      *([preamble, ""] if preamble else []),
+                      f"Dataset `{data}`: {len(samples)} {SPLITS[split]} converged Euler samples (Mach/alpha "
                       f"{samples[0].conditions}), Cd {cd.min():.4f}-{cd.max():.4f}.", "", *rows, "",
                       "The floor row integrates the CFD Cp at the surface vertices with the same trapezoidal rule the "
                       "surrogates use and compares with OpenFOAM's forceCoeffs Cd: no surrogate can beat it.", "",
@@ -110,7 +117,7 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path) -> Path:
                       "Plots: `cd_parity.png`, `cp_best.png`, `cp_median.png`, `cp_worst.png` (cases ranked by the first "
                       "model's |Cd error|).", ""])  # fmt: skip
     atomic_write_text(out / "report.md", text)
-    js = {"data": str(data), "n_holdout": len(samples), "floor": floor, "cfd_median_wall_s": cfd_s,
+    js = {"data": str(data), "split": split, "n_samples": len(samples), "floor": floor, "cfd_median_wall_s": cfd_s,
           "error_by_distance": coverage["bins"], "error_by_region": regions["rows"],
           "models": [{k: v for k, v in r.items() if k not in ("cd", "cl", "cp")} for r in results]}  # fmt: skip
     atomic_write_text(out / "report.json", json.dumps(js, indent=2) + "\n")

@@ -36,7 +36,7 @@ def test_train_surrogate_predict_and_report(tmp_path, capsys):
     assert "nearest training shape" in text
     report = json.loads((tmp_path / "rep" / "report.json").read_text())
     bins = report["error_by_distance"]
-    assert bins and sum(b["n"] for b in bins) == report["n_holdout"]
+    assert bins and sum(b["n"] for b in bins) == report["n_samples"]
     # the chord regions and the integration floor add up to the mean Cd error of the first model
     gcnn = report["models"][0]["metrics"]
     regions = report["error_by_region"]

@@ -204,7 +204,7 @@ def test_verify_workers_must_be_a_positive_integer(tmp_path, gcnn_checkpoint):
     raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "workers": 0})
     with pytest.raises(ConfigError, match=r"verify.workers: expected a positive integer"):
         parse_study(raw, "test")
-    assert parse_study(_study(tmp_path, gcnn_checkpoint), "test").verify_workers == 2
+    assert parse_study(_study(tmp_path, gcnn_checkpoint), "test").verify.workers == 2
 
 
 def test_only_a_verified_study_gives_samples(tmp_path, gcnn_checkpoint):

@@ -5,7 +5,7 @@
 # weights and batch order); it predicts their mean Cp (surrogates/gcnn/ensemble.py). On the 65 held-out
 # samples: 19.8 drag counts, against 20.9 and 20.4 for its members alone.
 # Reproduce the shipped checkpoint (the members side by side, 54-60 min each on one core of this 2-core
-# machine, 2026-12-15; the shipped-checkpoint test checks the keys they saw):
+# machine; the shipped-checkpoint test checks the keys they saw):
 #   aero-opt train-surrogate surrogates/gcnn/configs/default.yaml --out runs/gcnn-default --jobs 2
 # (or one member per command with --member 0 / --member 1, then once without it to write model.pt)
 data: data/cfd-dataset.sqlite

@@ -1,7 +1,7 @@
 # An ensemble of two GCNNs on the same samples: the shipped settings without and with the curvature inputs
 # (surrogates/gcnn/ensemble.py; the surrogate predicts the members' mean Cp). On the 62 held-out samples of the
 # first 285 converged it scored 22.1 counts, no better than its curvature member alone (22.0); the shipped
-# default is now an ensemble of two seeds (benchmarks/results/surrogate_tuning.md). Train the members side by side:
+# default is now an ensemble of two seeds (docs/surrogate-tuning.md). Train the members side by side:
 #   aero-opt train-surrogate surrogates/gcnn/configs/ensemble.yaml --out runs/ens --member 0 &
 #   aero-opt train-surrogate surrogates/gcnn/configs/ensemble.yaml --out runs/ens --member 1
 #   aero-opt train-surrogate surrogates/gcnn/configs/ensemble.yaml --out runs/ens   # writes runs/ens/model.pt

@@ -1,0 +1,64 @@
+"""Run shipped studies and keep their reports in ``benchmarks/results/studies/NAME/``.
+
+Command: `.venv/bin/python benchmarks/studies.py naca0012-bounding [NAME ...] [--reuse]`
+
+Each NAME is ``studies/NAME.yaml``; the study runs with ``aero-opt run --force`` (``--reuse``: a finished
+output folder is taken as it is) and its ``summary.md`` / ``summary.json``, plots and ``optimized.dat`` are
+copied here. Each copied ``summary.md`` starts with the study's own command and says it was copied.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from aero_opt.study.schema import load_study  # noqa: E402
+
+KEEP = ("summary.md", "summary.json", "rounds.md", "rounds.json", "optimized.dat", "cd_history.png", "cp.png",
+        "shapes.png", "starts.png", "batch.png")  # fmt: skip
+
+
+def keep(name: str, out: Path, dest: Path) -> list[str]:
+    """Copy the report files of the finished study folder ``out`` into ``dest``; returns their names."""
+    if dest.exists():
+        shutil.rmtree(dest)
+    dest.mkdir(parents=True)
+    copied = []
+    for f in KEEP:
+        if (out / f).is_file():
+            text_note = f == "summary.md"
+            shutil.copyfile(out / f, dest / f)
+            if text_note:
+                lines = (dest / f).read_text().splitlines()
+                at = next((i for i, ln in enumerate(lines) if ln.startswith("Command:")), 1)
+                lines.insert(at + 1, f"Copied into `benchmarks/results/studies/{name}/` by "
+                                     f"`.venv/bin/python benchmarks/studies.py {name}`.")  # fmt: skip
+                (dest / f).write_text("\n".join(lines) + "\n")
+            copied.append(f)
+    return copied
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("names", nargs="+", help="study names: studies/NAME.yaml")
+    ap.add_argument("--reuse", action="store_true", help="take a finished output folder as it is")
+    args = ap.parse_args()
+    for name in args.names:
+        path = ROOT / "studies" / f"{name}.yaml"
+        cfg = load_study(path)
+        out = ROOT / cfg.out
+        if not (args.reuse and (out / "summary.json").is_file()):
+            cmd = [str(ROOT / ".venv/bin/aero-opt"), "run", f"studies/{name}.yaml", "--force"]
+            subprocess.run(cmd, cwd=ROOT, check=True)
+        copied = keep(name, out, ROOT / "benchmarks/results/studies" / name)
+        print(f"{name}: kept {', '.join(copied)}")
+
+
+if __name__ == "__main__":
+    main()

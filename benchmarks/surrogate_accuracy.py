@@ -1,0 +1,72 @@
+"""Accuracy of the shipped GCNN surrogate on its test split, and of each ensemble member (the spread over seeds).
+
+Command: `.venv/bin/python benchmarks/surrogate_accuracy.py` (writes `benchmarks/results/surrogate_accuracy/`)
+
+The test split is the checkpoint's ``holdout_keys``: with ``split: family`` whole shape families (a
+design-of-experiments or optimised variant with its parent) that no model saw or was chosen on. The
+validation split (``validation_keys``), on which settings are compared, is reported beside it in
+``validation/``. Each member of the shipped ensemble is scored alone from the same checkpoint, so the
+seeds' spread comes with the ensemble's figure. Needs only shipped files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import torch
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from aero_opt.checkpoint import load_checkpoint  # noqa: E402
+from surrogates.gcnn.report import accuracy_report  # noqa: E402
+
+COMMAND = ".venv/bin/python benchmarks/surrogate_accuracy.py"
+
+
+def member_checkpoints(model: Path, folder: Path) -> list[Path]:
+    """``folder/ensemble/model.pt`` (a copy of ``model``) and, for an ensemble, one single-network checkpoint
+    per member, ``folder/member-<i> (seed <s>)/model.pt``, with the ensemble's data record."""
+    ck = load_checkpoint(model)
+    (folder / "ensemble").mkdir(parents=True)
+    paths = [folder / "ensemble" / "model.pt"]
+    shutil.copyfile(model, paths[0])
+    for i, m in enumerate(ck.get("members", [])):
+        sub = folder / f"member-{i} (seed {m['config'].get('seed', 0)})"
+        sub.mkdir()
+        single = {k: ck[k] for k in ("format", "conditions", "template", "n_vertices", "data")}
+        single.update(network=m["network"], arch=m["arch"], net=m["net"], config=m["config"])
+        torch.save(single, sub / "model.pt")
+        paths.append(sub / "model.pt")
+    return paths
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--model", default=str(ROOT / "surrogates/gcnn/weights/default.pt"))
+    ap.add_argument("--data", default="data/cfd-dataset.sqlite")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks/results/surrogate_accuracy"))
+    args = ap.parse_args()
+    model = Path(args.model)
+    ck = load_checkpoint(model)
+    cfg = ck["config"]["ensemble"][0] if "ensemble" in ck["config"] else ck["config"]
+    d = ck["data"]
+    split = cfg.get("split", "key")
+    preamble = (f"Command: `{COMMAND}`. Model `{model.relative_to(ROOT) if model.is_relative_to(ROOT) else model}` "
+                f"({ck['network']}; {d['n_train']} training samples, split `{split}`: "
+                f"{len(d['holdout_keys'])} test, {len(d.get('validation_keys', []))} validation). Rows below the "
+                "floor: the shipped surrogate, then each of its members alone (same checkpoint).")
+    with tempfile.TemporaryDirectory() as tmp:
+        paths = member_checkpoints(model, Path(tmp))
+        out = Path(args.out)
+        print(accuracy_report(paths, args.data, out, split="holdout", preamble=preamble))
+        if d.get("validation_keys"):
+            print(accuracy_report(paths, args.data, out / "validation", split="validation", preamble=preamble))
+
+
+if __name__ == "__main__":
+    main()
