@@ -163,7 +163,7 @@ def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress:
     from aero_opt.samples.build import payloads, run_samples
     from aero_opt.samples.store import SampleStore
     from aero_opt.study.doe import feasible_bump_codes, feasible_perturbations
-    from aero_opt.study.runner import StudyContext, encode_initial, slug
+    from aero_opt.study.context import StudyContext, encode_initial, slug
 
     model = AutoDecoder.load(study.model_path(), template=study.template, device="cpu")
     ctx = StudyContext(study, model, None, study.build_terms(), study.optimizer, study.conditions)
@@ -191,7 +191,7 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
     """Run (or resume) the loop; returns the per-round table as markdown (also ``OUT/rounds.md``)."""
     from aero_opt.samples.build import DatasetConfig, payloads, run_samples
     from aero_opt.samples.store import SampleStore
-    from aero_opt.study.runner import prepare, slug
+    from aero_opt.study.context import prepare, slug
     from aero_opt.study.schema import VerifySpec, load_study
     from aero_opt.surrogate.training import build_trainer
 
@@ -241,14 +241,14 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
             f = rdir / "optimised" / f"{slug(spec)}.npz"
             if not f.is_file():
                 from aero_opt.optimize import DesignProblem, minimize
-                from aero_opt.study.runner import encode_initial
+                from aero_opt.study.context import encode_initial
 
                 f.parent.mkdir(parents=True, exist_ok=True)
                 z0 = encode_initial(ctx, spec, rdir / "optimised" / slug(spec))
                 prob = DesignProblem(ctx.model.surface_fast, ctx.surrogate, ctx.conditions, z0, scfg.objective, ctx.terms,
                                      scfg.latent_weight)  # fmt: skip
                 if scfg.starts is not None:  # the study's multi-start: its best feasible start goes to CFD
-                    from aero_opt.study.runner import multi_start
+                    from aero_opt.study.optimise import multi_start
 
                     res = multi_start(ctx, prob, spec, z0, rdir / "optimised" / slug(spec), progress)[0]
                 else:

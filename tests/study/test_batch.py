@@ -29,7 +29,7 @@ def gcnn_checkpoint(tmp_path_factory):
 def test_batch_pipelines_cfd_and_resumes_after_a_crash(tmp_path, gcnn_checkpoint, monkeypatch):
     import aero_opt.openfoam_env
     import aero_opt.optimize
-    from aero_opt.study import runner
+    from aero_opt.study import optimise, runner, verify
 
     monkeypatch.setattr(aero_opt.openfoam_env, "openfoam_available", lambda: True)
     raw = _study(tmp_path, gcnn_checkpoint, initial=["naca:0012", "naca:2412"], constraints=[],
@@ -37,7 +37,7 @@ def test_batch_pipelines_cfd_and_resumes_after_a_crash(tmp_path, gcnn_checkpoint
     raw["optimizer"]["max_iter"] = 5
     cfg = parse_study(raw, "test")
     second_started, log, fail = threading.Event(), [], {"on": "naca-2412/cfd-optimized"}
-    real_optimised = runner._optimised
+    real_optimised = optimise.optimise_design
 
     def optimised(ctx, spec, folder, progress):
         if spec == "naca:2412":
@@ -60,8 +60,8 @@ def test_batch_pipelines_cfd_and_resumes_after_a_crash(tmp_path, gcnn_checkpoint
         atomic_write_text(path, r.to_json() + "\n")
         return r
 
-    monkeypatch.setattr(runner, "_optimised", optimised)
-    monkeypatch.setattr(runner, "_verify", fake_verify)
+    monkeypatch.setattr(optimise, "optimise_design", optimised)
+    monkeypatch.setattr(verify, "verify_run", fake_verify)
     with pytest.raises(RuntimeError, match="solver machine lost"):
         runner.run_study(cfg, progress=False)
     work = tmp_path / "out.partial"

@@ -3,7 +3,7 @@ Cd change and how many airfoils OpenFOAM confirms as improved (paper Fig. 18 in 
 
 from __future__ import annotations
 
-from aero_opt.study.runner import _batch_markdown
+from aero_opt.study.report import batch_markdown as _batch_markdown
 from aero_opt.study.schema import parse_study
 
 

@@ -6,7 +6,7 @@ import concurrent.futures as cf
 import threading
 import time
 
-from aero_opt.study.runner import wait_for_one_more
+from aero_opt.study.batch import wait_for_one_more
 
 
 def test_waiting_beside_a_finished_run_does_not_spin():

@@ -148,10 +148,10 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
     import threading
     import time
 
-    from aero_opt.study import runner
+    from aero_opt.study import verify
     from aero_opt.study.runner import run_study
 
-    real, active, peak = runner._verify, {"n": 0}, {"n": 0}
+    real, active, peak = verify.verify_run, {"n": 0}, {"n": 0}
     lock = threading.Lock()
 
     def counted(*args):
@@ -165,7 +165,7 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
             with lock:
                 active["n"] -= 1
 
-    monkeypatch.setattr(runner, "_verify", counted)
+    monkeypatch.setattr(verify, "verify_run", counted)
     controls = {"max_iter": 1500, "min_iter": 1500, "window": 500, "cd_tol": 1e-12}
     # Unconstrained, so the 10 steps do move the shape: a bounded start may keep the initial code, and
     # merge-samples stores one CFD case once.

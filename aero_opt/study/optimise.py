@@ -1,0 +1,152 @@
+"""The optimisation stage: encode the initial airfoil, run the study's optimiser (or its multi-start) with a
+resume state saved every ``STATE_EVERY`` iterations, and write every output that needs no CFD."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from aero_opt.checkpoint import load_checkpoint
+from aero_opt.io_utils import atomic_write, atomic_write_text
+from aero_opt.study.context import StudyContext, decoded_mesh, encode_initial, selig
+
+
+STATE_EVERY = 25
+
+
+def write_history(history: list[dict], path: Path) -> None:
+    keys = list(history[0]) if history else ["iteration"]
+
+    def write(tmp: Path) -> None:
+        with open(tmp, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=keys)
+            w.writeheader()
+            w.writerows(history)
+
+    atomic_write(path, write)
+
+
+def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) -> dict:
+    """Encode and optimise ``spec`` into ``folder`` and write every output that needs no CFD; returns the
+    stage record (the row so far, the constraint table, the surfaces and surrogate Cp before and after).
+
+    The record is kept in ``optimized.json`` + ``optimized.npz`` until the airfoil is finished, so a
+    resumed study goes straight to the CFD runs it still lacks.
+    """
+    from aero_opt.airfoils.writers import write_dat
+    from aero_opt.mesh.io import export_all, plot_mesh
+    from aero_opt.optimize import DesignProblem, minimize
+    from aero_opt.study.plots import plot_history, plot_shape_evolution
+
+    record, arrays = folder / "optimized.json", folder / "optimized.npz"
+    if record.is_file() and arrays.is_file():
+        with np.load(arrays) as a:
+            return {**json.loads(record.read_text()), **{k: a[k] for k in a.files}}
+    folder.mkdir(parents=True, exist_ok=True)
+    cfg = ctx.cfg
+    z0 = encode_initial(ctx, spec, folder)
+    problem = DesignProblem(ctx.model.surface_fast, ctx.surrogate, ctx.conditions, z0.to(ctx.model.device),
+                            objective=cfg.objective, terms=ctx.terms, latent_weight=cfg.latent_weight)  # fmt: skip
+    state_path = folder / "state.pt"
+    state = load_checkpoint(state_path) if state_path.is_file() else None
+    resumed = state["iteration"] if state and state.get("optimizer", "adam") == "adam" and "optim" in state else 0
+    bar = tqdm(total=ctx.settings.max_iter, desc=f"{ctx.settings.algorithm} {spec}", unit="it",
+               disable=not progress or cfg.starts is not None,  # multi_start shows a bar over the starts
+               initial=resumed)  # fmt: skip
+
+    def callback(p) -> bool:
+        bar.update(1)
+        bar.set_postfix(cd=f"{p.history[-1]['cd']:.5f}")
+        if p.iteration % STATE_EVERY == 0:
+            st = p.resume_state()
+            atomic_write(state_path, lambda tmp: torch.save(st, tmp))
+        return False
+
+    start_rows, winner = None, "initial"
+    try:
+        if cfg.starts is not None:
+            result, winner, start_rows = multi_start(ctx, problem, spec, z0, folder, progress)
+        else:
+            result = minimize(problem, ctx.settings, callback=callback, resume=state)
+    finally:
+        bar.close()
+    z_opt = torch.as_tensor(result.z, dtype=torch.float32)
+    with torch.no_grad():
+        s0 = problem.surface(problem.z0).cpu().double().numpy()
+        s1 = problem.surface(z_opt.to(ctx.model.device)).cpu().double().numpy()
+        p0 = ctx.surrogate.predict(torch.as_tensor(s0), ctx.conditions)
+        p1 = ctx.surrogate.predict(torch.as_tensor(s1), ctx.conditions)
+    np.save(folder / "latent_optimized.npy", result.z)
+    write_dat(folder / "initial.dat", f"{spec} (encoded)", selig(s0))
+    write_dat(folder / "optimized.dat", f"{spec} optimised ({cfg.name})", selig(s1))
+    write_history(result.history, folder / "history.csv")
+    mesh1 = decoded_mesh(ctx, z_opt)
+    export_all(mesh1, folder / "mesh")
+    plot_mesh(mesh1, folder / "mesh_zoom.png", zoom=(-0.05, 0.35, -0.14, 0.14),
+              title=f"{spec} optimised: decoded mesh near the leading edge")  # fmt: skip
+    title = f"{cfg.name}: {spec}" + ("" if winner == "initial" else f" (best start: {winner})")
+    plot_shape_evolution(result.snapshots, s0, s1, folder / "shapes.png", title=title)
+    plot_history(result.history, folder / "cd_history.png", title=f"{cfg.name}: {spec} ({result.algorithm})")
+    cp0, cp1 = p0.cp[0].detach().cpu().numpy(), p1.cp[0].detach().cpu().numpy()
+    row = {"spec": spec, "status": result.status.value, "algorithm": result.algorithm, "iterations": result.iterations,
+           "seconds": result.seconds, "cd_initial": float(p0.cd[0]), "cl_initial": float(p0.cl[0]),
+           "cd_optimized": result.cd, "cl_optimized": result.cl, "feasible": result.feasible,
+           "constraints": result.constraints, "message": result.message,
+           "cd_cfd_initial": None, "cd_cfd_optimized": None, "cfd": {}}  # fmt: skip
+    if start_rows is not None:
+        from aero_opt.study.plots import plot_starts
+
+        row["start"], row["starts"] = winner, start_rows
+        plot_starts(start_rows, winner, folder / "starts.png",
+                    title=f"{cfg.name}: {spec}\noptimised {cfg.objective} per start (red: best feasible; hatched: infeasible)")  # fmt: skip
+    row["surrogate_checkpoint"] = ctx.surrogate.checkpoint_id()
+    row["warnings"] = []
+    if result.cd <= 0:
+        row["warnings"].append(f"the surrogate predicts Cd = {result.cd:.5f} <= 0 at the optimum: it extrapolates beyond its "
+                               "training data; check with verify: openfoam, bound the design (constraints, latent_weight) "
+                               "or refine the surrogate with the SBO loop (aero-opt sbo)")  # fmt: skip
+    stage = {"row": row, "constraint_table": result.constraint_table()}
+    atomic_write(arrays, lambda tmp: np.savez(open(tmp, "wb"), s0=s0, s1=s1, cp0=cp0, cp1=cp1))
+    atomic_write_text(record, json.dumps(stage, indent=2) + "\n")  # written last: it marks the stage done
+    state_path.unlink(missing_ok=True)
+    return {**stage, "s0": s0, "s1": s1, "cp0": cp0, "cp1": cp1}
+
+
+def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder: Path, progress: bool):
+    """The study's optimiser from the initial code and from every extra start (``starts`` in the YAML).
+
+    Returns ``(result, winner, rows)``: the feasible result with the lowest objective (the least
+    violating one when none is feasible), its start's name, and one summary row per start. Each
+    finished start is kept in ``folder/starts/NAME.pt``, so a resumed run skips it.
+    """
+    from aero_opt.optimize import minimize
+    from aero_opt.study.starts import start_codes
+
+    codes = [("initial", z0.detach().cpu().numpy())]
+    codes += [(f"start{i + 1}", z) for i, z in enumerate(start_codes(ctx, spec, z0, folder, progress=progress))]
+    keep = folder / "starts"
+    keep.mkdir(exist_ok=True)
+    results = []
+    for name, z in tqdm(codes, desc=f"{ctx.settings.algorithm} {spec}: {len(codes)} starts", unit="start",
+                        disable=not progress):  # fmt: skip
+        path = keep / f"{name}.pt"
+        if path.is_file():
+            r = load_checkpoint(path)
+        else:
+            r = minimize(problem, ctx.settings, start=torch.as_tensor(z, dtype=torch.float32).to(ctx.model.device))
+            atomic_write(path, lambda tmp, r=r: torch.save(r, tmp))
+        results.append((name, r))
+    rows = [{"start": n, "objective": r.objective, "cd": r.cd, "cl": r.cl, "feasible": r.feasible,
+             "max_violation": max((c["max_value"] for c in r.constraints.values()), default=0.0),
+             "iterations": r.iterations, "seconds": r.seconds} for n, r in results]  # fmt: skip
+    feasible = [i for i, row in enumerate(rows) if row["feasible"]]
+    if feasible:
+        i = min(feasible, key=lambda i: rows[i]["objective"])
+    else:
+        i = min(range(len(rows)), key=lambda i: rows[i]["max_violation"])
+    return results[i][1], rows[i]["start"], rows

@@ -1,0 +1,122 @@
+"""The report stage: an airfoil's ``cp.png``, ``summary.md`` and ``summary.json`` from its optimisation and
+CFD runs, and a batch's table."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from aero_opt.io_utils import atomic_write_text
+from aero_opt.study.context import StudyContext
+from aero_opt.study.schema import StudyConfig, conditions_record
+
+
+def finish_airfoil(ctx: StudyContext, folder: Path, stage: dict, runs: tuple | None) -> dict:
+    """Add the CFD runs ``(initial, optimised)`` (or none) to the stage record; write ``cp.png``,
+    ``summary.md`` and, last, ``summary.json``. Returns the row."""
+    from aero_opt.surrogate.plot import plot_cp_curves
+
+    cfg, row = ctx.cfg, dict(stage["row"])
+    row.setdefault("surrogate", cfg.surrogate)
+    s0, s1 = stage["s0"], stage["s1"]
+    curves = [(f"initial, {cfg.surrogate}", s0, stage["cp0"]), (f"optimised, {cfg.surrogate}", s1, stage["cp1"])]
+    if runs is not None:
+        r0, r1 = runs
+        row["cfd"] = {"initial": r0.summary(), "optimized": r1.summary()}
+        row["cd_cfd_initial"] = r0.cd if r0.ok else None
+        row["cd_cfd_optimized"] = r1.cd if r1.ok else None
+        row["cl_cfd_initial"], row["cl_cfd_optimized"] = (r0.cl if r0.ok else None), (r1.cl if r1.ok else None)
+        if r0.ok:
+            curves.append(("initial, OpenFOAM", s0, np.asarray(r0.cp)))
+        if r1.ok:
+            curves.append(("optimised, OpenFOAM", s1, np.asarray(r1.cp)))
+    plot_cp_curves(curves, folder / "cp.png", title=f"{cfg.name}: {row['spec']}")
+    atomic_write_text(folder / "summary.md", airfoil_markdown(cfg, row, stage["constraint_table"]))
+    atomic_write_text(folder / "summary.json", json.dumps(row, indent=2) + "\n")
+    for name in ("optimized.json", "optimized.npz"):
+        (folder / name).unlink(missing_ok=True)
+    return row
+
+
+def _pct(a, b) -> str:
+    return f"{100 * (b - a) / a:+.1f} %" if (a and b is not None) else "n/a"
+
+
+def _command(cfg: StudyConfig) -> str:
+    return f"Command: `aero-opt run {cfg.source}`."
+
+
+def airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
+    lines = [f"# {cfg.name}: {row['spec']}", "", _command(cfg), "",
+             f"Optimiser {row['algorithm']}: {row['status']} after {row['iterations']} iterations in {row['seconds']:.2f} s "
+             f"({row['message']}). Surrogate `{cfg.surrogate}` ({row.get('surrogate_checkpoint') or 'no checkpoint'}), "
+             f"conditions {conditions_record(cfg.conditions)}, objective `{cfg.objective}`.", "",
+             "| | initial | optimised | change |", "|---|---|---|---|",
+             f"| Cd (surrogate) | {row['cd_initial']:.5f} | {row['cd_optimized']:.5f} | {_pct(row['cd_initial'], row['cd_optimized'])} |",
+             f"| Cl (surrogate) | {row['cl_initial']:.4f} | {row['cl_optimized']:.4f} | |"]  # fmt: skip
+    if cfg.verify.solver == "openfoam":
+        c0, c1 = row["cd_cfd_initial"], row["cd_cfd_optimized"]
+        f = lambda v: f"{v:.5f}" if v is not None else "failed"  # noqa: E731
+        lines.append(f"| Cd (OpenFOAM) | {f(c0)} | {f(c1)} | {_pct(c0, c1)} |")
+        for k in ("initial", "optimized"):
+            c = row["cfd"][k]
+            lines.append(f"\nOpenFOAM {k}: {c['status']} ({c['reason']}), {c['iterations']} iterations, {c['wall_time']:.0f} s.")
+    lines += [f"\n**Warning:** {w}." for w in row.get("warnings", [])]
+    lines += ["", "## Constraints", "", "```", constraint_table, "```", ""]
+    if row.get("starts"):
+        lines += ["## Starts", "",
+                  f"{len(row['starts'])} starts ({cfg.starts.doe} design of experiments around the initial airfoil); "
+                  f"the best feasible one, **{row['start']}**, is the optimum above (`starts.png`).", "",
+                  f"| start | {cfg.objective} (surrogate) | Cd (surrogate) | max constraint value | feasible | s |",
+                  "|---|---|---|---|---|---|"]  # fmt: skip
+        for r in row["starts"]:
+            mark = "**" if r["start"] == row["start"] else ""
+            lines.append(f"| {mark}{r['start']}{mark} | {r['objective']:.5f} | {r['cd']:.5f} | {r['max_violation']:.2e} "
+                         f"| {'yes' if r['feasible'] else 'no'} | {r['seconds']:.1f} |")  # fmt: skip
+        lines.append("")
+    return "\n".join(lines)
+
+
+def batch_markdown(cfg: StudyConfig, rows: list[dict]) -> str:
+    lines = [f"# {cfg.name}: {len(rows)} airfoils", "", _command(cfg), "",
+             "| airfoil | Cd init (sur.) | Cd opt (sur.) | change | Cd init (CFD) | Cd opt (CFD) | change | feasible | s |",
+             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+
+    def cfd(r: dict, which: str) -> str:
+        v = r.get(f"cd_cfd_{which}")
+        return "-" if v is None else f"{v:.5f}" + (" *" if _capped(r, which) else "")
+
+    for r in rows:
+        lines.append(f"| {r['spec']} | {r['cd_initial']:.5f} | {r['cd_optimized']:.5f} | {_pct(r['cd_initial'], r['cd_optimized'])} "
+                     f"| {cfd(r, 'initial')} | {cfd(r, 'optimized')} | {_pct(r.get('cd_cfd_initial'), r.get('cd_cfd_optimized'))} "
+                     f"| {'yes' if r['feasible'] else 'no'} | {r['seconds']:.1f} |")  # fmt: skip
+    lines += ["", *_batch_totals(rows)]
+    ids = sorted({str(r.get("surrogate_checkpoint")) for r in rows})
+    if len(ids) > 1:  # resumed across a retrain of the shipped surrogate: say which rows used which
+        lines += ["", "The rows used more than one surrogate checkpoint:", ""]
+        lines += [f"- {i}: {', '.join(r['spec'] for r in rows if str(r.get('surrogate_checkpoint')) == i)}" for i in ids]
+    return "\n".join(lines) + "\n"
+
+
+def _capped(row: dict, which: str) -> bool:
+    """Whether the row's ``which`` (initial/optimized) CFD run stopped at the iteration cap."""
+    return (row.get("cfd") or {}).get(which, {}).get("status") == "max_iter"
+
+
+def _batch_totals(rows: list[dict]) -> list[str]:
+    """Median relative Cd change (surrogate and CFD), how many airfoils CFD confirms as improved, and
+    a note on runs that hit the iteration cap (their Cd is the last value, marked ``*``)."""
+    sur = [(r["cd_optimized"] - r["cd_initial"]) / r["cd_initial"] for r in rows]
+    both = [r for r in rows if r.get("cd_cfd_initial") and r.get("cd_cfd_optimized") is not None]
+    out = [f"Median Cd change, surrogate: {100 * float(np.median(sur)):+.1f} % over {len(rows)} airfoils."]
+    if both:
+        cfd = [(r["cd_cfd_optimized"] - r["cd_cfd_initial"]) / r["cd_cfd_initial"] for r in both]
+        better = sum(c < 0 for c in cfd)
+        out.append(f"Median Cd change, OpenFOAM: {100 * float(np.median(cfd)):+.1f} % over {len(both)} airfoils; "
+                   f"OpenFOAM confirms a lower Cd for {better} of {len(both)}.")  # fmt: skip
+    capped = sum(_capped(r, w) for r in rows for w in ("initial", "optimized"))
+    if capped:
+        out.append(f"`*` {capped} CFD run(s) reached the iteration cap without settling; their Cd is the last value.")
+    return out
