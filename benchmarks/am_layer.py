@@ -24,7 +24,7 @@ import torch
 
 from aero_opt.airfoils import load_airfoil, resample
 from aero_opt.io_utils import atomic_write_text
-from aero_opt.representation import AutoDecoder, EncodeSettings
+from aero_opt.representation import EncodeSettings, load_representation
 from aero_opt.representation.active_model import ActiveModelLayer, ExactEnergySolve
 from aero_opt.representation.kmatrix import build_k_matrix
 
@@ -50,7 +50,7 @@ def main() -> int:
     ap.add_argument("--max-backward-steps", type=int, default=240, help="time forward + backward only up to this many steps")
     args = ap.parse_args()
     torch.set_num_threads(1)
-    model = AutoDecoder.load(ROOT / "aero_opt/representation/weights/default.pt", template=args.template, device="cpu")
+    model = load_representation(ROOT / "aero_opt/representation/weights/default.pt", template=args.template, device="cpu")
     template = model.template
     t0 = time.perf_counter()
     k = build_k_matrix(template)

@@ -190,10 +190,10 @@ def decoded_rows(store: ResultStore) -> list[dict]:
 
     from aero_opt.airfoils import load_airfoil
     from aero_opt.airfoils.sampling import random_points
-    from aero_opt.representation import AutoDecoder, EncodeSettings
+    from aero_opt.representation import EncodeSettings, load_representation
 
     torch.set_num_threads(1)
-    model = AutoDecoder.load(ROOT / "aero_opt/representation/weights/default.pt", template="coarse", device="cpu")
+    model = load_representation(ROOT / "aero_opt/representation/weights/default.pt", template="coarse", device="cpu")
     ctl = EulerConditions.default_controls()
     rows = []
     for spec in ("template", *DECODED):

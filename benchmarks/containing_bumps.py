@@ -76,10 +76,10 @@ def main() -> int:
 def report(cache: Path, out: Path) -> int:
     import torch
 
-    from aero_opt.representation.autodecoder import DEFAULT_MODEL, AutoDecoder
+    from aero_opt.representation import DEFAULT_MODEL, load_representation
     from surrogates import FlowConditions, build_surrogate
 
-    model = AutoDecoder.load(DEFAULT_MODEL, template="coarse", device="cpu")
+    model = load_representation(DEFAULT_MODEL, template="coarse", device="cpu")
     idx = torch.tensor(np.array(model.template.surface))
     with torch.no_grad():
         s0 = model.decode(torch.as_tensor(np.load(BASELINE / "latent_initial.npy"), dtype=torch.float32), post="none")[idx]

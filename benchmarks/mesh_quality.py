@@ -32,7 +32,7 @@ from aero_opt.io_utils import atomic_write_text
 from aero_opt.mesh.checkmesh import run_checkmesh
 from aero_opt.mesh.quality import mesh_quality
 from aero_opt.openfoam_env import openfoam_available
-from aero_opt.representation import AutoDecoder, EncodeSettings
+from aero_opt.representation import EncodeSettings, load_representation
 
 ROOT = Path(__file__).resolve().parents[1]
 METRICS = ("E1", "E2", "E3", "E4", "Q1", "Q2", "Q3", "Q4")
@@ -122,9 +122,9 @@ def main() -> int:
                     help="take the airfoils from the end: a second process shares the work (and the cache)")
     args = ap.parse_args()
     torch.set_num_threads(1)
-    models = {"reg": AutoDecoder.load(args.model, device="cpu")}
+    models = {"reg": load_representation(args.model, device="cpu")}
     if args.no_reg_model:
-        models["noreg"] = AutoDecoder.load(args.no_reg_model, device="cpu")
+        models["noreg"] = load_representation(args.no_reg_model, device="cpu")
     template = models["reg"].template
     _, test = paper_split(seed=0)
     specs = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]]}

@@ -20,8 +20,7 @@ import torch
 from aero_opt.airfoils.sampling import random_points
 from aero_opt.airfoils.spec import load_airfoil
 from aero_opt.optimize import ConstraintTerm, DesignProblem, OptimizerSettings, minimize
-from aero_opt.representation import AutoDecoder, EncodeSettings
-from aero_opt.representation.autodecoder import DEFAULT_MODEL
+from aero_opt.representation import DEFAULT_MODEL, EncodeSettings, load_representation
 from aero_opt.samples.store import SampleStore
 from constraints import build_constraint
 from surrogates import FlowConditions, build_surrogate
@@ -37,7 +36,7 @@ def main() -> None:
     ap.add_argument("--data", default=str(ROOT / "data" / "cfd-dataset.sqlite"))
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
-    model = AutoDecoder.load(DEFAULT_MODEL, template="coarse", device="cpu")
+    model = load_representation(DEFAULT_MODEL, template="coarse", device="cpu")
     sur = build_surrogate("gcnn", **({"checkpoint": args.checkpoint} if args.checkpoint else {}), device="cpu")
     cond = FlowConditions(0.85, 0.0)
     enc = model.encode(random_points(load_airfoil("naca:0012"), 200), EncodeSettings(init="nearest"))
@@ -49,7 +48,7 @@ def main() -> None:
         terms = [] if "no constraint" in label else [ConstraintTerm(build_constraint("bounding"), 1e4, mode)]
         times, cd = [], []
         for _ in range(args.repeats):
-            prob = DesignProblem(model.surface_fast, sur, cond, enc.z, "cd", terms)
+            prob = DesignProblem(model.surface, sur, cond, enc.z, "cd", terms)
             t0 = time.perf_counter()
             r = minimize(prob, OptimizerSettings(algorithm=alg, max_iter=300))
             times.append(time.perf_counter() - t0)
@@ -66,7 +65,7 @@ def main() -> None:
     for _ in range(50):
         z = enc.z.clone().requires_grad_(True)
         t0 = time.perf_counter()
-        sur.predict(model.surface_fast(z)[0], cond).cd.sum().backward()
+        sur.predict(model.surface(z)[0], cond).cd.sum().backward()
         grad.append(time.perf_counter() - t0)
     with SampleStore(args.data, readonly=True) as store:
         walls = [s.wall_time for s in store.samples(status="converged")]

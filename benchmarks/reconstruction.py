@@ -22,7 +22,7 @@ from aero_opt.airfoils import UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_spli
 from aero_opt.airfoils.cst import cst_eval, cst_fit
 from aero_opt.airfoils.spline import OutlineSpline
 from aero_opt.mesh.checkmesh import run_checkmesh
-from aero_opt.representation import AutoDecoder, EncodeSettings
+from aero_opt.representation import EncodeSettings, load_representation
 from aero_opt.representation.losses import chamfer_distance
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -81,7 +81,7 @@ def main() -> int:
     ap.add_argument("--points", default="100,50", help="comma-separated target point counts")
     args = ap.parse_args()
     torch.set_num_threads(1)
-    model = AutoDecoder.load(args.model, device="cpu")
+    model = load_representation(args.model, device="cpu")
     n_surf = len(model.template.surface)
     surf_t = model.template.surface_points()
     x_up = surf_t[: int(np.argmin(surf_t[:, 0])) + 1, 0]

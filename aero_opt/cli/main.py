@@ -205,7 +205,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 
 def default_model_path() -> Path:
-    from aero_opt.representation.autodecoder import DEFAULT_MODEL
+    from aero_opt.representation import DEFAULT_MODEL
 
     return DEFAULT_MODEL
 
@@ -220,13 +220,13 @@ def _cmd_encode(args: argparse.Namespace) -> int:
     from aero_opt.io_utils import atomic_write
     from aero_opt.mesh.io import export_all
     from aero_opt.mesh.quality import mesh_quality
-    from aero_opt.representation.autodecoder import AutoDecoder, EncodeSettings
+    from aero_opt.representation import EncodeSettings, load_representation
 
     torch.set_num_threads(1)  # the encoding's graphs are small: one thread is fastest, and robust next to CFD
     model_path = Path(args.model) if args.model else default_model_path()
     if not model_path.exists():
         raise ConfigError(f"{model_path}: no trained model; train one with 'aero-opt train CONFIG.yaml --out DIR'")
-    model = AutoDecoder.load(model_path, template=args.template, device=args.device)
+    model = load_representation(model_path, template=args.template, device=args.device)
     if Path(args.spec).suffix.lower() in POINT_CLOUD_SUFFIXES:
         pts = load_points(args.spec)
         if args.points and args.points < len(pts):
@@ -258,11 +258,11 @@ def _cmd_encode(args: argparse.Namespace) -> int:
 
 
 def _cmd_explore(args: argparse.Namespace) -> int:
-    from aero_opt.representation.autodecoder import AutoDecoder
+    from aero_opt.representation import load_representation
     from aero_opt.representation.explore import plot_exploration
 
     model_path = Path(args.model) if args.model else default_model_path()
-    model = AutoDecoder.load(model_path, device="cpu")
+    model = load_representation(model_path, device="cpu")
     n = 0 if model.codes is None else len(model.codes)
     for k in (args.first, args.second):
         if not 0 <= k < n:

@@ -61,7 +61,7 @@ def _cmd_predict(args: argparse.Namespace) -> int:
     from aero_opt.airfoils.sampling import random_points
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.io_utils import atomic_write_text
-    from aero_opt.representation.autodecoder import DEFAULT_MODEL, AutoDecoder, EncodeSettings
+    from aero_opt.representation import DEFAULT_MODEL, EncodeSettings, load_representation
     from aero_opt.samples.openfoam import OpenFOAMEvaluator
     from aero_opt.surrogate import FlowConditions, build_surrogate
     from aero_opt.surrogate.plot import plot_cp_curves
@@ -73,7 +73,7 @@ def _cmd_predict(args: argparse.Namespace) -> int:
         template = args.template or surrogate.template_name
     else:
         template = args.template or surrogate.surface_template or "coarse"
-    model = AutoDecoder.load(Path(args.model) if args.model else DEFAULT_MODEL, template=template, device=args.device)
+    model = load_representation(Path(args.model) if args.model else DEFAULT_MODEL, template=template, device=args.device)
     pts = random_points(load_airfoil(args.spec), args.points, seed=0)
     enc = model.encode(pts, EncodeSettings(init="nearest"))
     surface = enc.mesh.vertices[enc.mesh.surface]

@@ -48,7 +48,7 @@ class DesignProblem:
     """Minimise ``objective(surrogate(surface(z)))`` + sum of w_k L_cons,k (Eq. 22) over the latent code.
 
     Args:
-        surface_fn: ``z (d,) -> (S, 2)`` surface, differentiable (e.g. ``AutoDecoder.surface_fast``).
+        surface_fn: ``z (d,) -> (S, 2)`` surface, differentiable (e.g. ``AutoDecoder.surface``).
         surrogate: A differentiable :class:`~aero_opt.surrogate.base.Surrogate`.
         conditions: Flow conditions for the surrogate.
         z0: ``(d,)`` initial latent code (the encoded initial airfoil, Eq. 20).

@@ -7,7 +7,6 @@ from dataclasses import dataclass
 from aero_opt.errors import ConfigError, OptimizationError
 
 
-
 @dataclass(frozen=True)
 class OptimizerSettings:
     """Attributes:

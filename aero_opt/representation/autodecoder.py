@@ -11,6 +11,7 @@ import numpy as np
 import torch
 
 from aero_opt.checkpoint import load_checkpoint
+from aero_opt.device import resolve_device
 from aero_opt.errors import AeroOptWarning, ConfigError, GeometryError
 from aero_opt.mesh.model import Mesh
 from aero_opt.mesh.templates import build_template
@@ -19,21 +20,10 @@ from aero_opt.representation.interface import Encoding, MeshRepresentation
 from aero_opt.representation.kmatrix import build_k_matrix
 from aero_opt.representation.losses import LossWeights, distance_loss, z_loss
 from aero_opt.representation.network import AutoDecoderNet, mean_adjacency
+from aero_opt.representation.registry import register_representation
 from aero_opt.representation.subgraph import k_hop
 
 CHECKPOINT_FORMAT = "aero-opt-autodecoder"
-DEFAULT_MODEL = Path(__file__).resolve().parent / "weights" / "default.pt"  # shipped, trained on `default`
-
-
-def resolve_device(device: str = "auto") -> torch.device:
-    """``auto`` picks CUDA when present, else CPU."""
-    if device == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    if device not in ("cpu", "cuda") and not device.startswith("cuda:"):
-        raise ConfigError(f"expected --device auto, cpu or cuda (got {device!r})")
-    if device.startswith("cuda") and not torch.cuda.is_available():
-        raise ConfigError(f"--device {device} asked for but no CUDA device is available")
-    return torch.device(device)
 
 
 NEAREST_POINTS = 512  # target points used to pick the nearest training code
@@ -76,6 +66,7 @@ class _Graph:
         self.local = local
 
 
+@register_representation(CHECKPOINT_FORMAT)
 class AutoDecoder(MeshRepresentation):
     """g_Theta(z; M^) of the paper with its template mesh.
 
@@ -133,7 +124,7 @@ class AutoDecoder(MeshRepresentation):
                 raise ConfigError(f"unknown post-processing '{kind}'; choose one of: none, am, exact")
         return self._post[key]
 
-    def surface_fast(self, z: torch.Tensor) -> torch.Tensor:
+    def surface(self, z: torch.Tensor) -> torch.Tensor:
         """Surface vertices ``(B, S, 2)`` computed on the surface's neighbourhood subgraph only."""
         zb = z.reshape(-1, self.latent_dim)
         d = self._displacement(zb, self._surf)
@@ -144,7 +135,7 @@ class AutoDecoder(MeshRepresentation):
         """Decoded surfaces ``(T, S, 2)`` of the training codes (stored in the checkpoint, else computed once)."""
         if self._code_surfaces is None or self._code_surfaces.shape[1] != len(self.template.surface):
             with torch.no_grad():
-                self._code_surfaces = torch.cat([self.surface_fast(c) for c in torch.split(self.codes, 50)])
+                self._code_surfaces = torch.cat([self.surface(c) for c in torch.split(self.codes, 50)])
         return self._code_surfaces
 
     # ----------------------------------------------------------------- encode
@@ -191,7 +182,7 @@ class AutoDecoder(MeshRepresentation):
         loss = torch.tensor(0.0)
         for step in range(settings.steps):
             opt.zero_grad()
-            loss = w.dist * distance_loss(self.surface_fast(z), targets).mean() + w.z * z_loss(z.unsqueeze(0)).mean()
+            loss = w.dist * distance_loss(self.surface(z), targets).mean() + w.z * z_loss(z.unsqueeze(0)).mean()
             loss.backward()
             opt.step()
             if sched is not None:

@@ -21,7 +21,7 @@ def principal_directions(model: AutoDecoder, k: int = 3) -> tuple[np.ndarray, np
 
 def _surfaces(model: AutoDecoder, codes: torch.Tensor) -> np.ndarray:
     with torch.no_grad():
-        return model.surface_fast(codes.to(model.device, torch.float32)).double().cpu().numpy()
+        return model.surface(codes.to(model.device, torch.float32)).double().cpu().numpy()
 
 
 def plot_exploration(model: AutoDecoder, out: str | Path, i: int = 0, j: int = 1, steps: int = 5,

@@ -31,28 +31,41 @@ class Encoding:
 class MeshRepresentation(ABC):
     """Maps a latent code to a complete CFD mesh (paper Eq. 1).
 
-    Implementations provide :meth:`decode` and :meth:`encode`; :meth:`surface`
-    follows from :meth:`decode`.
+    Implementations provide :meth:`decode` and :meth:`encode` (and :meth:`load` for their checkpoints,
+    found by :func:`~aero_opt.representation.registry.load_representation`); :meth:`surface` follows from
+    :meth:`decode`, and an implementation may override it with a faster path that gives the same vertices.
+    Callers see only this interface.
     """
 
     latent_dim: int
     template: Mesh
 
     @abstractmethod
-    def decode(self, z: torch.Tensor) -> torch.Tensor:
-        """All vertex positions, differentiable in ``z``.
+    def decode(self, z: torch.Tensor, post: str = "none") -> torch.Tensor:
+        """All vertex positions, differentiable in ``z``; ``post`` names a mesh post-processing step
+        (``none``, or the implementation's own, e.g. the auto-decoder's ``am`` and ``exact``).
 
         Shapes:
             z: ``(d,)`` or ``(B, d)``. Returns ``(N, 2)`` or ``(B, N, 2)``.
         """
 
     @abstractmethod
-    def encode(self, points: np.ndarray) -> Encoding:
-        """Fit a latent code to an unordered surface point cloud ``(P, 2)`` (paper Eq. 3)."""
+    def encode(self, points: np.ndarray, settings=None, progress=None) -> Encoding:
+        """Fit a latent code to an unordered surface point cloud ``(P, 2)`` (paper Eq. 3) with the
+        implementation's ``settings``; ``progress(step, loss)`` is called along the way when given."""
+
+    @classmethod
+    def load(cls, path, template=None, device: str = "auto") -> "MeshRepresentation":
+        """Load a trained representation from its checkpoint, decoding on ``template`` (default: its own)."""
+        raise NotImplementedError(f"{cls.__name__} has no checkpoint loader")
 
     def surface(self, z: torch.Tensor) -> torch.Tensor:
-        """Airfoil surface vertices in loop order: ``(S, 2)`` or ``(B, S, 2)``."""
-        v = self.decode(z)
+        """Airfoil surface vertices in loop order, differentiable in ``z``.
+
+        Shapes:
+            z: ``(d,)`` or ``(B, d)``. Returns ``(B, S, 2)`` (``B = 1`` for one code).
+        """
+        v = self.decode(z.reshape(-1, self.latent_dim))
         return v.index_select(-2, self._surface_index(v.device))
 
     def _surface_index(self, device: torch.device) -> torch.Tensor:

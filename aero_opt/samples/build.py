@@ -82,7 +82,7 @@ class DatasetConfig(YamlConfig):
         return SolverControls(**{**base, **self.controls})
 
     def model_path(self) -> Path:
-        from aero_opt.representation.autodecoder import DEFAULT_MODEL
+        from aero_opt.representation import DEFAULT_MODEL
 
         return Path(self.model) if self.model else DEFAULT_MODEL
 
@@ -114,11 +114,11 @@ _MODELS: dict[tuple[str, str], object] = {}
 
 
 def _model(path: str, template: str):
-    from aero_opt.representation.autodecoder import AutoDecoder
+    from aero_opt.representation import load_representation
 
     key = (path, template)
     if key not in _MODELS:
-        _MODELS[key] = AutoDecoder.load(path, template=template, device="cpu")
+        _MODELS[key] = load_representation(path, template=template, device="cpu")
     return _MODELS[key]
 
 
@@ -131,7 +131,7 @@ def run_sample(payload: dict) -> str:
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.cfd.conditions import SolverControls, make_conditions
     from aero_opt.cfd.runner import run_cfd
-    from aero_opt.representation.autodecoder import EncodeSettings
+    from aero_opt.representation import EncodeSettings
 
     torch.set_num_threads(1)
     sample = Sample(key=payload["key"], spec=payload["spec"], source=payload["source"], status="failed",

@@ -35,7 +35,7 @@ def study_samples(study: str | Path) -> list[Sample]:
         ConfigError: ``study`` is not a finished study folder, or was not verified with OpenFOAM.
     """
     from aero_opt.cfd.result import CFDResult
-    from aero_opt.representation.autodecoder import DEFAULT_MODEL, AutoDecoder
+    from aero_opt.representation import DEFAULT_MODEL, load_representation
 
     study = Path(study)
     marker = study / "study.json"
@@ -47,7 +47,7 @@ def study_samples(study: str | Path) -> list[Sample]:
     if solver != "openfoam":
         raise ConfigError(f"{study}: the study was not verified with OpenFOAM (verify: {solver!r})")
     model_path = DEFAULT_MODEL if cfg["model"] == "default" else Path(cfg["model"])
-    model = AutoDecoder.load(model_path, template=cfg["template"], device="cpu")
+    model = load_representation(model_path, template=cfg["template"], device="cpu")
     out = []
     for folder in _airfoil_folders(study):
         spec = json.loads((folder / "summary.json").read_text())["spec"]

@@ -159,14 +159,13 @@ def _copy_db(src: Path, dst: Path) -> None:
 
 def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress: bool) -> None:
     from aero_opt.airfoils.spec import load_airfoil
-    from aero_opt.representation.autodecoder import AutoDecoder
     from aero_opt.samples.build import payloads, run_samples
     from aero_opt.samples.store import SampleStore
+    from aero_opt.study.context import encode_initial, prepare, slug
     from aero_opt.study.doe import feasible_bump_codes, feasible_perturbations
-    from aero_opt.study.context import StudyContext, encode_initial, slug
 
-    model = AutoDecoder.load(study.model_path(), template=study.template, device="cpu")
-    ctx = StudyContext(study, model, None, study.build_terms(), study.optimizer, study.conditions)
+    ctx = prepare(dataclasses.replace(study, device="cpu"), surrogate=False)
+    model = ctx.model
     latents: dict[str, np.ndarray] = {}
     for spec in cfg.initial:
         f = Path(cfg.out) / "doe" / f"{slug(spec)}{'' if cfg.doe == 'latent' else '-bumps'}.npz"
@@ -176,7 +175,7 @@ def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress:
                 zs = feasible_bump_codes(model, load_airfoil(spec), z0, ctx.terms, cfg.doe_samples, cfg.doe_height,
                                          study.points, seed=study.seed, centres=cfg.doe_centres, progress=progress)  # fmt: skip
             else:
-                zs = feasible_perturbations(model.surface_fast, z0, ctx.terms, cfg.doe_samples, cfg.doe_radius, seed=study.seed)
+                zs = feasible_perturbations(model.surface, z0, ctx.terms, cfg.doe_samples, cfg.doe_radius, seed=study.seed)
             f.parent.mkdir(parents=True, exist_ok=True)
             atomic_write(f, lambda tmp, zs=zs: np.savez(open(tmp, "wb"), z=np.array(zs).reshape(len(zs), -1)))
         with np.load(f) as d:
@@ -245,7 +244,7 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
 
                 f.parent.mkdir(parents=True, exist_ok=True)
                 z0 = encode_initial(ctx, spec, rdir / "optimised" / slug(spec))
-                prob = DesignProblem(ctx.model.surface_fast, ctx.surrogate, ctx.conditions, z0, scfg.objective, ctx.terms,
+                prob = DesignProblem(ctx.model.surface, ctx.surrogate, ctx.conditions, z0, scfg.objective, ctx.terms,
                                      scfg.latent_weight)  # fmt: skip
                 if scfg.starts is not None:  # the study's multi-start: its best feasible start goes to CFD
                     from aero_opt.study.optimise import multi_start

@@ -17,12 +17,23 @@ from aero_opt.study.schema import StudyConfig
 
 @dataclass
 class StudyContext:
+    """What every stage of a study uses: its config, the mesh representation, the surrogate (``None`` before
+    one exists, as in the SBO loop's design of experiments) and the constraint terms."""
+
     cfg: StudyConfig
-    model: object
-    surrogate: object
+    model: object  # MeshRepresentation
+    surrogate: object  # Surrogate or None
     terms: list
-    settings: object
-    conditions: object
+
+    @property
+    def settings(self):
+        """The optimiser settings (``cfg.optimizer``)."""
+        return self.cfg.optimizer
+
+    @property
+    def conditions(self):
+        """The flow conditions (``cfg.conditions``)."""
+        return self.cfg.conditions
 
     @property
     def cfd_case(self) -> str:
@@ -30,11 +41,12 @@ class StudyContext:
         return "rans" if self.conditions.reynolds else "euler"
 
 
-def prepare(cfg: StudyConfig) -> StudyContext:
-    """Load everything a study needs (model, surrogate, constraints); any problem is a ConfigError before work starts."""
-    from aero_opt.representation.autodecoder import AutoDecoder
+def prepare(cfg: StudyConfig, surrogate: bool = True) -> StudyContext:
+    """Load everything a study needs (representation, surrogate, constraints); any problem is a ConfigError
+    before work starts. ``surrogate=False`` leaves the surrogate out (a design of experiments needs none)."""
+    from aero_opt.representation import load_representation
 
-    if cfg.verify.solver == "openfoam":
+    if cfg.verify.enabled and surrogate:
         from aero_opt.openfoam_env import openfoam_available
 
         if not openfoam_available():
@@ -42,15 +54,16 @@ def prepare(cfg: StudyConfig) -> StudyContext:
                               "(Debian's v1912 package), or set verify: none")  # fmt: skip
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
-    model = AutoDecoder.load(cfg.model_path(), template=cfg.template, device=cfg.device)
-    surrogate = cfg.build_surrogate()
-    conditions = cfg.conditions
-    surrogate.check_conditions(conditions)
+    model = load_representation(cfg.model_path(), template=cfg.template, device=cfg.device)
+    if not surrogate:
+        return StudyContext(cfg, model, None, cfg.build_terms())
+    sur = cfg.build_surrogate()
+    sur.check_conditions(cfg.conditions)
     n_surf = len(model.template.surface)
-    if surrogate.required_vertices is not None and surrogate.required_vertices != n_surf:
-        raise ConfigError(f"{cfg.source}: the surrogate takes {surrogate.required_vertices} surface vertices but "
+    if sur.required_vertices is not None and sur.required_vertices != n_surf:
+        raise ConfigError(f"{cfg.source}: the surrogate takes {sur.required_vertices} surface vertices but "
                           f"template '{cfg.template}' has {n_surf}")  # fmt: skip
-    return StudyContext(cfg, model, surrogate, cfg.build_terms(), cfg.optimizer, conditions)
+    return StudyContext(cfg, model, sur, cfg.build_terms())
 
 
 def slug(spec: str) -> str:
@@ -66,7 +79,7 @@ def selig(surface: np.ndarray) -> np.ndarray:
 def encode_initial(ctx: StudyContext, spec: str, folder: Path) -> torch.Tensor:
     from aero_opt.airfoils.sampling import random_points
     from aero_opt.airfoils.spec import load_airfoil
-    from aero_opt.representation.autodecoder import EncodeSettings
+    from aero_opt.representation import EncodeSettings
 
     path = folder / "latent_initial.npy"
     if path.is_file():

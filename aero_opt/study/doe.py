@@ -132,14 +132,14 @@ def feasible_bump_codes(model, airfoil: Airfoil, z0: torch.Tensor, terms: list, 
     from tqdm.auto import tqdm
 
     from aero_opt.airfoils.sampling import random_points
-    from aero_opt.representation.autodecoder import EncodeSettings
+    from aero_opt.representation import EncodeSettings
 
     with torch.no_grad():
-        initial = model.surface_fast(z0).reshape(-1, 2).to(torch.float64)
+        initial = model.surface(z0).reshape(-1, 2).to(torch.float64)
     out = []
     for design in tqdm(bump_designs(airfoil, n, height, seed, centres), desc="encode bump designs", disable=not progress):
         enc = model.encode(random_points(design, points, seed=seed), settings or EncodeSettings(init="nearest", seed=seed))
-        zf = project_feasible(model.surface_fast, enc.z.to(z0), initial, terms, tol=tol)
+        zf = project_feasible(model.surface, enc.z.to(z0), initial, terms, tol=tol)
         if zf is not None:
             out.append(zf)
     return out

@@ -15,7 +15,6 @@ from aero_opt.checkpoint import load_checkpoint
 from aero_opt.io_utils import atomic_write, atomic_write_text
 from aero_opt.study.context import StudyContext, decoded_mesh, encode_initial, selig
 
-
 STATE_EVERY = 25
 
 
@@ -50,7 +49,7 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
     folder.mkdir(parents=True, exist_ok=True)
     cfg = ctx.cfg
     z0 = encode_initial(ctx, spec, folder)
-    problem = DesignProblem(ctx.model.surface_fast, ctx.surrogate, ctx.conditions, z0.to(ctx.model.device),
+    problem = DesignProblem(ctx.model.surface, ctx.surrogate, ctx.conditions, z0.to(ctx.model.device),
                             objective=cfg.objective, terms=ctx.terms, latent_weight=cfg.latent_weight)  # fmt: skip
     state_path = folder / "state.pt"
     state = load_checkpoint(state_path) if state_path.is_file() else None

@@ -82,7 +82,7 @@ class StudyConfig:
 
     # ------------------------------------------------------------------ build
     def model_path(self) -> Path:
-        from aero_opt.representation.autodecoder import DEFAULT_MODEL
+        from aero_opt.representation import DEFAULT_MODEL
 
         return DEFAULT_MODEL if self.model == DEFAULT else Path(self.model)
 

@@ -83,7 +83,7 @@ def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool =
         zs = feasible_bump_codes(ctx.model, load_airfoil(spec), z0.to(ctx.model.device), ctx.terms, st.samples, st.height,
                                  ctx.cfg.points, seed=ctx.cfg.seed, centres=st.centres, progress=progress)  # fmt: skip
     else:
-        zs = feasible_perturbations(ctx.model.surface_fast, z0.to(ctx.model.device), ctx.terms, st.samples, st.radius,
+        zs = feasible_perturbations(ctx.model.surface, z0.to(ctx.model.device), ctx.terms, st.samples, st.radius,
                                     seed=ctx.cfg.seed)  # fmt: skip
     arr = np.array(zs, dtype=np.float32).reshape(len(zs), -1)
     atomic_write(path, lambda tmp: np.savez(open(tmp, "wb"), z=arr))

@@ -38,7 +38,7 @@ class GCNNSurrogate(Surrogate):
     differentiable = True
 
     def __init__(self, checkpoint: str | Path | None = None, device: str = "auto", symmetrize: bool = True) -> None:
-        from aero_opt.representation.autodecoder import resolve_device
+        from aero_opt.device import resolve_device
 
         path = Path(checkpoint) if checkpoint and checkpoint != "default" else DEFAULT_CHECKPOINT
         if not path.is_file():

@@ -230,7 +230,7 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     ``out`` receives ``latest.pt`` every ``checkpoint_every`` epochs, ``history.jsonl`` and at the end
     ``model.pt`` and ``config.yaml``.
     """
-    from aero_opt.representation.autodecoder import resolve_device
+    from aero_opt.device import resolve_device
 
     out = Path(out)
     samples = load_training_samples(cfg.data, cfg.max_samples)

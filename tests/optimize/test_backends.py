@@ -39,7 +39,7 @@ def parts():
 def _problem(parts, constraint, mode):
     model, surrogate, z0 = parts
     term = ConstraintTerm(constraint, weight=1e6, mode=mode)
-    return DesignProblem(model.surface_fast, surrogate, FlowConditions(mach=0.85, alpha=0.0), z0, terms=[term])
+    return DesignProblem(model.surface, surrogate, FlowConditions(mach=0.85, alpha=0.0), z0, terms=[term])
 
 
 @pytest.mark.parametrize(("algorithm", "mode"), CASES, ids=[f"{a}-{m}" for a, m in CASES])
@@ -49,7 +49,7 @@ def test_spar_thickness_is_restored_from_an_infeasible_start(parts, algorithm, m
     from constraints.geometry import thickness
 
     with torch.no_grad():
-        t0 = thickness(model.surface_fast(z0).reshape(-1, 2).double(), torch.tensor([0.25, 0.7], dtype=torch.float64))
+        t0 = thickness(model.surface(z0).reshape(-1, 2).double(), torch.tensor([0.25, 0.7], dtype=torch.float64))
     spar = build_constraint("min_thickness", x=[0.25, 0.7], values=[float(t) + 0.003 for t in t0])
     problem = _problem(parts, spar, mode)
     start = problem.evaluate(z0)

@@ -103,7 +103,9 @@ def test_network_masks_frozen_vertices(templates):
     assert torch.allclose(v[:, fixed], torch.tensor(mesh.vertices, dtype=torch.float32)[fixed])
     # The surface subgraph gives exactly the full-graph surface.
     z = torch.randn(2, 8)
-    assert torch.allclose(ad.surface_fast(z), ad.surface(z), atol=1e-5)
+    full = ad.decode(z)[:, torch.as_tensor(mesh.surface)]
+    assert torch.allclose(ad.surface(z), full, atol=1e-5)
+    assert torch.allclose(MeshRepresentation.surface(ad, z), full)  # the interface's path, from decode
 
 
 def test_decode_gradient_matches_finite_differences(templates):
@@ -115,7 +117,7 @@ def test_decode_gradient_matches_finite_differences(templates):
     ad._surf.coords = ad._surf.coords.double()
     ad._surf.adj = ad._surf.adj.double()
     z = torch.randn(4, dtype=torch.float64, requires_grad=True)
-    f = lambda zz: ad.surface_fast(zz).pow(2).sum()  # noqa: E731
+    f = lambda zz: ad.surface(zz).pow(2).sum()  # noqa: E731
     (g,) = torch.autograd.grad(f(z), z)
     h = 1e-6
     for d in range(4):

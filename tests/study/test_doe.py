@@ -49,7 +49,7 @@ def test_bump_designs_are_seeded_and_bounded():
 @pytest.mark.slow
 def test_feasible_bump_codes_satisfy_the_bounding_constraint():
     from aero_opt.constraint.base import ConstraintContext
-    from aero_opt.representation.autodecoder import DEFAULT_MODEL, AutoDecoder
+    from aero_opt.representation import DEFAULT_MODEL, AutoDecoder
     from aero_opt.study.schema import load_study
 
     study = load_study("studies/naca0012-bounding.yaml")
@@ -64,8 +64,8 @@ def test_feasible_bump_codes_satisfy_the_bounding_constraint():
     zs = feasible_bump_codes(model, foil, z0, terms, 1, 0.02, 150, seed=0, settings=settings)
     assert len(zs) == 1
     with torch.no_grad():
-        ctx = ConstraintContext(surface=model.surface_fast(torch.as_tensor(zs[0], dtype=z0.dtype)).reshape(-1, 2).double(),
-                                initial=model.surface_fast(z0).reshape(-1, 2).double())  # fmt: skip
+        ctx = ConstraintContext(surface=model.surface(torch.as_tensor(zs[0], dtype=z0.dtype)).reshape(-1, 2).double(),
+                                initial=model.surface(z0).reshape(-1, 2).double())  # fmt: skip
     assert float(terms[0].constraint.values(ctx).max()) <= 1e-3  # the bump DOE tolerance
 
 
