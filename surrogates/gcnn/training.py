@@ -169,7 +169,8 @@ def saw_first_n(ck: dict, data: str | Path, n: int) -> bool:
     """Whether the checkpoint ``ck`` (a loaded ``model.pt``) was trained and held out on exactly the first
     ``n`` converged samples of ``data`` in the order they finished (``max_samples: n``; a checkpoint trained
     with ``max_samples: 0`` when the store held exactly ``n`` converged samples saw the same ones)."""
-    seen = set(ck["data"]["train_keys"]) | set(ck["data"]["holdout_keys"])
+    d = ck["data"]
+    seen = set(d["train_keys"]) | set(d["holdout_keys"]) | set(d.get("validation_keys", []))
     return seen == {s.key for s in load_training_samples(data, n)}
 
 

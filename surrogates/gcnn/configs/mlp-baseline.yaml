@@ -1,10 +1,9 @@
-# The plain MLP baseline on the same inputs and data (all surface coordinates -> Cp at every vertex).
-# Adam at lr 5e-4 for 900 epochs. Trained on the converged Euler samples (Mach 0.85, alpha 0) of the
-# shipped dataset; 20 % of the samples (by a hash of their key) are held out for the accuracy report.
-# Reproduce the shipped checkpoint:
-#   aero-opt train-surrogate surrogates/gcnn/configs/default.yaml --out runs/gcnn-default
+# The plain MLP baseline (all surface coordinates -> Cp at every vertex), Adam at lr 5e-4 for 900 epochs, on
+# the samples and key-hash split of the key-split GCNN comparison in docs/surrogate-tuning.md (25.7 counts
+# there against the GCNN's 19.8). Not shipped; train it:
+#   aero-opt train-surrogate surrogates/gcnn/configs/mlp-baseline.yaml --out runs/mlp-baseline
 data: data/cfd-dataset.sqlite
-max_samples: 321    # the converged samples the shipped GCNN saw (first 321 by finish time), the same data
+max_samples: 321    # the first 321 converged samples by finish time
 network: mlp
 hidden: 64
 blocks: 5
