@@ -1,7 +1,7 @@
 """Third-party plug-ins found through entry points, exactly as an installed package's would be.
 
-The test writes a tiny distribution (a package plus its ``.dist-info`` with ``entry_points.txt``) into a
-folder on ``PYTHONPATH`` and runs a study YAML that names its surrogate, constraint and optimiser, in a fresh
+The test writes three tiny distributions (each a package plus its ``.dist-info`` with ``entry_points.txt``)
+into a folder on ``PYTHONPATH`` and runs a study YAML that names their surrogate, constraint and optimiser, in a fresh
 process started in another working directory: no code of the project changes.
 """
 
@@ -90,29 +90,23 @@ class ToyDescent(Optimizer):
                                   message="toy descent", seconds=time.perf_counter() - t0, history=history)
 '''
 
-ENTRY_POINTS = """
-[aero_opt.surrogates]
-toy_thickness_drag = toyaero.surrogate
-
-[aero_opt.constraints]
-toy_half_thickness = toyaero.constraint
-
-[aero_opt.optimizers]
-toy_descent = toyaero.optimizer
-"""
+PACKAGES = {  # three distributions, each with its own entry point, as three third parties would ship them
+    "toysurrogate": ("surrogate", SURROGATE, "aero_opt.surrogates", "toy_thickness_drag"),
+    "toyconstraint": ("constraint", CONSTRAINT, "aero_opt.constraints", "toy_half_thickness"),
+    "toyoptimizer": ("optimizer", OPTIMIZER, "aero_opt.optimizers", "toy_descent"),
+}
 
 
 def _install(site):
-    pkg = site / "toyaero"
-    pkg.mkdir(parents=True)
-    (pkg / "__init__.py").write_text("")
-    (pkg / "surrogate.py").write_text(textwrap.dedent(SURROGATE))
-    (pkg / "constraint.py").write_text(textwrap.dedent(CONSTRAINT))
-    (pkg / "optimizer.py").write_text(textwrap.dedent(OPTIMIZER))
-    info = site / "toyaero-0.1.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: toyaero\nVersion: 0.1\n")
-    (info / "entry_points.txt").write_text(ENTRY_POINTS)
+    for dist, (module, source, group, name) in PACKAGES.items():
+        pkg = site / dist
+        pkg.mkdir(parents=True)
+        (pkg / "__init__.py").write_text("")
+        (pkg / f"{module}.py").write_text(textwrap.dedent(source))
+        info = site / f"{dist}-0.1.dist-info"
+        info.mkdir()
+        (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {dist}\nVersion: 0.1\n")
+        (info / "entry_points.txt").write_text(f"[{group}]\n{name} = {dist}.{module}\n")
 
 
 def test_third_party_surrogate_constraint_and_optimizer_run_from_a_study_yaml(tmp_path):
