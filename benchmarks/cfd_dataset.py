@@ -14,7 +14,7 @@ import statistics
 from collections import Counter
 from pathlib import Path
 
-from aero_opt.samples.store import SampleStore
+from aero_opt.cfd.store import SampleStore
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -29,24 +29,24 @@ from aero_opt.cfd.mapping import map_cell_fields
 from aero_opt.cfd.references import neuralfoil_polar
 from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.cfd.runner import run_cfd
-from aero_opt.cfd.store import ResultStore
+from aero_opt.cfd.store import SampleStore
 from aero_opt.mesh.templates import build_template
 
 ROOT = Path(__file__).resolve().parents[1]
 CD_REF_EULER = 0.047  # ADODG case 1, fine-mesh inviscid reference quoted in the project notes
 
 
-def cached(store: ResultStore, key: str, fn) -> CFDResult:
-    r = store.get(key)
+def cached(store: SampleStore, key: str, fn) -> CFDResult:
+    r = store.result(key)
     if r is None:
         print(f"running {key} ...", flush=True)
         r = fn()
-        store.put(key, r)
+        store.put_result(key, r)
     print(f"{key}: {r.status.value} Cd={r.cd:.5f} Cl={r.cl:.5f} it={r.iterations} {r.wall_time:.0f}s", flush=True)
     return r
 
 
-def euler_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
+def euler_rows(store: SampleStore, skip_tm_a: bool) -> list[dict]:
     rows = []
     for name, n_proc in (("coarse", 1), ("default", 1), ("tm-a", 2)):
         if name == "tm-a" and skip_tm_a:
@@ -125,11 +125,11 @@ def segmented_run(mesh, ctl: SolverControls, key: str, init: dict | None) -> CFD
     return r
 
 
-def unfinished_runs(store: ResultStore) -> str:
+def unfinished_runs(store: SampleStore) -> str:
     """A line per segmented run that has started but has no result yet (it resumes when the command reruns)."""
     lines = []
     for root in sorted((ROOT / "runs" / "bench-cfd-cases").glob("*")):
-        if store.get(root.name) is not None:
+        if store.result(root.name) is not None:
             continue
         segments = _segments(root)
         its, _ = _written_progress(segments[:-1])  # the last segment restarted from these
@@ -141,7 +141,7 @@ def unfinished_runs(store: ResultStore) -> str:
     return ("\nIn progress:\n\n" + "\n".join(lines) + "\n") if lines else ""
 
 
-def sequenced_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
+def sequenced_rows(store: SampleStore, skip_tm_a: bool) -> list[dict]:
     """coarse from uniform flow, then default and tm-a each from the previous mesh's mapped solution."""
     fields_dir = ROOT / "runs" / "bench-cfd-fields"
     fields_dir.mkdir(parents=True, exist_ok=True)
@@ -165,9 +165,9 @@ def sequenced_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
                 tmp.replace(npz)
             return r
 
-        prior = store.get(key)
+        prior = store.result(key)
         if not npz.exists() and prior is not None and prior.ok:
-            store.put(key, run())  # a cached result without its saved fields: the next mesh needs them
+            store.put_result(key, run())  # a cached result without its saved fields: the next mesh needs them
         r = cached(store, key, run)
         rows.append({"mesh": name, "cells": mesh.n_cells, "start": f"mapped from {prev_name}" if prev_name else "uniform",
                      "status": r.status.value, "iterations": r.iterations, "wall_s": round(r.wall_time, 1),
@@ -183,7 +183,7 @@ def sequenced_rows(store: ResultStore, skip_tm_a: bool) -> list[dict]:
 DECODED = ("naca:0012", "uiuc:clarky", "uiuc:rae2822", "naca:4412")
 
 
-def decoded_rows(store: ResultStore) -> list[dict]:
+def decoded_rows(store: SampleStore) -> list[dict]:
     """Euler from uniform flow on meshes decoded by the shipped auto-decoder on ``coarse`` (200 random
     surface points encoded, AM layer), next to the ``coarse`` template itself: same controls, same stop rule."""
     import torch
@@ -210,7 +210,7 @@ def decoded_rows(store: ResultStore) -> list[dict]:
     return rows
 
 
-def rans_rows(store: ResultStore) -> list[dict]:
+def rans_rows(store: SampleStore) -> list[dict]:
     mesh = build_template("default")
     ref = neuralfoil_polar(naca("0012", 201).coords, 1e5, [0.0, 4.0, 8.0])
     rows = []
@@ -258,7 +258,7 @@ def main() -> int:
     out.mkdir(parents=True, exist_ok=True)
     previous = json.loads((out / "cfd_validation.json").read_text()) if (out / "cfd_validation.json").exists() else {}
     data = {k: previous.get(k, []) for k in ("euler", "sequenced", "decoded", "rans", "parallel")}
-    with ResultStore(ROOT / "runs" / "bench-cfd.sqlite") as store:
+    with SampleStore(ROOT / "runs" / "bench-cfd.sqlite") as store:
         if args.only in (None, "euler"):
             data["euler"] = euler_rows(store, args.skip_tm_a)
         if args.only in (None, "sequenced"):

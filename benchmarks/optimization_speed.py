@@ -19,9 +19,9 @@ import torch
 
 from aero_opt.airfoils.sampling import random_points
 from aero_opt.airfoils.spec import load_airfoil
+from aero_opt.cfd.store import SampleStore
 from aero_opt.optimize import ConstraintTerm, DesignProblem, OptimizerSettings, minimize
 from aero_opt.representation import DEFAULT_MODEL, EncodeSettings, load_representation
-from aero_opt.samples.store import SampleStore
 from constraints import build_constraint
 from surrogates import FlowConditions, build_surrogate
 

@@ -80,7 +80,7 @@ def main() -> int:
     args = ap.parse_args()
 
 
-    from aero_opt.samples.store import SampleStore
+    from aero_opt.cfd.store import SampleStore
     from surrogates.gcnn.report import _metrics, evaluate_model
 
     reuse = {int(k): Path(v) for k, v in (r.split("=", 1) for r in args.reuse)}

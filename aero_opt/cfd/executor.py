@@ -1,6 +1,6 @@
 """Run many CFD jobs: a local process pool, or a dask.distributed cluster.
 
-Every finished job is committed to a :class:`ResultStore` by the coordinating
+Every finished job is committed to a :class:`SampleStore` by the coordinating
 process as soon as it ends; jobs already in the store are skipped, so a
 restarted batch finishes the rest.
 """
@@ -18,7 +18,7 @@ from tqdm.auto import tqdm
 
 from aero_opt.cfd.conditions import SolverControls, make_conditions
 from aero_opt.cfd.result import CFDResult, CFDStatus
-from aero_opt.cfd.store import ResultStore
+from aero_opt.cfd.store import SampleStore
 from aero_opt.errors import CFDError, ConfigError, MeshError
 from aero_opt.openfoam_env import die_with_parent
 
@@ -75,7 +75,7 @@ def run_job(job_dict: dict) -> str:
     return result.to_json()
 
 
-def run_batch(jobs: Iterable[CFDJob], store: ResultStore, workers: int = 1, scheduler: str | None = None,
+def run_batch(jobs: Iterable[CFDJob], store: SampleStore, workers: int = 1, scheduler: str | None = None,
               progress: bool = True) -> dict[str, int]:  # fmt: skip
     """Run the jobs not yet in ``store``; returns counts ``done``/``failed``/``skipped``.
 
@@ -99,7 +99,7 @@ def run_batch(jobs: Iterable[CFDJob], store: ResultStore, workers: int = 1, sche
 
     def record(key: str, text: str) -> None:
         result = CFDResult.from_json(text)
-        store.put(key, result)
+        store.put_result(key, result)
         counts["done" if result.ok else "failed"] += 1
         bar.update(1)
         bar.set_postfix(done=counts["done"], failed=counts["failed"], remaining=len(todo) - counts["done"] - counts["failed"])

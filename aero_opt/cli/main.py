@@ -179,11 +179,11 @@ def _cmd_cfd(args: argparse.Namespace) -> int:
 
 def _cmd_cfd_batch(args: argparse.Namespace) -> int:
     from aero_opt.cfd.executor import read_job_list, run_batch
-    from aero_opt.cfd.store import ResultStore
+    from aero_opt.cfd.store import SampleStore
 
     cond, ctrl = _cfd_settings(args)
     jobs = read_job_list(args.list, args.case, cond, ctrl)
-    with ResultStore(args.db) as store:
+    with SampleStore(args.db) as store:
         counts = run_batch(jobs, store, workers=args.workers, scheduler=args.scheduler)
     print(f"{len(jobs)} jobs: {counts['done']} done, {counts['failed']} failed, {counts['skipped']} already in {args.db}")
     return 0

@@ -13,8 +13,8 @@ from aero_opt.errors import ConfigError
 
 
 def _cmd_cfd_dataset(args: argparse.Namespace) -> int:
+    from aero_opt.cfd.store import SampleStore
     from aero_opt.samples.build import DatasetConfig, build_dataset
-    from aero_opt.samples.store import SampleStore
 
     cfg = DatasetConfig.from_yaml(args.config)
     db = Path(args.db or cfg.db)
@@ -27,8 +27,8 @@ def _cmd_cfd_dataset(args: argparse.Namespace) -> int:
 
 
 def _cmd_merge_samples(args: argparse.Namespace) -> int:
+    from aero_opt.cfd.store import SampleStore
     from aero_opt.samples.from_study import study_samples
-    from aero_opt.samples.store import SampleStore
 
     studies = {}
     for src in args.sources:

@@ -1,5 +1,5 @@
-"""The surrogate's CFD dataset: a crash-safe sample store and the builder that fills it with OpenFOAM runs."""
+"""The surrogate's CFD dataset: the builder that fills the sample store (aero_opt.cfd.store) with OpenFOAM runs."""
 
-from aero_opt.samples.store import Sample, SampleStore
+from aero_opt.cfd.store import Sample, SampleStore
 
 __all__ = ["Sample", "SampleStore"]

@@ -19,10 +19,10 @@ from pathlib import Path
 import numpy as np
 from tqdm.auto import tqdm
 
+from aero_opt.cfd.store import Sample, SampleStore
 from aero_opt.config_utils import YamlConfig, dataclass_from_mapping
 from aero_opt.errors import AeroOptError, CFDError, ConfigError
 from aero_opt.io_utils import atomic_write
-from aero_opt.samples.store import Sample, SampleStore
 
 
 @dataclass(frozen=True)

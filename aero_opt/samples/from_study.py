@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
+from aero_opt.cfd.store import Sample, latent_hash
 from aero_opt.errors import ConfigError
 from aero_opt.samples.build import sample_key
-from aero_opt.samples.store import Sample, latent_hash
 
 WHICH = ("initial", "optimized")
 

@@ -143,7 +143,7 @@ def shape_name(spec: str, stage: str, index: int, z: np.ndarray) -> str:
     holds another run's ``naca:0012@sbo1`` (merged from an earlier loop) does not pass that sample off
     as this round's, while the very same code is still recognised as done after a restart.
     """
-    from aero_opt.samples.store import latent_hash
+    from aero_opt.cfd.store import latent_hash
 
     return f"{spec}@{stage}{index}-{latent_hash(z)}"
 
@@ -159,8 +159,8 @@ def _copy_db(src: Path, dst: Path) -> None:
 
 def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress: bool) -> None:
     from aero_opt.airfoils.spec import load_airfoil
+    from aero_opt.cfd.store import SampleStore
     from aero_opt.samples.build import payloads, run_samples
-    from aero_opt.samples.store import SampleStore
     from aero_opt.study.context import encode_initial, prepare, slug
     from aero_opt.study.doe import feasible_bump_codes, feasible_perturbations
 
@@ -188,8 +188,8 @@ def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress:
 
 def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
     """Run (or resume) the loop; returns the per-round table as markdown (also ``OUT/rounds.md``)."""
+    from aero_opt.cfd.store import SampleStore
     from aero_opt.samples.build import DatasetConfig, payloads, run_samples
-    from aero_opt.samples.store import SampleStore
     from aero_opt.study.context import prepare, slug
     from aero_opt.study.schema import VerifySpec, load_study
     from aero_opt.surrogate.training import build_trainer

@@ -50,7 +50,7 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
         raise ConfigError(f"{final} already exists; remove it or pass --force to overwrite it")
     ctx = prepare(cfg)
     if cfg.verify.store and cfg.verify.add_runs:
-        from aero_opt.samples.store import SampleStore
+        from aero_opt.cfd.store import SampleStore
 
         # Created (or checked) here, before any worker: a worker that found the file already made by another
         # one, but not yet its table, would fail to read it.

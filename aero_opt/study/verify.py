@@ -48,8 +48,8 @@ def _stored_run(ctx: StudyContext, z: np.ndarray):
     controls it ran with: a stored run settled by the same Cd rule (or capped) is the same answer within that
     rule's tolerance."""
     from aero_opt.cfd.result import CFDResult, CFDStatus
+    from aero_opt.cfd.store import SampleStore
     from aero_opt.samples.build import SOLVER_CRASH
-    from aero_opt.samples.store import SampleStore
 
     if not Path(ctx.cfg.verify.store).is_file():
         return None
@@ -67,9 +67,9 @@ def _stored_run(ctx: StudyContext, z: np.ndarray):
 def _store_run(ctx: StudyContext, z: np.ndarray, spec: str, which: str, result) -> None:
     """Add the run to ``verify.store`` unless that case is there already (``SampleStore.add_new``); a run
     of a case stored as a transient failure (solver crash, wall-time limit) takes that sample's place."""
+    from aero_opt.cfd.store import SampleStore
     from aero_opt.samples.build import SOLVER_CRASH
     from aero_opt.samples.from_study import run_sample
-    from aero_opt.samples.store import SampleStore
 
     sample = run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, conditions_record(ctx.cfg.conditions), ctx.cfg.template)
     with SampleStore(ctx.cfg.verify.store) as st:

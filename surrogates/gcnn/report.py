@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from aero_opt.cfd.store import SampleStore
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write, atomic_write_text
-from aero_opt.samples.store import SampleStore
 from surrogates.forces import edge_drag_contributions, pressure_force_coefficients
 
 

@@ -20,11 +20,11 @@ import torch
 import yaml
 from tqdm.auto import tqdm
 
+from aero_opt.cfd.store import Sample, SampleStore
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.config_utils import YamlConfig, dataclass_from_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
-from aero_opt.samples.store import Sample, SampleStore
 from surrogates.forces import pressure_force_coefficients
 from surrogates.gcnn.model import NETWORKS
 from surrogates.gcnn.symmetry import mirror_index, mirror_surface, symmetrized

@@ -11,8 +11,8 @@ from aero_opt.cfd.executor import CFDJob, read_job_list
 from aero_opt.cfd.foam_files import read_force_coefficients, read_internal_field, read_residuals
 from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.cfd.runner import cd_settled, surface_values
-from aero_opt.cfd.store import ResultStore
-from aero_opt.errors import CFDError, ConfigError
+from aero_opt.cfd.store import SampleStore
+from aero_opt.errors import AeroOptError, CFDError, ConfigError
 
 
 def test_euler_freestream_known_values():
@@ -101,15 +101,37 @@ def test_surface_values_average_adjacent_faces(templates):
 def test_store_round_trip_and_restart(tmp_path):
     r = CFDResult(status=CFDStatus.CONVERGED, case="euler", conditions={"mach": 0.85}, cd=0.05, cl=0.0, cm=0.0,
                   cp=np.array([0.1, -0.2]))  # fmt: skip
-    with ResultStore(tmp_path / "s.sqlite") as s:
-        s.put("a", r)
-    with ResultStore(tmp_path / "s.sqlite") as s:
+    with SampleStore(tmp_path / "s.sqlite") as s:
+        s.put_result("a", r, template="coarse")
+    with SampleStore(tmp_path / "s.sqlite") as s:
         assert s.keys() == {"a"}
-        back = s.get("a")
+        back = s.result("a")
         assert back.status == CFDStatus.CONVERGED and back.cd == 0.05 and np.allclose(back.cp, [0.1, -0.2])
+        (smp,) = s.samples(status=None)  # the same record as a dataset sample
+        assert smp.source == "cfd-batch" and smp.cd == 0.05 and smp.conditions == {"mach": 0.85}
     (tmp_path / "bad.sqlite").write_text("not a database at all" * 100)
-    with pytest.raises(CFDError, match="bad.sqlite"):
-        ResultStore(tmp_path / "bad.sqlite").keys()
+    with pytest.raises(AeroOptError, match="bad.sqlite"):
+        SampleStore(tmp_path / "bad.sqlite").keys()
+
+
+def test_a_store_of_the_former_result_format_gains_its_runs(tmp_path):
+    """A ``cfd-batch`` store written before the stores were one: its runs become samples, nothing is lost."""
+    import sqlite3
+    import time
+
+    r = CFDResult(status=CFDStatus.MAX_ITER, case="euler", conditions={"mach": 0.8, "alpha": 1.0}, cd=0.07, cl=0.2,
+                  cm=0.0, iterations=300)  # fmt: skip
+    path = tmp_path / "old.sqlite"
+    with sqlite3.connect(path) as db:
+        db.execute("CREATE TABLE results (key TEXT PRIMARY KEY, status TEXT NOT NULL, cd REAL, cl REAL, cm REAL, "
+                   "iterations INTEGER, wall_time REAL, finished_at REAL NOT NULL, result_json TEXT NOT NULL)")
+        db.execute("INSERT INTO results VALUES (?,?,?,?,?,?,?,?,?)", ("job01", "max_iter", 0.07, 0.2, 0.0, 300, 1.0,
+                                                                        time.time(), r.to_json()))  # fmt: skip
+    with SampleStore(path) as s:
+        assert s.keys() == {"job01"} and s.result("job01").iterations == 300
+        assert s.samples(status="max_iter")[0].cl == 0.2
+    with SampleStore(path) as s:  # opening again adds nothing twice
+        assert len(s.samples(status=None)) == 1
 
 
 def test_job_list(tmp_path):

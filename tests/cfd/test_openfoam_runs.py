@@ -16,7 +16,7 @@ from aero_opt.cfd.conditions import EulerConditions, RansConditions, SolverContr
 from aero_opt.cfd.executor import CFDJob, run_batch
 from aero_opt.cfd.result import CFDStatus
 from aero_opt.cfd.runner import run_cfd
-from aero_opt.cfd.store import ResultStore
+from aero_opt.cfd.store import SampleStore
 
 pytestmark = pytest.mark.usefixtures("openfoam")
 
@@ -47,9 +47,9 @@ def test_wall_time_limit_is_a_failed_result(templates, tmp_path):
     r = run_cfd(templates["coarse"], EulerConditions(), ctl, case_dir=tmp_path / "case")
     assert r.status == CFDStatus.FAILED and "wall-time limit" in r.reason
     assert (tmp_path / "case" / "log.solver").exists()  # kept for inspection
-    with ResultStore(tmp_path / "s.sqlite") as store:
-        store.put("timeout", r)
-        assert store.get("timeout").status == CFDStatus.FAILED
+    with SampleStore(tmp_path / "s.sqlite") as store:
+        store.put_result("timeout", r)
+        assert store.result("timeout").status == CFDStatus.FAILED
 
 
 def test_broken_mesh_is_a_failed_result(templates, tmp_path):
@@ -110,11 +110,11 @@ def test_dask_local_cluster(tmp_path):
     from distributed import Client, LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        with Client(cluster) as client, ResultStore(tmp_path / "d.sqlite") as store:
+        with Client(cluster) as client, SampleStore(tmp_path / "d.sqlite") as store:
             counts = run_batch(_jobs(4), store, scheduler=client, progress=False)
             assert counts == {"done": 4, "failed": 0, "skipped": 0}
             assert run_batch(_jobs(4), store, scheduler=client, progress=False)["skipped"] == 4
-            assert json.loads(store.get("job01").to_json())["conditions"]["alpha"] == pytest.approx(0.1)
+            assert json.loads(store.result("job01").to_json())["conditions"]["alpha"] == pytest.approx(0.1)
 
 
 def test_cli_cfd_writes_outputs(tmp_path, capsys):
@@ -196,8 +196,8 @@ def test_cli_cfd_batch_on_a_dask_scheduler_address(tmp_path):
                               timeout=600, cwd=tmp_path)  # fmt: skip
         assert proc.returncode == 0, proc.stderr[-2000:]
         assert "3 jobs: 3 done, 0 failed, 0 already in" in proc.stdout
-        with ResultStore(db) as store:
-            assert json.loads(store.get("sch2").to_json())["conditions"]["alpha"] == pytest.approx(0.4)
+        with SampleStore(db) as store:
+            assert json.loads(store.result("sch2").to_json())["conditions"]["alpha"] == pytest.approx(0.4)
         again = subprocess.run([*cmd, "--scheduler", cluster.scheduler_address], capture_output=True, text=True,
                                timeout=300, cwd=tmp_path)  # fmt: skip
         assert "0 done, 0 failed, 3 already in" in again.stdout, again.stderr[-2000:]

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 import yaml
 
+from aero_opt.cfd.store import Sample, SampleStore, latent_hash
 from aero_opt.errors import ConfigError
 from aero_opt.samples.build import DatasetConfig, build_dataset
-from aero_opt.samples.store import Sample, SampleStore, latent_hash
 
 FAST = {"max_iter": 300, "min_iter": 100, "window": 100, "cd_tol": 0.5}  # a pipeline check, not converged physics
 

@@ -8,10 +8,10 @@ import json
 import pytest
 import yaml
 
+from aero_opt.cfd.store import SampleStore
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError
 from aero_opt.samples.build import DatasetConfig, build_dataset
-from aero_opt.samples.store import SampleStore
 from aero_opt.sbo.loop import load_sbo, run_sbo
 
 FAST = {"max_iter": 300, "min_iter": 100, "window": 100, "cd_tol": 0.5}

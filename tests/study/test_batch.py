@@ -94,9 +94,9 @@ def test_verify_store_keeps_each_run_and_a_rerun_reuses_them(tmp_path, gcnn_chec
     run again from scratch (its run folder lost) reads the runs of the same cases from it instead of
     running the solver again; the rows are the same."""
     import aero_opt.openfoam_env
+    from aero_opt.cfd.store import SampleStore
     from aero_opt.errors import ConfigError
     from aero_opt.samples.openfoam import OpenFOAMEvaluator
-    from aero_opt.samples.store import SampleStore
     from aero_opt.study import runner
 
     monkeypatch.setattr(aero_opt.openfoam_env, "openfoam_available", lambda: True)

@@ -183,8 +183,8 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
     assert "Cd (OpenFOAM)" in (out / "summary.md").read_text()
 
     # Both runs become CFD samples of a dataset (Algorithm 1's new data), surface in mesh order.
+    from aero_opt.cfd.store import SampleStore, latent_hash
     from aero_opt.mesh.model import load_mesh
-    from aero_opt.samples.store import SampleStore, latent_hash
 
     db = tmp_path / "data.sqlite"
     assert main(["merge-samples", str(out), "--db", str(db)]) == 0

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aero_opt.samples.store import Sample, SampleStore
+from aero_opt.cfd.store import Sample, SampleStore
 
 
 def ellipse_loop(n: int = 64, thickness: float = 0.12, camber: float = 0.0) -> np.ndarray:

@@ -157,7 +157,7 @@ def test_resume_with_another_config_names_the_setting(tmp_path):
 
 
 def _keyed(keys):
-    from aero_opt.samples.store import Sample
+    from aero_opt.cfd.store import Sample
 
     return [Sample(key=k, spec=k, source="test", status="converged", conditions={}, template="coarse") for k in keys]
 
