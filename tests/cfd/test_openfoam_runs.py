@@ -87,7 +87,7 @@ def test_batch_survives_kill_9(tmp_path):
         if db.exists():
             try:
                 with sqlite3.connect(db) as con:
-                    n_before = con.execute("SELECT COUNT(*) FROM results").fetchone()[0]
+                    n_before = con.execute("SELECT COUNT(*) FROM samples").fetchone()[0]
             except sqlite3.OperationalError:
                 continue
             if n_before >= 5:
@@ -96,11 +96,11 @@ def test_batch_survives_kill_9(tmp_path):
     proc.wait()
     assert 5 <= n_before < 20, n_before
     with sqlite3.connect(db) as con:
-        before = dict(con.execute("SELECT key, finished_at FROM results").fetchall())
+        before = dict(con.execute("SELECT key, finished_at FROM samples").fetchall())
     assert subprocess.run(cmd, capture_output=True, text=True, timeout=600).returncode == 0
     with sqlite3.connect(db) as con:
-        after = dict(con.execute("SELECT key, finished_at FROM results").fetchall())
-        statuses = {s for (s,) in con.execute("SELECT status FROM results")}
+        after = dict(con.execute("SELECT key, finished_at FROM samples").fetchall())
+        statuses = {s for (s,) in con.execute("SELECT status FROM samples")}
     assert len(after) == 20
     assert all(after[k] == t for k, t in before.items())  # finished results untouched
     assert statuses <= {"converged", "max_iter"}
