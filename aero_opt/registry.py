@@ -18,6 +18,18 @@ from aero_opt.errors import ConfigError
 T = TypeVar("T")
 
 
+def subclass_check(base: type, decorator: str) -> Callable[[str, object], None]:
+    """A :class:`Registry` ``check`` that admits subclasses of ``base`` only; the error names the decorator,
+    e.g. ``@register_constraint('x') must decorate a Constraint subclass``."""
+    article = "an" if base.__name__[0] in "AEIOU" else "a"
+
+    def check(name: str, cls) -> None:
+        if not (isinstance(cls, type) and issubclass(cls, base)):
+            raise ConfigError(f"@{decorator}('{name}') must decorate {article} {base.__name__} subclass")
+
+    return check
+
+
 class Registry(Generic[T]):
     """Named entries of one kind.
 

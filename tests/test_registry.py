@@ -48,3 +48,13 @@ def test_register_class_sets_the_name():
         pass
 
     assert Thing.name == "nice" and reg.get("nice") is Thing
+
+
+def test_subclass_check_admits_subclasses_and_names_the_decorator():
+    from aero_opt.optimize.backend import Optimizer
+    from aero_opt.registry import subclass_check
+
+    check = subclass_check(Optimizer, "register_optimizer")
+    check("fine", type("Fine", (Optimizer,), {}))
+    with pytest.raises(ConfigError, match=r"@register_optimizer\('x'\) must decorate an Optimizer subclass"):
+        check("x", int)

@@ -8,18 +8,13 @@ entry point names a module (or object) whose import registers its constraints (t
 from __future__ import annotations
 
 from aero_opt.constraint.base import Constraint
-from aero_opt.errors import ConfigError
-from aero_opt.registry import Registry
+from aero_opt.registry import Registry, subclass_check
 
 ENTRY_POINT_GROUP = "aero_opt.constraints"
 
 
-def _check(name: str, cls) -> None:
-    if not (isinstance(cls, type) and issubclass(cls, Constraint)):
-        raise ConfigError(f"@register_constraint('{name}') must decorate a Constraint subclass")
-
-
-CONSTRAINTS: Registry[type[Constraint]] = Registry("constraint", entry_point_group=ENTRY_POINT_GROUP, check=_check)
+CONSTRAINTS: Registry[type[Constraint]] = Registry("constraint", entry_point_group=ENTRY_POINT_GROUP,
+                                                   check=subclass_check(Constraint, "register_constraint"))
 
 
 def register_constraint(name: str):

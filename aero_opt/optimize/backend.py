@@ -15,8 +15,7 @@ from typing import TYPE_CHECKING
 
 import torch
 
-from aero_opt.errors import ConfigError
-from aero_opt.registry import Registry
+from aero_opt.registry import Registry, subclass_check
 
 if TYPE_CHECKING:
     from aero_opt.optimize.problem import DesignProblem
@@ -66,13 +65,9 @@ class Optimizer(ABC):
         best point met: the feasible one of least objective, else the least violation."""
 
 
-def _check(name: str, cls) -> None:
-    if not (isinstance(cls, type) and issubclass(cls, Optimizer)):
-        raise ConfigError(f"@register_optimizer('{name}') must decorate an Optimizer subclass")
-
-
 OPTIMIZERS: Registry[type[Optimizer]] = Registry(
-    "optimizer", ("aero_opt.optimize.adam", "aero_opt.optimize.nlopt_backend"), ENTRY_POINT_GROUP, _check)  # fmt: skip
+    "optimizer", ("aero_opt.optimize.adam", "aero_opt.optimize.nlopt_backend"), ENTRY_POINT_GROUP,
+    subclass_check(Optimizer, "register_optimizer"))  # fmt: skip
 
 
 def register_optimizer(name: str):

@@ -11,20 +11,16 @@ from pathlib import Path
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.errors import ConfigError
 from aero_opt.mesh.model import Mesh
-from aero_opt.registry import Registry
+from aero_opt.registry import Registry, subclass_check
 from aero_opt.representation.interface import MeshRepresentation
 
 ENTRY_POINT_GROUP = "aero_opt.representations"
 DEFAULT_MODEL = Path(__file__).resolve().parent / "weights" / "default.pt"  # shipped, trained on `default`
 
 
-def _check(name: str, cls) -> None:
-    if not (isinstance(cls, type) and issubclass(cls, MeshRepresentation)):
-        raise ConfigError(f"@register_representation('{name}') must decorate a MeshRepresentation subclass")
-
-
 REPRESENTATIONS: Registry[type[MeshRepresentation]] = Registry(
-    "mesh representation", ("aero_opt.representation.autodecoder",), ENTRY_POINT_GROUP, _check)  # fmt: skip
+    "mesh representation", ("aero_opt.representation.autodecoder",), ENTRY_POINT_GROUP,
+    subclass_check(MeshRepresentation, "register_representation"))  # fmt: skip
 
 
 def register_representation(checkpoint_format: str):

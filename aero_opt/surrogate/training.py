@@ -9,8 +9,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from pathlib import Path
 
-from aero_opt.errors import ConfigError
-from aero_opt.registry import Registry
+from aero_opt.registry import Registry, subclass_check
 
 ENTRY_POINT_GROUP = "aero_opt.trainers"
 
@@ -38,13 +37,8 @@ class SurrogateTrainer(ABC):
         ``options`` left out is still to train. ``options`` are the trainer's own (e.g. ``member``)."""
 
 
-def _check(name: str, cls) -> None:
-    if not (isinstance(cls, type) and issubclass(cls, SurrogateTrainer)):
-        raise ConfigError(f"@register_trainer('{name}') must decorate a SurrogateTrainer subclass")
-
-
 TRAINERS: Registry[type[SurrogateTrainer]] = Registry("surrogate trainer", entry_point_group=ENTRY_POINT_GROUP,
-                                                      check=_check)  # fmt: skip
+                                                      check=subclass_check(SurrogateTrainer, "register_trainer"))  # fmt: skip
 
 
 def register_trainer(name: str):
