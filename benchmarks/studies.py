@@ -32,9 +32,8 @@ def keep(name: str, out: Path, dest: Path) -> list[str]:
     copied = []
     for f in KEEP:
         if (out / f).is_file():
-            text_note = f == "summary.md"
             shutil.copyfile(out / f, dest / f)
-            if text_note:
+            if f == "summary.md":
                 lines = (dest / f).read_text().splitlines()
                 at = next((i for i, ln in enumerate(lines) if ln.startswith("Command:")), 1)
                 lines.insert(at + 1, f"Copied into `benchmarks/results/studies/{name}/` by "
