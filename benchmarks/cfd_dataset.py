@@ -2,7 +2,7 @@
 Cd/Cl spread, and every failure with its reason. Doubles as the check that Euler runs on decoded
 meshes converge like the template run (issue 4).
 
-Run: .venv/bin/python benchmarks/cfd_dataset.py [--data data/cfd-dataset.sqlite]
+Run: .venv/bin/python benchmarks/cfd_dataset.py [--data data/cfd-dataset-r20.sqlite]
 Writes benchmarks/results/cfd_dataset.{md,json}.
 """
 
@@ -33,7 +33,7 @@ def _template_run() -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--data", default=str(ROOT / "data" / "cfd-dataset.sqlite"))
+    ap.add_argument("--data", default=str(ROOT / "data" / "cfd-dataset-r20.sqlite"))
     args = ap.parse_args()
     with SampleStore(args.data, readonly=True) as store:
         rows = store.samples(status=None)

@@ -49,7 +49,7 @@ def spec_for(radius: float) -> CMeshSpec:
     n = base.n_normal
     while growth_ratio(radius, n, base.first_cell) > r0 * (1 + 1e-6):
         n += 1
-    return replace(base, radius=float(radius), wake_length=float(radius), n_normal=n)
+    return replace(base, radius=float(radius), wake_length=float(radius), farfield=float(radius), n_normal=n)
 
 
 def run_one(radius: float, iterations: int) -> dict:

@@ -33,7 +33,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--checkpoint", default=None, help="GCNN model.pt (default: the shipped one)")
     ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--data", default=str(ROOT / "data" / "cfd-dataset.sqlite"))
+    ap.add_argument("--data", default=str(ROOT / "data" / "cfd-dataset-r20.sqlite"))
     args = ap.parse_args()
     torch.set_num_threads(args.threads)
     model = load_representation(DEFAULT_MODEL, template="coarse", device="cpu")

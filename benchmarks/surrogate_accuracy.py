@@ -48,7 +48,7 @@ def member_checkpoints(model: Path, folder: Path) -> list[Path]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model", default=str(ROOT / "surrogates/gcnn/weights/default.pt"))
-    ap.add_argument("--data", default="data/cfd-dataset.sqlite")
+    ap.add_argument("--data", default="data/cfd-dataset-r20.sqlite")
     ap.add_argument("--out", default=str(ROOT / "benchmarks/results/surrogate_accuracy"))
     args = ap.parse_args()
     model = Path(args.model)

@@ -74,7 +74,7 @@ def main() -> int:
     ap.add_argument("--sizes", nargs="+", type=int, default=[43, 57, 90, 109])
     ap.add_argument("--cache", default="runs/learning-curve")
     ap.add_argument("--reuse", nargs="*", default=[], help="N=PATH: an existing checkpoint for size N")
-    ap.add_argument("--data", default="data/cfd-dataset.sqlite")
+    ap.add_argument("--data", default="data/cfd-dataset-r20.sqlite")
     ap.add_argument("--out", default="benchmarks/results/surrogate_learning_curve")
     ap.add_argument("--target", type=float, default=20.0, help="Cd MAE target in drag counts")
     args = ap.parse_args()

@@ -24,6 +24,10 @@ class SolverControls:
         cd_abs_tol: ...or below this absolute value, whichever is larger. A relative tolerance alone is
             hardest to meet where Cd is smallest: 1 % of a Cd of 0.002 asks the oscillation to stay
             within 0.2 drag counts, so low-drag optima would run to the cap. 0 keeps the relative test only.
+        drift_tol: With a positive value, settled also needs the mean of the window's second half within
+            ``drift_tol`` times the mean of its first half's (:mod:`aero_opt.cfd.convergence`). 0: band only.
+        cycle_after: From this iteration on, a run whose band stays too wide while its mean holds still
+            (within the drift tolerance) is stopped as ``oscillating`` (a limit cycle). 0: never.
         wall_time: Seconds after which the run is stopped and reported failed.
         n_proc: MPI processes (1 runs serially).
         write_interval: Iterations between field writes (the last one is always written).
@@ -34,6 +38,8 @@ class SolverControls:
     window: int
     cd_tol: float
     cd_abs_tol: float = 0.0
+    drift_tol: float = 0.0
+    cycle_after: int = 0
     wall_time: float = 3600.0
     n_proc: int = 1
     write_interval: int = 5000
@@ -45,8 +51,11 @@ class SolverControls:
                 raise ConfigError(f"expected a positive integer for controls.{key} (got {v!r})")
         if not (self.cd_tol > 0):
             raise ConfigError(f"expected a positive number for controls.cd_tol (got {self.cd_tol!r})")
-        if not (self.cd_abs_tol >= 0):
-            raise ConfigError(f"expected a number >= 0 for controls.cd_abs_tol (got {self.cd_abs_tol!r})")
+        for key in ("cd_abs_tol", "drift_tol"):
+            if not (getattr(self, key) >= 0):
+                raise ConfigError(f"expected a number >= 0 for controls.{key} (got {getattr(self, key)!r})")
+        if not isinstance(self.cycle_after, int) or isinstance(self.cycle_after, bool) or self.cycle_after < 0:
+            raise ConfigError(f"expected an integer >= 0 for controls.cycle_after (got {self.cycle_after!r})")
         if not (self.wall_time > 0):
             raise ConfigError(f"expected a positive number of seconds for controls.wall_time (got {self.wall_time!r})")
 

@@ -13,7 +13,8 @@ _ARRAYS = ("cp", "p_surface", "history", "residuals")
 
 class CFDStatus(str, enum.Enum):
     CONVERGED = "converged"  # Cd settled (or the solver's residual control stopped it)
-    MAX_ITER = "max_iter"  # reached the iteration cap without settling
+    OSCILLATING = "oscillating"  # a limit cycle: Cd's mean holds still, its band does not narrow
+    MAX_ITER = "max_iter"  # reached the iteration cap without settling (capped)
     FAILED = "failed"  # diverged, NaN, solver error, bad mesh or wall-time limit
 
 
@@ -34,6 +35,7 @@ class CFDResult:
     cd: float = float("nan")
     cl: float = float("nan")
     cm: float = float("nan")
+    cd_band: float = float("nan")
     iterations: int = 0
     wall_time: float = 0.0
     reason: str = ""

@@ -24,6 +24,7 @@ import numpy as np
 
 from aero_opt.cfd.case import write_case
 from aero_opt.cfd.conditions import Conditions, SolverControls
+from aero_opt.cfd.convergence import assess, band_tolerance
 from aero_opt.cfd.foam_files import (
     ForceCoefficientTail,
     openfoam_build,
@@ -46,17 +47,8 @@ _POLL_S = 2.0
 
 
 def cd_settled(cd: np.ndarray, controls: SolverControls) -> bool:
-    """True when Cd's range over the last ``window`` iterations is below ``cd_tol`` times its mean
-    (or below ``cd_abs_tol``, whichever is larger)."""
-    if len(cd) < max(controls.min_iter, controls.window):
-        return False
-    tail = cd[-controls.window :]
-    return bool(np.ptp(tail) <= settle_tolerance(tail, controls))
-
-
-def settle_tolerance(tail: np.ndarray, controls: SolverControls) -> float:
-    """The largest range of Cd over ``tail`` (the last ``window`` iterations) that counts as settled."""
-    return max(controls.cd_tol * max(abs(float(np.mean(tail))), 1e-6), controls.cd_abs_tol)
+    """True when the stop rule (:func:`aero_opt.cfd.convergence.assess`) says converged or oscillating."""
+    return assess(cd, controls).settled
 
 
 def surface_values(mesh: Mesh, cell_values: np.ndarray) -> np.ndarray:
@@ -193,7 +185,7 @@ def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Pat
                 failure = f"wall-time limit of {controls.wall_time:g} s reached at iteration {len(cd)}"
                 _kill(proc)
                 break
-            if not stopped_by_us and cd_settled(cd, controls):
+            if not stopped_by_us and (stop_verdict := assess(cd, controls)).settled:
                 _set_stop_now(case)
                 stopped_by_us = True
                 stop_at = time.perf_counter()
@@ -237,11 +229,24 @@ def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Pat
     cm = hist.get("CmPitch", hist.get("Cm", np.full(len(cd), np.nan)))
     result.cd, result.cl, result.cm = float(cd[-1]), float(hist["Cl"][-1]), float(cm[-1])
     residual_stop = "SIMPLE solution converged" in log_text
-    result.status = CFDStatus.CONVERGED if (stopped_by_us or residual_stop or cd_settled(cd, controls)) else CFDStatus.MAX_ITER
-    result.reason = {True: "Cd settled", False: "iteration cap reached"}[result.status == CFDStatus.CONVERGED]
-    if result.status == CFDStatus.MAX_ITER and len(cd):
-        tail = cd[-controls.window :]
-        result.reason += (f"; Cd range over the last {len(tail)} iterations {np.ptp(tail):.2e} "
-                          f"(mean {np.mean(tail):.5f}, allowed {settle_tolerance(tail, controls):.2e})")  # fmt: skip
+    verdict = assess(cd, controls)
+    if stopped_by_us and not verdict.settled:
+        verdict = stop_verdict  # the few iterations after writeNow do not undo the verdict that stopped it
+    w = min(len(cd), controls.window)
+    tail = cd[-w:]
+    result.cd_band = float(np.ptp(tail))
     if residual_stop:
-        result.reason = "residual control met"
+        result.status, result.reason = CFDStatus.CONVERGED, "residual control met"
+    elif verdict.settled:
+        # The answer of a settled run is the window's mean (of a limit cycle: its mean, with the band).
+        result.cd, result.cl = float(np.mean(tail)), float(np.mean(np.asarray(hist["Cl"])[-w:]))
+        if verdict.verdict == "converged":
+            result.status, result.reason = CFDStatus.CONVERGED, f"Cd settled: mean of the last {w} iterations"
+        else:
+            result.status = CFDStatus.OSCILLATING
+            result.reason = (f"limit cycle: Cd {result.cd:.5f} +- {result.cd_band / 2:.2e} over the last {w} "
+                             "iterations, its mean no longer moving")  # fmt: skip
+    else:
+        result.status = CFDStatus.MAX_ITER
+        result.reason = (f"iteration cap reached (capped); Cd range over the last {w} iterations {np.ptp(tail):.2e} "
+                         f"(mean {np.mean(tail):.5f}, allowed {band_tolerance(float(np.mean(tail)), controls):.2e})")  # fmt: skip

@@ -185,6 +185,10 @@ class SampleStore:
             return None
         return CFDResult.from_json(row[0]) if row and row[0] else None
 
+    def templates(self) -> list[str]:
+        """The CFD templates the stored runs were made on, sorted."""
+        return sorted(r[0] for r in self._db.execute("SELECT DISTINCT template FROM samples"))
+
     def samples(self, status: str | None = "converged", source: str | None = None, order: str = "key",
                 key: str | None = None) -> list[Sample]:  # fmt: skip
         """Samples ordered by ``key`` or by ``finished`` time, optionally only one status, source and/or key."""

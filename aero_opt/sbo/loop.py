@@ -113,7 +113,8 @@ def load_sbo(path: str | Path) -> SBOConfig:
     except ConfigError as exc:
         raise ConfigError(f"{w}trainer: {exc}") from None
     recipe.check_config(raw["surrogate_config"])
-    load_study(raw["study"])
+    study = load_study(raw["study"])
+    _check_dataset_template(raw["dataset"], study.template, f"{w}dataset")
     return SBOConfig(trainer=trainer, name=str(raw["name"]), study=raw["study"], dataset=raw["dataset"],
                      surrogate_config=raw["surrogate_config"], out=str(raw["out"]), initial=tuple(init),
                      rounds=raw.get("rounds", 2), epochs=raw.get("epochs", 0), workers=raw.get("workers", 1),
@@ -146,6 +147,19 @@ def shape_name(spec: str, stage: str, index: int, z: np.ndarray) -> str:
     from aero_opt.cfd.store import latent_hash
 
     return f"{spec}@{stage}{index}-{latent_hash(z)}"
+
+
+def _check_dataset_template(path: str, template: str, where: str) -> None:
+    """The loop adds runs on the study's template to the base dataset and trains on the union: a dataset
+    of other templates' runs (another referee's Cd) is an error, an empty one is not."""
+    from aero_opt.cfd.store import SampleStore
+
+    with SampleStore(path, readonly=True) as store:
+        templates = store.templates()
+    other = [t for t in templates if t != template]
+    if other:
+        raise ConfigError(f"{where}: {path!r} holds runs on template(s) {', '.join(other)} but the study runs on "
+                          f"'{template}'; use a dataset of '{template}' runs (aero-opt cfd-dataset with template: {template})")  # fmt: skip
 
 
 def _copy_db(src: Path, dst: Path) -> None:

@@ -86,7 +86,8 @@ def batch_markdown(cfg: StudyConfig, rows: list[dict]) -> str:
 
     def cfd(r: dict, which: str) -> str:
         v = r.get(f"cd_cfd_{which}")
-        return "-" if v is None else f"{v:.5f}" + (" *" if _capped(r, which) else "")
+        mark = " *" if _capped(r, which) else (" ~" if _status(r, which) == "oscillating" else "")
+        return "-" if v is None else f"{v:.5f}{mark}"
 
     for r in rows:
         lines.append(f"| {r['spec']} | {r['cd_initial']:.5f} | {r['cd_optimized']:.5f} | {_pct(r['cd_initial'], r['cd_optimized'])} "
@@ -100,14 +101,20 @@ def batch_markdown(cfg: StudyConfig, rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _status(row: dict, which: str) -> str | None:
+    """How the row's ``which`` (initial/optimized) CFD run ended (None without CFD)."""
+    return (row.get("cfd") or {}).get(which, {}).get("status")
+
+
 def _capped(row: dict, which: str) -> bool:
     """Whether the row's ``which`` (initial/optimized) CFD run stopped at the iteration cap."""
-    return (row.get("cfd") or {}).get(which, {}).get("status") == "max_iter"
+    return _status(row, which) == "max_iter"
 
 
 def _batch_totals(rows: list[dict]) -> list[str]:
     """Median relative Cd change (surrogate and CFD), how many airfoils CFD confirms as improved, and
-    a note on runs that hit the iteration cap (their Cd is the last value, marked ``*``)."""
+    a note on runs that hit the iteration cap (their Cd is the last value, marked ``*``) or ended in a
+    limit cycle (marked ``~``)."""
     sur = [(r["cd_optimized"] - r["cd_initial"]) / r["cd_initial"] for r in rows]
     both = [r for r in rows if r.get("cd_cfd_initial") and r.get("cd_cfd_optimized") is not None]
     out = [f"Median Cd change, surrogate: {100 * float(np.median(sur)):+.1f} % over {len(rows)} airfoils."]
@@ -119,4 +126,8 @@ def _batch_totals(rows: list[dict]) -> list[str]:
     capped = sum(_capped(r, w) for r in rows for w in ("initial", "optimized"))
     if capped:
         out.append(f"`*` {capped} CFD run(s) reached the iteration cap without settling; their Cd is the last value.")
+    cycles = sum(_status(r, w) == "oscillating" for r in rows for w in ("initial", "optimized"))
+    if cycles:
+        out.append(f"`~` {cycles} CFD run(s) ended in a limit cycle; their Cd is the mean over the window "
+                   "(the band is `cd_band` in summary.json).")  # fmt: skip
     return out

@@ -150,7 +150,8 @@ def split_samples(samples: list[Sample], fraction: float, salt: str = "",
 
 
 def load_training_samples(path: str | Path, max_samples: int = 0) -> list[Sample]:
-    """Converged samples of one flow condition and one surface size; a mix is an error."""
+    """Converged samples of one flow condition, one CFD template and one surface size; a mix is an error
+    (Cd depends on the mesh: samples of two templates are two referees)."""
     with SampleStore(path, readonly=True) as store:
         samples = store.samples(status="converged", order="finished")
     if max_samples:
@@ -160,8 +161,11 @@ def load_training_samples(path: str | Path, max_samples: int = 0) -> list[Sample
         raise ConfigError(f"{path}: only {len(samples)} converged CFD samples; at least 5 are needed to train")
     conds = {json.dumps(s.conditions, sort_keys=True) for s in samples}
     sizes = {len(s.surface) for s in samples}
+    templates = {s.template for s in samples}
     if len(conds) > 1 or len(sizes) > 1:
         raise ConfigError(f"{path}: samples mix flow conditions {sorted(conds)} or surface sizes {sorted(sizes)}")
+    if len(templates) > 1:
+        raise ConfigError(f"{path}: samples of several CFD templates {sorted(templates)}; train on one template's")
     return samples
 
 

@@ -7,8 +7,8 @@ from aero_opt.mesh.templates.grading import geometric, growth_ratio
 
 
 def test_registry_names_and_errors():
-    assert template_names() == ("default", "tm-a", "coarse", "tri-coarse", "tri-fine", "hybrid")
-    with pytest.raises(ConfigError, match="unknown template 'defualt'; choose one of: coarse, default, hybrid"):
+    assert template_names() == ("default", "tm-a", "coarse", "coarse-r20", "tri-coarse", "tri-fine", "hybrid")
+    with pytest.raises(ConfigError, match="unknown template 'defualt'; choose one of: coarse, coarse-r20, default, hybrid"):
         build_template("defualt")
     with pytest.raises(ConfigError, match="already registered"):
         register_template("default", "dup")(lambda: None)
@@ -22,9 +22,9 @@ def test_default_sizes(templates):
     m = templates["default"]
     assert 8_000 <= m.movable.sum() <= 15_000
     assert len(m.surface) >= 250
-    assert m.n_cells <= 30_000
+    assert m.n_cells <= 40_000
     assert set(np.unique(m.cell_sizes)) == {4}
-    assert _farfield_distance(m) >= 15.0
+    assert _farfield_distance(m) >= 95.0
 
 
 def test_tm_a_size(templates):
@@ -41,7 +41,44 @@ def test_triangular_and_hybrid_sizes(templates):
     assert _farfield_distance(templates["hybrid"]) >= 15.0
 
 
-@pytest.mark.parametrize("name", ["default", "tm-a", "coarse", "tri-coarse", "tri-fine", "hybrid"])
+@pytest.mark.parametrize("name", ["default", "coarse"])
+def test_farfield_moves_without_changing_the_inner_block(templates, name):
+    """The 100 c template holds the 20 c one as its inner block: the same vertices under the same
+    numbers, the same cells first, the same surface and deformation area; only the outer block is new."""
+    from dataclasses import replace
+
+    from aero_opt.mesh.templates.cmesh import CMeshSpec, build_cmesh
+
+    m = templates[name]
+    spec = CMeshSpec(**{k: v for k, v in m.meta.items() if k in CMeshSpec.__dataclass_fields__})
+    assert spec.farfield == 100.0 and spec.radius == 20.0
+    inner = build_cmesh(replace(spec, farfield=spec.radius), "inner")
+    n = inner.n_vertices
+    assert m.n_vertices > n and m.n_cells > inner.n_cells
+    np.testing.assert_array_equal(m.vertices[:n], inner.vertices)
+    np.testing.assert_array_equal(m.cell_vertices[: len(inner.cell_vertices)], inner.cell_vertices)
+    np.testing.assert_array_equal(m.surface, inner.surface)
+    np.testing.assert_array_equal(m.movable[:n], inner.movable)
+    assert not m.movable[n:].any()
+    assert _farfield_distance(m) >= 95.0 and _farfield_distance(inner) < 21.0
+    # The farfield is the outer block's boundary: half circle of radius 100 about the trailing edge,
+    # straight lines at y = +-100 and the outflow plane at x = 101.
+    far = m.vertices[m.farfield]
+    r = np.linalg.norm(far - (1.0, 0.0), axis=1)
+    on = np.isclose(r, 100.0) | np.isclose(np.abs(far[:, 1]), 100.0) | np.isclose(far[:, 0], 101.0)
+    assert on.all()
+    assert np.all(m.signed_areas() > 0)
+
+
+def test_farfield_inside_the_inner_block_is_an_error():
+    from aero_opt.errors import MeshError
+    from aero_opt.mesh.templates.cmesh import CMeshSpec, build_cmesh
+
+    with pytest.raises(MeshError, match="farfield 10 c lies inside its inner block"):
+        build_cmesh(CMeshSpec(n_surface=60, n_wake=10, n_normal=20, farfield=10.0), "x")
+
+
+@pytest.mark.parametrize("name", ["default", "tm-a", "coarse", "coarse-r20", "tri-coarse", "tri-fine", "hybrid"])
 def test_surface_is_naca0012_with_single_trailing_edge(templates, name):
     m = templates[name]
     surf = m.surface_points()

@@ -61,3 +61,22 @@ def test_encode_of_a_million_point_cloud_stays_under_2_gb(tmp_path):
     assert "1,000,000 points subsampled to 4,096" in proc.stderr
     assert (tmp_path / "enc" / "latent.npy").is_file()
     assert peak_gb < 2.0, f"peak resident memory {peak_gb:.2f} GB"
+
+
+def test_the_farfield_does_not_change_a_decoded_vertex():
+    """`coarse` (farfield 100 c) holds `coarse-r20` as its inner block: the shipped decoder gives the
+    same vertices there, bit for bit, and leaves the outer block where the template has it."""
+    import torch
+
+    from aero_opt.representation import load_representation
+
+    far = load_representation(None, template="coarse", device="cpu")
+    near = load_representation(None, template="coarse-r20", device="cpu")
+    z = far.codes[3]
+    with torch.no_grad():
+        for post in ("none", "exact"):
+            a, b = far.decode(z, post=post), near.decode(z, post=post)
+            n = len(b)
+            assert torch.equal(a[:n], b)
+            assert torch.equal(a[n:], torch.tensor(far.template.vertices[n:], dtype=a.dtype))
+        assert torch.equal(far.surface(z), near.surface(z))

@@ -88,7 +88,9 @@ def test_sbo_config_errors(tmp_path):
 def test_sbo_trainer_is_a_registered_name(tmp_path):
     cfg = tmp_path / "gcnn.yaml"
     cfg.write_text(yaml.safe_dump({"data": "x", "hidden": 8}))
-    base = {"name": "x", "study": "studies/naca0012-bounding.yaml", "dataset": "data/cfd-dataset.sqlite",
+    with SampleStore(tmp_path / "empty.sqlite"):
+        pass  # an empty dataset: the loop starts from its design of experiments
+    base = {"name": "x", "study": "studies/naca0012-bounding.yaml", "dataset": str(tmp_path / "empty.sqlite"),
             "surrogate_config": str(cfg), "out": "o", "initial": ["naca:0012"]}  # fmt: skip
     (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, "trainer": "nope"}))
     with pytest.raises(ConfigError, match=r"s.yaml: trainer: unknown surrogate trainer 'nope'; choose one of: gcnn"):
@@ -97,4 +99,15 @@ def test_sbo_trainer_is_a_registered_name(tmp_path):
     assert load_sbo(tmp_path / "s.yaml").trainer == "gcnn"
     cfg.write_text(yaml.safe_dump({"data": "x", "hiden": 8}))
     with pytest.raises(ConfigError, match="hiden"):
+        load_sbo(tmp_path / "s.yaml")
+
+
+def test_sbo_rejects_a_dataset_of_another_template(tmp_path):
+    cfg = tmp_path / "gcnn.yaml"
+    cfg.write_text(yaml.safe_dump({"data": "x", "hidden": 8}))
+    base = {"name": "x", "study": "studies/naca0012-bounding.yaml", "dataset": "data/cfd-dataset-r20.sqlite",
+            "surrogate_config": str(cfg), "out": "o", "initial": ["naca:0012"]}  # fmt: skip
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump(base))
+    with pytest.raises(ConfigError, match=r"s.yaml: dataset: 'data/cfd-dataset-r20.sqlite' holds runs on template\(s\) "
+                                          r"coarse-r20 but the study runs on 'coarse'"):
         load_sbo(tmp_path / "s.yaml")

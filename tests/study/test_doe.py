@@ -70,7 +70,11 @@ def test_feasible_bump_codes_satisfy_the_bounding_constraint():
 
 
 def test_sbo_rejects_an_unknown_doe_and_a_bad_bump_height(tmp_path):
-    base = {"name": "x", "study": "studies/naca0012-bounding.yaml", "dataset": "data/cfd-dataset.sqlite",
+    from aero_opt.cfd.store import SampleStore
+
+    with SampleStore(tmp_path / "empty.sqlite"):
+        pass
+    base = {"name": "x", "study": "studies/naca0012-bounding.yaml", "dataset": str(tmp_path / "empty.sqlite"),
             "surrogate_config": "surrogates/gcnn/configs/default.yaml", "out": str(tmp_path / "o"), "initial": ["naca:0012"]}  # fmt: skip
     for extra, match in (({"doe": "sobol"}, "doe: unknown design of experiments 'sobol'; choose one of: latent, bumps"),
                          ({"doe": "bumps", "doe_height": 0.5}, "doe_height"),

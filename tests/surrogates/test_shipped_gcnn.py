@@ -29,7 +29,9 @@ def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset
     stored = ck["config"]["ensemble"] if ck["network"] == "ensemble" else [ck["config"]]
     assert len(stored) == len(members)
     for have, cfg in zip(stored, members):
-        assert config_differences(have, cfg, ignore=("device", "threads", "max_samples")) == []
+        # ``data`` is where the samples live (the dataset file was renamed when the templates' farfield moved);
+        # saw_first_n below checks that the config's file holds exactly the samples the checkpoint saw.
+        assert config_differences(have, cfg, ignore=("device", "threads", "max_samples", "data")) == []
         # The config's max_samples picks exactly the samples the checkpoint saw (a checkpoint trained with
         # max_samples 0 when the store held that many converged samples saw the same first N).
         assert have["max_samples"] in (0, cfg.max_samples)

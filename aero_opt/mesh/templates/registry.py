@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 from aero_opt.mesh.model import Mesh
 from aero_opt.mesh.templates.cmesh import CMeshSpec, build_cmesh
@@ -32,24 +33,32 @@ def build_template(name: str) -> Mesh:
     return TEMPLATES.get(name)()
 
 
-@register_template("default", "structured C-mesh around NACA 0012 sized for CPU work (about 29k vertices)")
+@register_template("default", "structured C-mesh around NACA 0012 sized for CPU work (about 36k cells, farfield 100 c)")
 def _default() -> Mesh:
     return build_cmesh(CMeshSpec(), "default")
 
 
-@register_template("tm-a", "structured C-mesh around NACA 0012 at the paper's TM-A size (about 116k vertices)")
+@register_template("tm-a", "structured C-mesh around NACA 0012 at the paper's TM-A size (about 116k vertices, farfield 20 c)")
 def _tm_a() -> Mesh:
     spec = CMeshSpec(n_surface=700, n_wake=160, n_normal=114, le_spacing=5e-4, te_spacing=8e-4,
-                     surface_growth=0.04)  # fmt: skip
+                     surface_growth=0.04, farfield=20.0)  # fmt: skip
     return build_cmesh(spec, "tm-a")
 
 
-@register_template("coarse", "coarse C-mesh around NACA 0012 for quick inviscid CFD (about 9,700 cells)")
+# Like the 220 x 45 Euler mesh of the shared OpenFOAM notes (first cell 2e-3 c) out to 20 c.
+_COARSE = CMeshSpec(n_surface=160, n_wake=30, n_normal=45, first_cell=2e-3, le_spacing=4e-3, te_spacing=6e-3,
+                    surface_growth=0.15)  # fmt: skip
+
+
+@register_template("coarse", "coarse C-mesh around NACA 0012 for quick inviscid CFD (about 13,000 cells, farfield 100 c)")
 def _coarse() -> Mesh:
-    # Like the 220 x 45 Euler mesh of the shared OpenFOAM notes: first cell 2e-3 c, farfield 20 c.
-    spec = CMeshSpec(n_surface=160, n_wake=30, n_normal=45, first_cell=2e-3, le_spacing=4e-3, te_spacing=6e-3,
-                     surface_growth=0.15)  # fmt: skip
-    return build_cmesh(spec, "coarse")
+    return build_cmesh(_COARSE, "coarse")
+
+
+@register_template("coarse-r20", "the coarse C-mesh with its farfield at 20 c (9,680 cells; the former coarse, "
+                                 "on which the dataset data/cfd-dataset-r20.sqlite was run)")  # fmt: skip
+def _coarse_r20() -> Mesh:
+    return build_cmesh(replace(_COARSE, farfield=_COARSE.radius), "coarse-r20")
 
 
 @register_template("tri-coarse", "gmsh triangles around NACA 0012 like TM-D1 (about 350 vertices)")

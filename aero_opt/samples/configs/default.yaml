@@ -1,6 +1,6 @@
 # The GCNN surrogate's CFD dataset (paper Sec. IV.D: inviscid Euler, Mach 0.85, alpha 0).
 # Each airfoil is encoded by the shipped auto-decoder from 200 random surface points, decoded on
-# the `coarse` template (9,680 cells, 160 surface vertices; the decoder trained on `default` decodes
+# the `coarse` template (12,980 cells, farfield 100 c, 160 surface vertices; the decoder trained on `default` decodes
 # on it without retraining, Eq. 19), and simulated with rhoCentralFoam from the template's converged
 # solution. Build or grow it (restartable; finished samples are skipped):
 #   aero-opt cfd-dataset aero_opt/samples/configs/default.yaml
@@ -11,7 +11,10 @@ template: coarse
 points: 200
 case: euler
 conditions: {mach: 0.85, alpha: 0.0}
-controls: {min_iter: 9000}   # warm-started runs: stop once Cd varied < 1 % over the last 9,000 iterations
+# Warm-started runs stop once Cd varied < 1 % over the last 9,000 iterations and the window's mean moved
+# < 0.2 % between its halves; a limit cycle (mean still, band wide) stops from 30,000 iterations on as
+# `oscillating` (its mean and band are kept; training leaves it out).
+controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 30000}
 warm_start: true
 workers: 2
 seed: 0

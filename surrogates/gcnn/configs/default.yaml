@@ -9,7 +9,7 @@
 # 17.0 counts against 16.4 and 19.0 for its members, below their mean (17.7).
 # Reproduce it (the members side by side, one core each, about an hour on this 2-core machine):
 #   aero-opt train-surrogate surrogates/gcnn/configs/default.yaml --out runs/gcnn-default --jobs 2
-data: data/cfd-dataset.sqlite
+data: data/cfd-dataset-r20.sqlite
 max_samples: 347    # the first 347 converged samples by finish time, so the checkpoint stays reproducible
 split: family
 holdout: 0.2

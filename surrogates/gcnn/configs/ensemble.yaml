@@ -5,7 +5,7 @@
 #   aero-opt train-surrogate surrogates/gcnn/configs/ensemble.yaml --out runs/ens --member 0 &
 #   aero-opt train-surrogate surrogates/gcnn/configs/ensemble.yaml --out runs/ens --member 1
 #   aero-opt train-surrogate surrogates/gcnn/configs/ensemble.yaml --out runs/ens   # writes runs/ens/model.pt
-data: data/cfd-dataset.sqlite
+data: data/cfd-dataset-r20.sqlite
 max_samples: 285
 network: gcnn
 hidden: 64

@@ -2,7 +2,7 @@
 # converged samples. The batch-50 study's results were produced with it; studies/batch-50.yaml names it.
 # Reproduce it:
 #   aero-opt train-surrogate surrogates/gcnn/configs/gcnn-180.yaml --out runs/gcnn-180
-data: data/cfd-dataset.sqlite
+data: data/cfd-dataset-r20.sqlite
 max_samples: 180    # the converged samples the shipped checkpoint saw (first 180 by finish time), so it stays reproducible
 network: gcnn
 hidden: 64

@@ -2,7 +2,7 @@
 # the samples and key-hash split of the key-split GCNN comparison in docs/surrogate-tuning.md (25.7 counts
 # there against the GCNN's 19.8). Not shipped; train it:
 #   aero-opt train-surrogate surrogates/gcnn/configs/mlp-baseline.yaml --out runs/mlp-baseline
-data: data/cfd-dataset.sqlite
+data: data/cfd-dataset-r20.sqlite
 max_samples: 321    # the first 321 converged samples by finish time
 network: mlp
 hidden: 64

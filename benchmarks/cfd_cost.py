@@ -1,0 +1,186 @@
+"""Cost and accuracy of the Euler runs: reference runs of 100,000 iterations on 20 stored shapes.
+
+Run: .venv/bin/python benchmarks/cfd_cost.py [--shapes 20] [--iterations 100000] [--jobs 1] [--limit N]
+
+The shapes are latent codes of the shipped GCNN's dataset (``data/cfd-dataset-r20.sqlite``): 15 that
+converged there, spread over its Cd range and densest at low drag, and 5 that hit the
+60,000-iteration cap. Each is decoded by the shipped auto-decoder on the ``coarse`` template
+(farfield 100 c) and run a fixed number of iterations (no stop rule) from the template's own converged
+solution, as the dataset builder starts its runs. NACA 0012 itself (the template) runs first from
+uniform flow; its final fields are the others' start.
+
+Every finished run is kept under benchmarks/results/cfd_cost/runs/ (Cd and Cl every 10 iterations, wall
+clock against iteration, final Cd), so the benchmark resumes where it stopped and the stop rules can be
+replayed on the histories (``benchmarks/stop_rules.py``). One core per run; ``--jobs`` runs that many at once.
+Writes benchmarks/results/cfd_cost/references.{md,json}.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gzip
+import json
+import platform
+import sqlite3
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "benchmarks" / "results" / "cfd_cost"
+RUNS = OUT / "runs"
+DATA = ROOT / "data" / "cfd-dataset-r20.sqlite"
+TEMPLATE = "coarse"
+STRIDE = 10  # history kept every STRIDE iterations
+
+
+def pick_shapes(n: int, data: Path = DATA) -> list[dict]:
+    """``n`` stored shapes: a fourth formerly capped, the rest converged ones spread over the Cd ranks, densest
+    at low drag."""
+    con = sqlite3.connect(f"file:{data}?mode=ro", uri=True)
+    rows = con.execute("SELECT key, status, cd, latent FROM samples WHERE latent IS NOT NULL AND status IN "
+                       "('converged', 'max_iter') ORDER BY key").fetchall()  # fmt: skip
+    con.close()
+    conv = sorted((r for r in rows if r[1] == "converged"), key=lambda r: r[2])
+    capped = sorted((r for r in rows if r[1] == "max_iter"), key=lambda r: r[2])
+    n_cap = min(len(capped), n // 4)
+    n_conv = n - n_cap
+    # Ranks denser at low drag, where designs go (rank ~ u^2 for evenly spaced u).
+    take = [conv[i] for i in np.unique(np.round(np.linspace(0, 1, n_conv) ** 2 * (len(conv) - 1)).astype(int))]
+    take += [capped[i] for i in np.unique(np.round(np.linspace(0, len(capped) - 1, n_cap)).astype(int))]
+    return [{"key": r[0], "status_r20": r[1], "cd_r20": r[2], "latent": np.frombuffer(r[3], dtype=np.float64).tolist()}
+            for r in take]  # fmt: skip
+
+
+def _path(name: str) -> Path:
+    safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
+    return RUNS / f"{safe}.json.gz"
+
+
+def load_run(name: str) -> dict | None:
+    p = _path(name)
+    if not p.is_file():
+        return None
+    with gzip.open(p, "rt") as fh:
+        return json.load(fh)
+
+
+def _save(name: str, row: dict) -> None:
+    RUNS.mkdir(parents=True, exist_ok=True)
+    tmp = _path(name).with_suffix(".tmp")
+    with gzip.open(tmp, "wt") as fh:
+        json.dump(row, fh)
+    tmp.replace(_path(name))
+
+
+def fields_path() -> Path:
+    return RUNS / "naca0012-fields.npz"
+
+
+def run_reference(shape: dict | None, iterations: int) -> dict:
+    """One fixed-length run (``shape`` None: the template NACA 0012 from uniform flow)."""
+    import torch
+
+    from aero_opt.cfd.conditions import EulerConditions, SolverControls
+    from aero_opt.cfd.runner import run_cfd
+    from aero_opt.mesh.templates import build_template
+    from aero_opt.representation import load_representation
+
+    torch.set_num_threads(1)
+    name = "naca0012-template" if shape is None else shape["key"]
+    done = load_run(name)
+    if done is not None:
+        return done
+    if shape is None:
+        mesh, init = build_template(TEMPLATE), None
+    else:
+        model = load_representation(None, template=TEMPLATE, device="cpu")
+        with torch.no_grad():
+            v = model.decode(torch.tensor(shape["latent"], dtype=torch.float32), post="am")
+        mesh = model.template.with_vertices(v.double().numpy(), name=f"{TEMPLATE}-decoded")
+        with np.load(fields_path()) as f:
+            init = {k: f[k].astype(float) for k in f.files}
+    ctl = SolverControls(max_iter=iterations, min_iter=iterations, window=1000, cd_tol=1e-12,
+                         wall_time=6 * 3600.0, write_interval=iterations)  # fmt: skip
+    clock: list[tuple[int, float]] = []
+    t0 = time.perf_counter()
+
+    def progress(it: int, cd: float) -> None:
+        clock.append((it, round(time.perf_counter() - t0, 2)))
+
+    r = run_cfd(mesh, EulerConditions(), ctl, keep_case="never", progress=progress, initial_fields=init,
+                return_fields=shape is None)  # fmt: skip
+    if shape is None:
+        if r.status.value != "max_iter" or not r.cell_fields:
+            raise SystemExit(f"the NACA 0012 reference run ended {r.status.value}: {r.reason}")
+        tmp = fields_path().with_suffix(".tmp.npz")
+        np.savez_compressed(tmp, **{k: np.asarray(v, dtype=np.float32) for k, v in r.cell_fields.items()})
+        tmp.replace(fields_path())
+    cd = np.asarray(r.history.get("Cd", []), dtype=float)
+    cl = np.asarray(r.history.get("Cl", []), dtype=float)
+    row = {"name": name, "template": TEMPLATE, "cells": mesh.n_cells, "iterations": r.iterations,
+           "status": r.status.value, "reason": r.reason, "wall_s": round(r.wall_time, 1), "Cd_final": r.cd,
+           "Cl_final": r.cl, "stride": STRIDE, "Cd": cd[STRIDE - 1 :: STRIDE].round(8).tolist(),
+           "Cl": cl[STRIDE - 1 :: STRIDE].round(8).tolist(), "clock": clock,
+           "start": "uniform flow" if shape is None else "NACA 0012 converged fields",
+           **({} if shape is None else {k: shape[k] for k in ("key", "status_r20", "cd_r20", "latent")})}  # fmt: skip
+    _save(name, row)
+    return row
+
+
+def tail_stats(row: dict, n: int = 9000) -> tuple[float, float]:
+    """Mean Cd over the last ``n`` iterations and its band (range) in % of the mean."""
+    cd = np.asarray(row["Cd"], dtype=float)[-n // row["stride"] :]
+    mean = float(np.mean(cd))
+    return mean, float(100 * np.ptp(cd) / max(abs(mean), 1e-9))
+
+
+def write_report(rows: list[dict], args: list[str]) -> None:
+    table = []
+    for r in rows:
+        mean, band = tail_stats(r)
+        table.append({"shape": r["name"], "dataset_status": r.get("status_r20", "-"),
+                      "Cd_r20": round(r["cd_r20"], 6) if r.get("cd_r20") is not None else "-",
+                      "cells": r["cells"], "iterations": r["iterations"], "wall_s": r["wall_s"],
+                      "Cd_mean_last_9k": round(mean, 6), "band_last_9k_%": round(band, 3),
+                      "Cl_final": round(r["Cl_final"], 5)})  # fmt: skip
+    OUT.mkdir(parents=True, exist_ok=True)
+    (OUT / "references.json").write_text(json.dumps(table, indent=2) + "\n")
+    cols = list(table[0])
+    cmd = " ".join(["benchmarks/cfd_cost.py", *args])
+    lines = ["# Reference Euler runs on the `coarse` template (farfield 100 c)", "",
+             f"Command: `.venv/bin/python {cmd}`; machine: {platform.machine()}, OpenFOAM v1912 (Debian), "
+             f"Python {sys.version.split()[0]}.", "",
+             "Fixed-length rhoCentralFoam runs (LTS, maxCo 0.2, one core each), Mach 0.85, alpha 0. `Cd_r20` is the "
+             "shape's Cd in the 20 c dataset (`coarse-r20`), `dataset_status` how that run ended there. The reference "
+             "Cd of a shape is the mean of its last 9,000 iterations; `band` is Cd's range over them.", "",
+             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]  # fmt: skip
+    lines += ["| " + " | ".join(str(r[c]) for c in cols) + " |" for r in table]
+    (OUT / "references.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def main(argv: list[str] | None = None) -> None:
+    argv = sys.argv[1:] if argv is None else argv
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--shapes", type=int, default=20)
+    ap.add_argument("--iterations", type=int, default=100_000)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--limit", type=int, default=None, help="run at most this many missing shapes, then report")
+    args = ap.parse_args(argv)
+    rows = [run_reference(None, args.iterations)]
+    print(f"NACA 0012 template: Cd {rows[0]['Cd_final']:.6f} after {rows[0]['iterations']} iterations", flush=True)
+    shapes = pick_shapes(args.shapes)
+    todo = [s for s in shapes if load_run(s["key"]) is None][: args.limit]
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        for row in pool.map(run_reference, todo, [args.iterations] * len(todo)):
+            print(f"{row['name']}: Cd {row['Cd_final']:.6f} ({row['wall_s']} s)", flush=True)
+    rows += [r for r in (load_run(s["key"]) for s in shapes) if r is not None]
+    write_report(rows, ["--shapes", str(args.shapes), "--iterations", str(args.iterations)])
+
+
+if __name__ == "__main__":
+    main()

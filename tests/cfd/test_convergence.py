@@ -1,0 +1,61 @@
+"""The stop rule's verdicts on known histories (aero_opt.cfd.convergence)."""
+
+import numpy as np
+import pytest
+
+from aero_opt.cfd.conditions import SolverControls
+from aero_opt.cfd.convergence import assess, cycle_means
+from aero_opt.errors import ConfigError
+
+IT = np.arange(40_000)
+RULE = SolverControls(max_iter=60_000, min_iter=12_000, window=4_000, cd_tol=0.03, drift_tol=0.002, cycle_after=20_000)
+
+
+def test_a_damped_oscillation_converges_to_its_mean():
+    cd = 0.05 + 0.01 * np.exp(-IT / 3000) * np.cos(IT / 500)
+    assert assess(cd[:10_000], RULE).verdict == "running"  # before min_iter
+    a = assess(cd[:20_000], RULE)
+    assert a.verdict == "converged" and a.cd == pytest.approx(0.05, rel=1e-3)
+    assert a.band <= 0.03 * 0.05 and a.drift <= 0.002 * 0.05
+
+
+def test_a_narrow_band_that_still_drifts_is_not_converged():
+    cd = 0.05 * (1 + 0.05 * IT / IT[-1])  # 0.5 % over a window, well inside a 3 % band
+    a = assess(cd, RULE)
+    assert a.band <= 0.03 * a.cd and a.verdict == "running"
+    band_only = SolverControls(max_iter=60_000, min_iter=12_000, window=4_000, cd_tol=0.03)
+    assert assess(cd, band_only).verdict == "converged"
+
+
+def test_a_limit_cycle_is_oscillating_with_its_mean():
+    cd = 0.05 + 0.005 * np.sin(2 * np.pi * IT / 800)
+    assert assess(cd[:15_000], RULE).verdict == "running"  # before cycle_after
+    a = assess(cd[:25_000], RULE)
+    assert a.verdict == "oscillating" and a.cd == pytest.approx(0.05, abs=1e-6) and a.band == pytest.approx(0.01, rel=1e-3)
+    no_cycles = SolverControls(max_iter=60_000, min_iter=12_000, window=4_000, cd_tol=0.03, drift_tol=0.002)
+    assert assess(cd, no_cycles).verdict == "running"
+
+
+def test_a_cycle_on_a_ramp_is_still_running():
+    cd = 0.05 + 2e-7 * IT + 0.005 * np.sin(2 * np.pi * IT / 800)
+    assert assess(cd, RULE).verdict == "running"
+
+
+def test_a_strided_history_gives_the_same_verdict():
+    cd = 0.05 + 0.01 * np.exp(-IT / 3000) * np.cos(IT / 500)
+    full, strided = assess(cd[:20_000], RULE), assess(cd[9:20_000:10], RULE, iteration=20_000)
+    assert full.verdict == strided.verdict == "converged"
+    assert strided.cd == pytest.approx(full.cd, rel=1e-4)
+
+
+def test_cycle_means_average_whole_cycles():
+    x = 1.0 + np.sin(2 * np.pi * np.arange(10_000) / 900 + 0.3)
+    all_, first, second = cycle_means(x)
+    assert all_ == pytest.approx(1.0, abs=1e-3) and first == pytest.approx(second, abs=1e-3)
+    assert cycle_means(x[:2000]) is None  # two cycles only
+
+
+@pytest.mark.parametrize("key, value", [("drift_tol", -0.1), ("cycle_after", -1), ("cycle_after", 1.5)])
+def test_controls_reject_bad_values(key, value):
+    with pytest.raises(ConfigError, match=f"controls.{key}"):
+        SolverControls(max_iter=100, min_iter=10, window=10, cd_tol=0.01, **{key: value})
