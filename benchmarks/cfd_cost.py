@@ -113,10 +113,11 @@ def run_reference(shape: dict | None, iterations: int) -> dict:
 
     r = run_cfd(mesh, EulerConditions(), ctl, keep_case="never", progress=progress, initial_fields=init,
                 return_fields=shape is None)  # fmt: skip
+    RUNS.mkdir(parents=True, exist_ok=True)
     if shape is None:
         if r.status.value != "max_iter" or not r.cell_fields:
             raise SystemExit(f"the NACA 0012 reference run ended {r.status.value}: {r.reason}")
-        tmp = fields_path().with_suffix(".tmp.npz")
+        tmp = RUNS / "naca0012-fields.tmp.npz"
         np.savez_compressed(tmp, **{k: np.asarray(v, dtype=np.float32) for k, v in r.cell_fields.items()})
         tmp.replace(fields_path())
     cd = np.asarray(r.history.get("Cd", []), dtype=float)

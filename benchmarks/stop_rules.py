@@ -1,97 +1,139 @@
-"""Stop rules replayed on whole Cd histories: where each rule would have stopped, and how far off its Cd was.
+"""Stop rules replayed on whole Cd histories: where each rule stops, its verdict, how far off its Cd is.
 
 Run: .venv/bin/python benchmarks/stop_rules.py
 
-The histories are the fixed-length runs of ``benchmarks/farfield.py`` (NACA 0012, Mach 0.85, alpha 0, 60,000
-iterations from uniform flow, one per farfield distance), read from runs/bench-farfield/. The reference Cd of
-a run is the mean of its last 9,000 iterations. A rule is checked every 100 iterations, as the runner polls.
-Writes benchmarks/results/stop_rules.{md,json}.
+The histories are the fixed-length reference runs of ``benchmarks/cfd_cost.py`` (Euler, Mach 0.85,
+alpha 0, 100,000 iterations on the ``coarse`` template, farfield 100 c; Cd kept every 10 iterations), read
+from benchmarks/results/cfd_cost/runs/. The reference Cd of a run is the mean of its last 9,000
+iterations. Each rule is :func:`aero_opt.cfd.convergence.assess` with its controls, asked every 100
+iterations as the runner polls; it answers ``converged`` or ``oscillating`` (the window's mean is its Cd),
+or the run reaches the rule's cap (``capped``: the last value is its Cd, as the runner reports it). The
+shipped rule before verdicts reported the last value of a settled run too; its column says so. Wall time
+at the stop is read from the reference run's own clock. Writes benchmarks/results/stop_rules.{md,json}.
 """
 
 from __future__ import annotations
 
+import gzip
 import json
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from aero_opt.cfd.conditions import SolverControls
-from aero_opt.cfd.runner import cd_settled
-
 ROOT = Path(__file__).resolve().parents[1]
-CACHE = ROOT / "runs" / "bench-farfield"
-MIN_ITER = 12_000
+
+from aero_opt.cfd.conditions import SolverControls
+from aero_opt.cfd.convergence import assess
+
+RUNS = ROOT / "benchmarks" / "results" / "cfd_cost" / "runs"
+TOL_REL, TOL_ABS = 0.005, 0.5e-4  # the issue's accuracy target: 0.5 % or 0.5 count, whichever is larger
 
 
-def band_rule(window: int, tol: float):
-    """The runner's rule (``cd_settled``): Cd's range over the last ``window`` iterations below ``tol`` times its mean."""
-    controls = SolverControls(max_iter=10**6, min_iter=MIN_ITER, window=window, cd_tol=tol)
-    return f"band: range over {window:,} < {100 * tol:g} %", lambda cd: cd_settled(cd, controls)
+@dataclass(frozen=True)
+class Rule:
+    name: str
+    controls: SolverControls
+    last_value: bool = False  # report the last iteration's Cd (the former runner) instead of the window mean
 
 
-def drift_rule(window: int, band_tol: float, drift_tol: float):
-    """Band and trend: the range over ``window`` below ``band_tol`` and the mean of the window's second half
-    within ``drift_tol`` of its first half's (a damped oscillation still drifting fails the second test)."""
-
-    def stop(cd: np.ndarray) -> bool:
-        if len(cd) < max(MIN_ITER, window):
-            return False
-        t = cd[-window:]
-        m = abs(np.mean(t))
-        half = window // 2
-        drift = abs(np.mean(t[half:]) - np.mean(t[:half]))
-        return bool(np.ptp(t) <= band_tol * m and drift <= drift_tol * m)
-
-    return f"band {100 * band_tol:g} % + drift {100 * drift_tol:g} % over {window:,}", stop
+def _c(window: int, band: float, drift: float = 0.0, cycles: int = 0, min_iter: int = 9000, max_iter: int = 60_000,
+       abs_tol: float = 1e-4) -> SolverControls:  # fmt: skip
+    return SolverControls(max_iter=max_iter, min_iter=min_iter, window=window, cd_tol=band, cd_abs_tol=abs_tol,
+                          drift_tol=drift, cycle_after=cycles)  # fmt: skip
 
 
-RULES = [band_rule(9000, 0.01), band_rule(9000, 0.03), band_rule(4500, 0.02), band_rule(2000, 0.01),
-         drift_rule(4000, 0.03, 0.002), drift_rule(6000, 0.03, 0.002), drift_rule(4000, 0.05, 0.001)]  # fmt: skip
+RULES = [
+    Rule("former: band 1 % over 9,000 (last value)", _c(9000, 0.01), last_value=True),
+    Rule("band 1 % over 9,000", _c(9000, 0.01)),
+    Rule("dataset: band 1 % + drift 0.2 % over 9,000, cycles from 30,000", _c(9000, 0.01, 0.002, 30_000)),
+    Rule("band 3 % + drift 0.2 % over 4,000", _c(4000, 0.03, 0.002)),
+    Rule("band 3 % + drift 0.1 % over 4,000", _c(4000, 0.03, 0.001)),
+    Rule("band 5 % + drift 0.1 % over 4,000", _c(4000, 0.05, 0.001)),
+    Rule("band 3 % + drift 0.1 % over 6,000, cycles from 24,000", _c(6000, 0.03, 0.001, 24_000)),
+    Rule("band 2 % + drift 0.1 % over 6,000, cycles from 24,000", _c(6000, 0.02, 0.001, 24_000)),
+]
 
 
-def replay(cd: np.ndarray, rule) -> int | None:
-    for n in range(100, len(cd) + 1, 100):
-        if rule(cd[:n]):
-            return n
-    return None
+def load_histories() -> dict[str, dict]:
+    out = {}
+    for p in sorted(RUNS.glob("*.json.gz")):
+        with gzip.open(p, "rt") as fh:
+            row = json.load(fh)
+        out[row["name"]] = row
+    return out
+
+
+def replay(row: dict, rule: Rule) -> dict:
+    """Where ``rule`` stops the reference run ``row``: iteration, verdict, Cd and wall time there."""
+    stride = row["stride"]
+    cd = np.asarray(row["Cd"], dtype=float)
+    step = max(1, 100 // stride)
+    cap = min(rule.controls.max_iter, stride * len(cd))
+    verdict, k = "capped", cap // stride
+    for n in range(step, cap // stride + 1, step):
+        a = assess(cd[:n], rule.controls, iteration=n * stride)
+        if a.settled:
+            verdict, k = a.verdict, n
+            break
+    if verdict == "capped" or rule.last_value:
+        value = float(cd[k - 1])
+    else:
+        value = assess(cd[:k], rule.controls, iteration=k * stride).cd
+    clock = np.asarray(row["clock"], dtype=float)
+    wall = float(np.interp(k * stride, clock[:, 0], clock[:, 1])) if len(clock) else float("nan")
+    return {"iterations": k * stride, "verdict": verdict, "cd": value, "wall_s": round(wall, 1)}
+
+
+def reference(row: dict) -> tuple[float, float]:
+    """Mean Cd of the last 9,000 iterations and its range."""
+    tail = np.asarray(row["Cd"], dtype=float)[-9000 // row["stride"] :]
+    return float(np.mean(tail)), float(np.ptp(tail))
+
+
+def within(cd: float, ref: float) -> bool:
+    return abs(cd - ref) <= max(TOL_REL * abs(ref), TOL_ABS)
 
 
 def main() -> None:
-    runs = sorted(CACHE.glob("r*-*.json"), key=lambda p: float(p.name[1:].split("-")[0]))
-    if not runs:
-        sys.exit(f"no histories in {CACHE}: run benchmarks/farfield.py first")
-    hists = {}
-    for p in runs:
-        row = json.loads(p.read_text())
-        hists[f"farfield {row['radius']:g} c"] = np.asarray(row["history"]["Cd"], dtype=float)
+    hists = load_histories()
+    if not hists:
+        sys.exit(f"no histories in {RUNS}: run benchmarks/cfd_cost.py first")
+    refs = {h: reference(r) for h, r in hists.items()}
     table = []
-    for name, stop in RULES:
-        its, errs = [], []
-        for h, cd in hists.items():
-            ref = float(np.mean(cd[-9000:]))
-            n = replay(cd, stop)
-            its.append(n)
-            errs.append(None if n is None else 100 * (cd[n - 1] - ref) / ref)
-        done = [e for e in errs if e is not None]
-        table.append({"rule": name, "stopped": f"{len(done)}/{len(hists)}",
-                      "median_iterations": int(np.median([n for n in its if n])) if done else None,
-                      "max_abs_err_%": round(max(abs(e) for e in done), 3) if done else None,
-                      "per_run": {h: {"iterations": n, "err_%": None if e is None else round(e, 3)}
-                                  for h, n, e in zip(hists, its, errs)}})  # fmt: skip
+    for rule in RULES:
+        per = {h: replay(r, rule) for h, r in hists.items()}
+        for h, v in per.items():
+            v["err_%"] = round(100 * (v["cd"] - refs[h][0]) / refs[h][0], 3)
+            v["within_target"] = within(v["cd"], refs[h][0])
+        verdicts = [v["verdict"] for v in per.values()]
+        table.append({"rule": rule.name, "median_iterations": int(np.median([v["iterations"] for v in per.values()])),
+                      "median_wall_s": round(float(np.median([v["wall_s"] for v in per.values()])), 1),
+                      "max_abs_err_%": round(max(abs(v["err_%"]) for v in per.values()), 3),
+                      "within_target": f"{sum(v['within_target'] for v in per.values())}/{len(per)}",
+                      "converged": verdicts.count("converged"), "oscillating": verdicts.count("oscillating"),
+                      "capped": verdicts.count("capped"), "per_run": per})  # fmt: skip
     out = ROOT / "benchmarks" / "results"
-    (out / "stop_rules.json").write_text(json.dumps(table, indent=2) + "\n")
+    (out / "stop_rules.json").write_text(json.dumps({"references": refs, "rules": table}, indent=2) + "\n")
+    cols = ["rule", "median_iterations", "median_wall_s", "max_abs_err_%", "within_target", "converged",
+            "oscillating", "capped"]  # fmt: skip
     lines = ["# Stop rules replayed on Cd histories", "", "Command: `.venv/bin/python benchmarks/stop_rules.py`", "",
-             f"{len(hists)} fixed-length Euler runs of NACA 0012 (Mach 0.85, alpha 0, 60,000 iterations; "
-             "`benchmarks/farfield.py`), reference Cd = mean of the last 9,000 iterations, rules tested every 100 "
-             f"iterations after {MIN_ITER:,}. One airfoil only: the rule to ship must also be replayed on the "
-             "dataset's shapes, which store no history yet.", "",
-             "| rule | stopped | median iterations | max abs Cd error % | " + " | ".join(hists) + " |",
-             "|---|---|---|---|" + "---|" * len(hists)]  # fmt: skip
-    for r in table:
-        cells = [f"{v['iterations']} ({v['err_%']:+.2f} %)" if v["iterations"] else "never" for v in r["per_run"].values()]
-        lines.append(f"| {r['rule']} | {r['stopped']} | {r['median_iterations']} | {r['max_abs_err_%']} | "
-                     + " | ".join(cells) + " |")  # fmt: skip
+             f"{len(hists)} reference runs of `benchmarks/cfd_cost.py` (100,000 iterations each on `coarse`, farfield "
+             "100 c; NACA 0012 from uniform flow, the other shapes from its converged fields). Reference Cd: the mean of "
+             "the last 9,000 iterations. `within_target`: runs whose Cd at the stop is within 0.5 % (or 0.5 count) of "
+             "the reference. Wall times are read from the reference runs' clocks (one core each, other jobs beside "
+             "them).", "",
+             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]  # fmt: skip
+    lines += ["| " + " | ".join(str(r[c]) for c in cols) + " |" for r in table]
+    lines += ["", "Per run: iterations at the stop, verdict and Cd error against the reference.", "",
+              "| run | reference Cd | band last 9k | " + " | ".join(f"rule {i + 1}" for i in range(len(table))) + " |",
+              "|---|---|---|" + "---|" * len(table)]  # fmt: skip
+    for h in hists:
+        cells = [f"{r['per_run'][h]['iterations']} {r['per_run'][h]['verdict'][:4]} ({r['per_run'][h]['err_%']:+.2f} %)"
+                 for r in table]  # fmt: skip
+        lines.append(f"| {h.split('|')[0]} | {refs[h][0]:.5f} | {refs[h][1]:.1e} | " + " | ".join(cells) + " |")
+    lines += ["", "Rules: " + "; ".join(f"{i + 1}. {r['rule']}" for i, r in enumerate(table)) + "."]
     (out / "stop_rules.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

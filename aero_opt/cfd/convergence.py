@@ -9,8 +9,10 @@ The runner asks :func:`assess` at every poll. A run is
 - ``oscillating`` (with ``cycle_after`` > 0, from that iteration on) when the band is too wide but the
   window's mean no longer moves: over whole cycles (from one upward crossing of the mean to another,
   at least four cycles) the mean of the first half of the cycles and of the second agree within the
-  drift tolerance. That is a limit cycle; its answer is the mean over the whole cycles, with the band,
-  and running on would not narrow it;
+  drift tolerance, and the oscillation does not decay (Cd's range over the window's second half is at
+  least :data:`STEADY_AMPLITUDE` of its first half's; a decaying one runs on and converges). That is a
+  limit cycle; its answer is the mean over the whole cycles, with the band, and running on would not
+  narrow it;
 - still running otherwise, and ``max_iter`` (capped) when the cap comes first.
 
 Cd and Cl of a settled run are the means over the window, not the last iteration's values.
@@ -23,6 +25,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from aero_opt.cfd.conditions import SolverControls
+
+
+#: A limit cycle's amplitude holds: the second half of the window spans at least this fraction of the first's.
+STEADY_AMPLITUDE = 0.9
 
 
 @dataclass(frozen=True)
@@ -80,7 +86,8 @@ def assess(cd: np.ndarray, controls: SolverControls, iteration: int | None = Non
         return Assessment("converged", mean, band, drift)
     if controls.cycle_after > 0 and controls.drift_tol > 0 and n_it >= controls.cycle_after:
         cycles = cycle_means(tail)
-        if cycles is not None and abs(cycles[1] - cycles[2]) <= drift_tolerance(mean, controls):
+        steady = np.ptp(tail[half:]) >= STEADY_AMPLITUDE * np.ptp(tail[:half])
+        if cycles is not None and steady and abs(cycles[1] - cycles[2]) <= drift_tolerance(mean, controls):
             return Assessment("oscillating", cycles[0], band, abs(cycles[1] - cycles[2]))
     return Assessment("running", mean, band, drift)
 

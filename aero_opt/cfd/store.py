@@ -59,13 +59,15 @@ def latent_hash(z: np.ndarray, n: int = 10) -> str:
     return hashlib.sha1(np.ascontiguousarray(np.asarray(z, dtype=np.float64)).tobytes()).hexdigest()[:n]
 
 
-def _case_digest(latent: bytes | None, conditions: str, template: str) -> str | None:
-    """What makes two samples the same CFD case: the decoded shape (latent code), template and flow."""
-    if not latent:
-        return None
-    import hashlib
+#: Two surfaces closer than this everywhere (chords) are the same CFD case.
+SAME_SURFACE_TOL = 1e-7
 
-    return hashlib.sha1(latent + b"|" + conditions.encode() + b"|" + template.encode()).hexdigest()
+
+def _same_surface(stored: np.ndarray, surface: np.ndarray) -> np.ndarray:
+    """Which of the stored surfaces ``(n, S, 2)`` equal ``surface`` ``(S, 2)`` to :data:`SAME_SURFACE_TOL`."""
+    if stored.shape[1:] != surface.shape:
+        return np.zeros(len(stored), bool)
+    return np.max(np.abs(stored - surface[None]), axis=(1, 2)) <= SAME_SURFACE_TOL
 
 
 def _array(b: bytes | None, cols: int | None = None) -> np.ndarray:
@@ -223,43 +225,53 @@ class SampleStore:
         with SampleStore(other, readonly=True) as src:
             return self.add_new(src.samples(status=None, order="finished"), source_prefix)
 
-    def case_digests(self) -> set[str]:
-        """The :func:`_case_digest` of every stored sample that has a latent code."""
-        rows = self._db.execute("SELECT latent, conditions, template FROM samples")
-        return {d for d in (_case_digest(*r) for r in rows) if d is not None}
+    def _surfaces(self, conditions: str, template: str) -> tuple[list[str], np.ndarray]:
+        """Keys and surfaces ``(n, S, 2)`` of the stored samples of one template and flow condition whose
+        surfaces have the most common size, latest first."""
+        rows = self._db.execute("SELECT key, surface FROM samples WHERE template = ? AND conditions = ? AND surface IS "
+                                "NOT NULL ORDER BY finished_at DESC", (template, conditions)).fetchall()  # fmt: skip
+        rows = [(k, _array(b, 2)) for k, b in rows]
+        if not rows:
+            return [], np.zeros((0, 0, 2))
+        sizes = [len(a) for _, a in rows]
+        n = max(set(sizes), key=sizes.count)
+        rows = [(k, a) for k, a in rows if len(a) == n]
+        return [k for k, _ in rows], np.stack([a for _, a in rows])
 
-    def find_case(self, latent: np.ndarray, conditions: dict, template: str) -> Sample | None:
-        """The stored sample of the same CFD case (:func:`_case_digest`: latent code, template and
-        conditions), latest first; ``None`` when there is none.
+    def find_case(self, surface: np.ndarray, conditions: dict, template: str) -> Sample | None:
+        """The stored sample of the same CFD case (the same surface to 1e-7 c, template and conditions),
+        latest first; ``None`` when there is none.
 
         Shapes:
-            latent: ``(d,)``.
+            surface: ``(S, 2)`` in the template's surface order.
         """
-        want = _case_digest(_blob(np.asarray(latent, dtype=float)), json.dumps(conditions, sort_keys=True), template)
-        rows = self._db.execute("SELECT key, latent, conditions, template FROM samples WHERE template = ? "
-                                "ORDER BY finished_at DESC", (template,))  # fmt: skip
-        for key, *case in rows:
-            if _case_digest(*case) == want:
-                return self.samples(status=None, key=key)[0]
-        return None
+        surface = np.asarray(surface, dtype=float)
+        keys, stored = self._surfaces(json.dumps(conditions, sort_keys=True), template)
+        hit = np.flatnonzero(_same_surface(stored, surface)) if len(keys) else []
+        return self.samples(status=None, key=keys[hit[0]])[0] if len(hit) else None
 
     def add_new(self, samples, source_prefix: str = "") -> int:
         """Store the samples whose source starts with ``source_prefix`` and that are not here yet: neither
-        their key nor the same CFD case (latent code, template and conditions) under another key, so that
+        their key nor the same CFD case (surface, template and conditions) under another key, so that
         a shape merged twice under two names cannot sit on both sides of a train/holdout split.
         Returns how many were added."""
-        have, cases = self.keys(), self.case_digests()
+        have = self.keys()
+        cases: dict[tuple[str, str], np.ndarray] = {}
         added = 0
         for smp in samples:
             if smp.key in have or not smp.source.startswith(source_prefix):
                 continue
-            digest = _case_digest(_blob(smp.latent), json.dumps(smp.conditions, sort_keys=True), smp.template)
-            if digest is not None and digest in cases:
-                continue
+            surface = np.asarray(smp.surface, dtype=float)
+            if surface.size:
+                c = (json.dumps(smp.conditions, sort_keys=True), smp.template)
+                if c not in cases:
+                    cases[c] = self._surfaces(*c)[1]
+                if len(cases[c]) and _same_surface(cases[c], surface).any():
+                    continue
+                if cases[c].shape[1:] in ((0, 2), surface.shape):
+                    cases[c] = np.concatenate([cases[c].reshape(-1, *surface.shape), surface[None]])
             self.put(smp)
             have.add(smp.key)
-            if digest is not None:
-                cases.add(digest)
             added += 1
         return added
 

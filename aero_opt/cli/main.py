@@ -227,13 +227,16 @@ def _cmd_encode(args: argparse.Namespace) -> int:
     if not model_path.exists():
         raise ConfigError(f"{model_path}: no trained model; train one with 'aero-opt train CONFIG.yaml --out DIR'")
     model = load_representation(model_path, template=args.template, device=args.device)
-    if Path(args.spec).suffix.lower() in POINT_CLOUD_SUFFIXES:
-        pts = load_points(args.spec)
+    cloud = Path(args.spec).suffix.lower() in POINT_CLOUD_SUFFIXES
+    if cloud:
+        all_pts = pts = load_points(args.spec)
         if args.points and args.points < len(pts):
             pts = random_subset(pts, args.points, seed=0)
     else:
-        pts = resample(load_airfoil(args.spec), args.points or 100).coords[:-1]
-    settings = EncodeSettings(steps=args.steps, lr=args.lr, init=args.init, post=args.post)
+        foil = load_airfoil(args.spec)
+        pts = resample(foil, args.points or 100).coords[:-1]
+    # The outline baseline replaces the latent mesh's surface and interior: no post-processing to throw away.
+    settings = EncodeSettings(steps=args.steps, lr=args.lr, init=args.init, post="none" if args.post == "outline" else args.post)
     bar = tqdm(total=settings.steps, desc="encoding", unit="step")
 
     def progress(step: int, loss: float) -> None:
@@ -246,12 +249,27 @@ def _cmd_encode(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     out = Path(args.out)
-    export_all(enc.mesh, out)
+    out.mkdir(parents=True, exist_ok=True)
+    mesh, note = enc.mesh, f"latent-only mesh (--post {args.post})"
+    if args.post == "outline":
+        from aero_opt.representation.outline import SurfaceMesher, distance_to_loop, outline_of_points, surface_on_outline
+
+        with torch.no_grad():
+            decoded = model.surface(enc.z.reshape(1, -1)).reshape(-1, 2).double().cpu().numpy()
+        if cloud:  # the whole cloud (not only the encoded subset), ordered along the decoded surface
+            foil = outline_of_points(all_pts, decoded, name=args.spec)
+        surface = surface_on_outline(foil, model.template)
+        mesh = SurfaceMesher(model.template).mesh(surface, name=f"{model.template.name}-on-outline")
+        atomic_write(out / "surface_residual.npy", lambda tmp: np.save(open(tmp, "wb"), surface - decoded))
+        note = (f"surface on the input outline (the latent code's decoded surface is up to "
+                f"{np.max(distance_to_loop(decoded, surface)):.2e} c from it), interior by the exact energy solve")  # fmt: skip
+    export_all(mesh, out)
     atomic_write(out / "latent.npy", lambda tmp: np.save(open(tmp, "wb"), enc.z.numpy()))
-    q = mesh_quality(enc.mesh).to_dict()
+    q = mesh_quality(mesh).to_dict()
     (out / "quality.json").write_text(json.dumps(q, indent=2) + "\n")
     np.savetxt(out / "targets.xyz", pts)
     print(f"encoded {args.spec} ({len(pts)} points) on '{model.template.name}' in {enc.seconds:.1f} s, loss {enc.loss:.4g}")
+    print(f"mesh: {note}")
     print(f"quality: {_quality_line(q)}")
     print(f"wrote {out}")
     return 0
@@ -344,7 +362,9 @@ def build_parser() -> argparse.ArgumentParser:
     en.add_argument("--steps", type=int, default=800, help="Adam steps on z (paper: 800)")
     en.add_argument("--lr", type=float, default=3e-2, help="Adam learning rate on z (paper: 5e-4; see EncodeSettings)")
     en.add_argument("--init", choices=("noise", "mean", "nearest"), default="nearest")
-    en.add_argument("--post", choices=("am", "exact", "none"), default="am", help="mesh post-processing")
+    en.add_argument("--post", choices=("outline", "am", "exact", "none"), default="outline",
+                    help="outline (default): the surface on the input outline, the interior by the exact energy solve; "
+                         "am, exact, none: the paper's latent-only mesh (AM layer, exact solve, raw decoder output)")  # fmt: skip
     en.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
     en.add_argument("--out", required=True, help="output folder")
     en.set_defaults(func=_cmd_encode)

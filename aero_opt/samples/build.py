@@ -122,6 +122,17 @@ def _model(path: str, template: str):
     return _MODELS[key]
 
 
+_MESHERS: dict[str, object] = {}
+
+
+def _mesher(template):
+    from aero_opt.representation.outline import SurfaceMesher
+
+    if template.name not in _MESHERS:
+        _MESHERS[template.name] = SurfaceMesher(template)
+    return _MESHERS[template.name]
+
+
 def run_sample(payload: dict) -> str:
     """Encode (or take the given latent code), decode, run CFD; the :class:`Sample` as JSON. Never raises
     for airfoil or CFD failures: they become ``failed`` samples with the reason."""
@@ -138,7 +149,11 @@ def run_sample(payload: dict) -> str:
                     conditions=payload["conditions"], template=payload["template"])  # fmt: skip
     try:
         model = _model(payload["model"], payload["template"])
-        if payload.get("latent") is not None:
+        if payload.get("surface") is not None:
+            z = np.asarray(payload["latent"] if payload.get("latent") is not None else [], dtype=float)
+            mesh = _mesher(model.template).mesh(np.asarray(payload["surface"], dtype=float),
+                                                name=f"{payload['template']}-design")  # fmt: skip
+        elif payload.get("latent") is not None:
             z = torch.tensor(payload["latent"], dtype=torch.float32)
             with torch.no_grad():
                 v = model.decode(z, post="am")
@@ -268,7 +283,10 @@ def build_dataset(cfg: DatasetConfig, db: str | Path | None = None, workers: int
 
 
 def payloads(cfg: DatasetConfig, items: list[tuple[str, str]], warm: Path | None, db: Path | None = None,
-             latents: dict[str, np.ndarray] | None = None) -> list[tuple[str, dict]]:  # fmt: skip
+             latents: dict[str, np.ndarray] | None = None,
+             surfaces: dict[str, np.ndarray] | None = None) -> list[tuple[str, dict]]:  # fmt: skip
+    """One task per ``(source, spec)``: encoded from the airfoil, or decoded from ``latents[spec]``, or (with
+    ``surfaces[spec]``, ``(S, 2)``) the template moved to that design surface by the exact energy solve."""
     controls = dataclasses.asdict(cfg.make_controls())
     conditions = dataclasses.asdict(cfg.make_conditions())
     conditions = {k: conditions[k] for k in cfg.conditions} or {k: conditions[k] for k in ("mach", "alpha") if k in conditions}
@@ -280,7 +298,8 @@ def payloads(cfg: DatasetConfig, items: list[tuple[str, str]], warm: Path | None
                           "conditions": conditions, "controls": controls,
                           "warm_start": str(warm) if warm else None, "db": str(db) if db else None,
                           "fields_dir": str(db.with_suffix(".fields")) if (db and warm) else None,
-                          "latent": None if latents is None else np.asarray(latents[spec]).tolist()}))  # fmt: skip
+                          "latent": None if latents is None else np.asarray(latents[spec]).tolist(),
+                          "surface": None if surfaces is None else np.asarray(surfaces[spec]).tolist()}))  # fmt: skip
     return out
 
 

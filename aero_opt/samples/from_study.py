@@ -55,25 +55,29 @@ def study_samples(study: str | Path) -> list[Sample]:
             cfd, latent = folder / f"cfd-{which}.json", folder / f"latent_{which}.npy"
             if not (cfd.is_file() and latent.is_file()):
                 continue
+            surf = folder / f"surface_{which}.npy"  # the design's surface (older folders: the decoded one)
             out.append(run_sample(model, cfg["name"], spec, which, CFDResult.from_json(cfd.read_text()), np.load(latent),
-                                  cfg["conditions"], cfg["template"]))  # fmt: skip
+                                  cfg["conditions"], cfg["template"], surface=np.load(surf) if surf.is_file() else None))  # fmt: skip
     return out
 
 
 def run_sample(model, study: str, spec: str, which: str, result, z: np.ndarray, conditions: dict,
-               template: str) -> Sample:  # fmt: skip
-    """One verified CFD run of study ``study`` as a sample: the surface re-decoded from the latent code
-    ``z`` (shape ``(d,)``) by ``model`` on its template, in mesh order; ``which`` is initial or optimized.
-    Its name ``SPEC@STUDY-WHICH-HASH`` carries a hash of ``z``."""
+               template: str, surface: np.ndarray | None = None) -> Sample:  # fmt: skip
+    """One verified CFD run of study ``study`` as a sample: the design's ``surface`` ``(S, 2)`` (by default
+    re-decoded from the latent code ``z``, shape ``(d,)``, by ``model`` on its template), in mesh order;
+    ``which`` is initial or optimized. Its name ``SPEC@STUDY-WHICH-HASH`` carries a hash of the surface."""
     import torch
 
-    surface_idx = torch.tensor(np.array(model.template.surface))
-    with torch.no_grad():
-        surface = model.decode(torch.as_tensor(z, dtype=torch.float32), post="none")[surface_idx]
-    name = f"{spec}@{study}-{which}-{latent_hash(z)}"  # content-addressed, as the SBO's shapes
+    if surface is None:
+        surface_idx = torch.tensor(np.array(model.template.surface))
+        with torch.no_grad():
+            surface = model.decode(torch.as_tensor(z, dtype=torch.float32), post="none")[surface_idx]
+        surface = surface.double().cpu().numpy()
+    surface = np.asarray(surface, dtype=float)
+    name = f"{spec}@{study}-{which}-{latent_hash(surface.ravel())}"  # content-addressed, as the SBO's shapes
     r = result
     return Sample(key=sample_key(name, conditions), spec=name, source=f"study-{study}", status=r.status.value,
                   conditions=dict(conditions), template=template, reason=r.reason, cd=r.cd, cl=r.cl,
                   iterations=r.iterations, wall_time=r.wall_time, openfoam=r.openfoam or "",
-                  surface=surface.double().cpu().numpy(), cp=np.asarray(r.cp), p=np.asarray(r.p_surface),
+                  surface=surface, cp=np.asarray(r.cp), p=np.asarray(r.p_surface),
                   latent=np.asarray(z, dtype=float))  # fmt: skip

@@ -175,33 +175,44 @@ def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress:
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.cfd.store import SampleStore
     from aero_opt.samples.build import payloads, run_samples
-    from aero_opt.study.context import encode_initial, prepare, slug
+    import torch
+
+    from aero_opt.study.context import encode_initial, initial_design, prepare, slug
     from aero_opt.study.doe import feasible_bump_codes, feasible_perturbations
 
     ctx = prepare(dataclasses.replace(study, device="cpu"), surrogate=False)
     model = ctx.model
     latents: dict[str, np.ndarray] = {}
+    surfaces: dict[str, np.ndarray] = {}
     for spec in cfg.initial:
         f = Path(cfg.out) / "doe" / f"{slug(spec)}{'' if cfg.doe == 'latent' else '-bumps'}.npz"
+        z0 = encode_initial(ctx, spec, f.parent / slug(spec))
+        design = initial_design(ctx, spec, z0, f.parent / slug(spec))
         if not f.is_file():
-            z0 = encode_initial(ctx, spec, f.parent / slug(spec))
             if cfg.doe == "bumps":
                 zs = feasible_bump_codes(model, load_airfoil(spec), z0, ctx.terms, cfg.doe_samples, cfg.doe_height,
-                                         study.points, seed=study.seed, centres=cfg.doe_centres, progress=progress)  # fmt: skip
+                                         study.points, seed=study.seed, centres=cfg.doe_centres, progress=progress,
+                                         surface_fn=design)  # fmt: skip
             else:
-                zs = feasible_perturbations(model.surface, z0, ctx.terms, cfg.doe_samples, cfg.doe_radius, seed=study.seed)
+                zs = feasible_perturbations(design, z0, ctx.terms, cfg.doe_samples, cfg.doe_radius, seed=study.seed)
             f.parent.mkdir(parents=True, exist_ok=True)
             atomic_write(f, lambda tmp, zs=zs: np.savez(open(tmp, "wb"), z=np.array(zs).reshape(len(zs), -1)))
         with np.load(f) as d:
             for i, z in enumerate(d["z"]):
-                latents[shape_name(spec, "doe" if cfg.doe == "latent" else "bump", i, z)] = z
-    tasks = payloads(dcfg, [("sbo-doe", key) for key in latents], warm, db, latents=latents)
+                name = shape_name(spec, "doe" if cfg.doe == "latent" else "bump", i, z)
+                latents[name] = z
+                with torch.no_grad():
+                    surfaces[name] = design(torch.as_tensor(z, dtype=torch.float32)).reshape(-1, 2).double().numpy()
+    tasks = payloads(dcfg, [("sbo-doe", key) for key in latents], warm, db, latents=latents,
+                     surfaces=surfaces if study.baseline == "outline" else None)  # fmt: skip
     with SampleStore(db) as store:
         run_samples(store, tasks, workers=cfg.workers, scheduler=cfg.scheduler, progress=progress, desc="SBO design of experiments")
 
 
 def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
     """Run (or resume) the loop; returns the per-round table as markdown (also ``OUT/rounds.md``)."""
+    import torch
+
     from aero_opt.cfd.store import SampleStore
     from aero_opt.samples.build import DatasetConfig, payloads, run_samples
     from aero_opt.study.context import prepare, slug
@@ -249,16 +260,19 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
                                    out=str(rdir / "optimised"))  # fmt: skip
         ctx = prepare(scfg)
         latents: dict[str, np.ndarray] = {}
+        surfaces: dict[str, np.ndarray] = {}
         predicted: dict[str, float] = {}
         for spec in cfg.initial:
             f = rdir / "optimised" / f"{slug(spec)}.npz"
+            from aero_opt.study.context import encode_initial, initial_design
+
+            z0 = encode_initial(ctx, spec, rdir / "optimised" / slug(spec))
+            design = initial_design(ctx, spec, z0, rdir / "optimised" / slug(spec))
             if not f.is_file():
                 from aero_opt.optimize import DesignProblem, minimize
-                from aero_opt.study.context import encode_initial
 
                 f.parent.mkdir(parents=True, exist_ok=True)
-                z0 = encode_initial(ctx, spec, rdir / "optimised" / slug(spec))
-                prob = DesignProblem(ctx.model.surface, ctx.surrogate, ctx.conditions, z0, scfg.objective, ctx.terms,
+                prob = DesignProblem(design, ctx.surrogate, ctx.conditions, z0, scfg.objective, ctx.terms,
                                      scfg.latent_weight)  # fmt: skip
                 if scfg.starts is not None:  # the study's multi-start: its best feasible start goes to CFD
                     from aero_opt.study.optimise import multi_start
@@ -272,8 +286,11 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
                 name = shape_name(spec, "sbo", k, d["z"])
                 latents[name] = d["z"]
                 predicted[name] = float(d["cd"])
+                with torch.no_grad():
+                    surfaces[name] = design(torch.as_tensor(d["z"], dtype=torch.float32)).reshape(-1, 2).double().numpy()
         items = [(f"sbo-round-{k}", key) for key in latents]
-        tasks = payloads(dcfg, items, warm if warm.is_file() else None, db, latents=latents)
+        tasks = payloads(dcfg, items, warm if warm.is_file() else None, db, latents=latents,
+                         surfaces=surfaces if scfg.baseline == "outline" else None)  # fmt: skip
         with SampleStore(db) as store:
             run_samples(store, tasks, workers=cfg.workers, scheduler=cfg.scheduler, progress=progress,
                         desc=f"SBO round {k} CFD")  # fmt: skip

@@ -1,5 +1,5 @@
 """A study's loaded parts (decoder, surrogate, constraint terms, optimiser settings) and the steps every
-stage shares: encoding the initial airfoil, decoding a mesh, naming an airfoil's folder."""
+stage shares: encoding the initial airfoil, its design surface, a design's mesh, naming an airfoil's folder."""
 
 from __future__ import annotations
 
@@ -85,9 +85,55 @@ def encode_initial(ctx: StudyContext, spec: str, folder: Path) -> torch.Tensor:
     if path.is_file():
         return torch.as_tensor(np.load(path))
     pts = random_points(load_airfoil(spec), ctx.cfg.points, seed=ctx.cfg.seed)
-    enc = ctx.model.encode(pts, EncodeSettings(init="nearest", seed=ctx.cfg.seed))
+    # Only the code is kept: its mesh post-processing would be thrown away.
+    enc = ctx.model.encode(pts, EncodeSettings(init="nearest", seed=ctx.cfg.seed, post="none"))
     atomic_write(path, lambda tmp: np.save(open(tmp, "wb"), enc.z.numpy()))
     return enc.z
+
+
+def initial_design(ctx: StudyContext, spec: str, z0: torch.Tensor, folder: Path):
+    """The design surface of the study's latent codes for the initial airfoil ``spec``
+    (:class:`~aero_opt.representation.outline.DesignSurface`).
+
+    With ``representation.baseline: outline`` (the default) it passes through the airfoil's own outline
+    at the encoded code ``z0`` (the template's surface vertices on the outline, kept in
+    ``folder/outline_initial.npy``); with ``latent`` it is the decoded surface (the paper's design space).
+    """
+    from aero_opt.representation.outline import DesignSurface
+
+    if ctx.cfg.baseline == "latent":
+        return DesignSurface(ctx.model.surface)
+    return DesignSurface.on_outline(ctx.model, z0.to(ctx.model.device), initial_outline(ctx, spec, folder))
+
+
+def initial_outline(ctx: StudyContext, spec: str, folder: Path) -> np.ndarray:
+    """The template's surface vertices ``(S, 2)`` on the outline of ``spec`` (cached in ``folder``)."""
+    from aero_opt.airfoils.spec import load_airfoil
+    from aero_opt.representation.outline import surface_on_outline
+
+    path = folder / "outline_initial.npy"
+    if path.is_file():
+        return np.load(path)
+    outline = surface_on_outline(load_airfoil(spec), ctx.model.template)
+    folder.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, lambda tmp: np.save(open(tmp, "wb"), outline))
+    return outline
+
+
+_MESHERS: dict[int, object] = {}
+
+
+def design_mesh(ctx: StudyContext, surface: np.ndarray, z: torch.Tensor):
+    """The CFD mesh of a design: with the ``outline`` baseline the template moved to the design surface
+    ``(S, 2)`` by the exact energy solve; with ``latent`` the decoded mesh of ``z`` (AM layer)."""
+    if ctx.cfg.baseline == "latent":
+        return decoded_mesh(ctx, z)
+    from aero_opt.representation.outline import SurfaceMesher
+
+    key = id(ctx.model.template)
+    if key not in _MESHERS or _MESHERS[key].template is not ctx.model.template:
+        _MESHERS[key] = SurfaceMesher(ctx.model.template)
+    return _MESHERS[key].mesh(surface, name=f"{ctx.cfg.template}-design")
 
 
 def decoded_mesh(ctx: StudyContext, z: torch.Tensor):

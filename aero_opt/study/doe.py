@@ -121,25 +121,28 @@ def feasible_perturbations(surface_fn: Callable[[torch.Tensor], torch.Tensor], z
 
 def feasible_bump_codes(model, airfoil: Airfoil, z0: torch.Tensor, terms: list, n: int, height: float, points: int,
                         seed: int = 0, settings=None, tol: float = 1e-3, centres: tuple[float, float] = (0.2, 0.95),
-                        progress: bool = False) -> list[np.ndarray]:  # fmt: skip
+                        progress: bool = False, surface_fn=None) -> list[np.ndarray]:  # fmt: skip
     """Up to ``n`` codes ``(d,)`` of :func:`bump_designs` variants: each encoded from ``points`` surface points
     (seeded, with ``settings`` or a study's encoding settings), then projected by :func:`project_feasible`.
 
     The tolerance is looser than for latent steps (1e-3 c, about the encoder's own surface error): the
     projection from an encoded shape stalls a few 1e-4 c short for about half the designs (measured on
-    NACA 0012), and a training sample does not need to be strictly feasible.
+    NACA 0012), and a training sample does not need to be strictly feasible. Feasibility is that of
+    ``surface_fn`` (a study's design surface; default the decoded surface ``model.surface``).
     """
     from tqdm.auto import tqdm
 
     from aero_opt.airfoils.sampling import random_points
     from aero_opt.representation import EncodeSettings
 
+    surface_fn = surface_fn or model.surface
     with torch.no_grad():
-        initial = model.surface(z0).reshape(-1, 2).to(torch.float64)
+        initial = surface_fn(z0).reshape(-1, 2).to(torch.float64)
     out = []
     for design in tqdm(bump_designs(airfoil, n, height, seed, centres), desc="encode bump designs", disable=not progress):
-        enc = model.encode(random_points(design, points, seed=seed), settings or EncodeSettings(init="nearest", seed=seed))
-        zf = project_feasible(model.surface, enc.z.to(z0), initial, terms, tol=tol)
+        enc = model.encode(random_points(design, points, seed=seed),
+                           settings or EncodeSettings(init="nearest", seed=seed, post="none"))  # fmt: skip
+        zf = project_feasible(surface_fn, enc.z.to(z0), initial, terms, tol=tol)
         if zf is not None:
             out.append(zf)
     return out

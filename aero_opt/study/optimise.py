@@ -13,7 +13,7 @@ from tqdm.auto import tqdm
 
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.io_utils import atomic_write, atomic_write_text
-from aero_opt.study.context import StudyContext, decoded_mesh, encode_initial, selig
+from aero_opt.study.context import StudyContext, design_mesh, encode_initial, initial_design, selig
 
 STATE_EVERY = 25
 
@@ -49,7 +49,8 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
     folder.mkdir(parents=True, exist_ok=True)
     cfg = ctx.cfg
     z0 = encode_initial(ctx, spec, folder)
-    problem = DesignProblem(ctx.model.surface, ctx.surrogate, ctx.conditions, z0.to(ctx.model.device),
+    design = initial_design(ctx, spec, z0, folder)
+    problem = DesignProblem(design, ctx.surrogate, ctx.conditions, z0.to(ctx.model.device),
                             objective=cfg.objective, terms=ctx.terms, latent_weight=cfg.latent_weight)  # fmt: skip
     state_path = folder / "state.pt"
     state = load_checkpoint(state_path) if state_path.is_file() else None
@@ -81,13 +82,15 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
         p0 = ctx.surrogate.predict(torch.as_tensor(s0), ctx.conditions)
         p1 = ctx.surrogate.predict(torch.as_tensor(s1), ctx.conditions)
     np.save(folder / "latent_optimized.npy", result.z)
-    write_dat(folder / "initial.dat", f"{spec} (encoded)", selig(s0))
+    for which, surf in (("initial", s0), ("optimized", s1)):  # the designs' surfaces: what the CFD runs mesh
+        atomic_write(folder / f"surface_{which}.npy", lambda tmp, surf=surf: np.save(open(tmp, "wb"), surf))
+    write_dat(folder / "initial.dat", f"{spec} ({'on its outline' if cfg.baseline == 'outline' else 'encoded'})", selig(s0))
     write_dat(folder / "optimized.dat", f"{spec} optimised ({cfg.name})", selig(s1))
     write_history(result.history, folder / "history.csv")
-    mesh1 = decoded_mesh(ctx, z_opt)
+    mesh1 = design_mesh(ctx, s1, z_opt)
     export_all(mesh1, folder / "mesh")
     plot_mesh(mesh1, folder / "mesh_zoom.png", zoom=(-0.05, 0.35, -0.14, 0.14),
-              title=f"{spec} optimised: decoded mesh near the leading edge")  # fmt: skip
+              title=f"{spec} optimised: mesh near the leading edge")  # fmt: skip
     title = f"{cfg.name}: {spec}" + ("" if winner == "initial" else f" (best start: {winner})")
     plot_shape_evolution(result.snapshots, s0, s1, folder / "shapes.png", title=title)
     plot_history(result.history, folder / "cd_history.png", title=f"{cfg.name}: {spec} ({result.algorithm})")
@@ -127,7 +130,8 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
     from aero_opt.study.starts import start_codes
 
     codes = [("initial", z0.detach().cpu().numpy())]
-    codes += [(f"start{i + 1}", z) for i, z in enumerate(start_codes(ctx, spec, z0, folder, progress=progress))]
+    codes += [(f"start{i + 1}", z) for i, z in enumerate(start_codes(ctx, spec, z0, folder, progress=progress,
+                                                                     surface_fn=problem.surface_fn))]  # fmt: skip
     keep = folder / "starts"
     keep.mkdir(exist_ok=True)
     results = []

@@ -66,6 +66,7 @@ class StudyConfig:
     points: int = 200
     model: str = DEFAULT
     template: str = "coarse"
+    baseline: str = "outline"
     surrogate: str = "gcnn"
     surrogate_options: dict = field(default_factory=dict)
     conditions: FlowConditions = FlowConditions()
@@ -141,17 +142,20 @@ def _parse_initial(raw: dict, w: str) -> tuple[str, tuple[str, ...], str, int]:
     return name, tuple(initial), raw["out"], points
 
 
-def _parse_representation(raw: dict, w: str) -> tuple[str, str]:
+def _parse_representation(raw: dict, w: str) -> tuple[str, str, str]:
     from aero_opt.mesh.templates import template_names
+    from aero_opt.representation.outline import BASELINES
 
-    rep = _mapping(raw, "representation", w, {"model", "template"})
+    rep = _mapping(raw, "representation", w, {"model", "template", "baseline"})
     model = rep.get("model", DEFAULT)
     _expect(isinstance(model, str), f"{w}representation.model", "'default' or a model.pt path", model)
     if model != DEFAULT and not Path(model).is_file():
         raise ConfigError(f"{w}representation.model: {model}: no such file")
     template = rep.get("template", "coarse")
     _expect(template in template_names(), f"{w}representation.template", f"one of {template_names()}", template)
-    return model, template
+    baseline = rep.get("baseline", "outline")
+    _expect(baseline in BASELINES, f"{w}representation.baseline", f"one of {BASELINES}", baseline)
+    return model, template, baseline
 
 
 def _parse_surrogate(raw: dict, w: str) -> tuple[str, dict]:
@@ -295,7 +299,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
         if key not in raw:
             raise ConfigError(f"{w}missing required key '{key}'")
     name, initial, out, points = _parse_initial(raw, w)
-    model, template = _parse_representation(raw, w)
+    model, template, baseline = _parse_representation(raw, w)
     surrogate, surrogate_options = _parse_surrogate(raw, w)
     conditions = _parse_conditions(raw, w)
     objective = raw.get("objective", "cd")
@@ -307,7 +311,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     verify = _parse_verify(raw, w)
     device, threads, seed = _parse_run(raw, w)
     return StudyConfig(name=name, initial=initial, out=out, points=points, model=model, template=template,
-                       surrogate=surrogate, surrogate_options=surrogate_options, conditions=conditions,
+                       baseline=baseline, surrogate=surrogate, surrogate_options=surrogate_options, conditions=conditions,
                        objective=objective, constraints=constraints, optimizer=optimizer, latent_weight=float(lw),
                        starts=starts, verify=verify, device=device, threads=threads, seed=seed, source=source)  # fmt: skip
 

@@ -69,8 +69,10 @@ def parse_starts(raw, where: str) -> StartsSpec | None:
     return StartsSpec(doe, n, h, c, float(r))
 
 
-def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool = False) -> list[np.ndarray]:
-    """The extra starting codes ``(d,)`` for ``spec`` (cached in ``folder/starts.npz``, so a resumed run reuses them)."""
+def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool = False,
+                surface_fn=None) -> list[np.ndarray]:  # fmt: skip
+    """The extra starting codes ``(d,)`` for ``spec`` (cached in ``folder/starts.npz``, so a resumed run reuses
+    them); feasibility is that of ``surface_fn`` (the design surface; default the decoded one)."""
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.study.doe import feasible_bump_codes, feasible_perturbations
 
@@ -81,10 +83,11 @@ def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool =
             return list(d["z"])
     if st.doe == "bumps":
         zs = feasible_bump_codes(ctx.model, load_airfoil(spec), z0.to(ctx.model.device), ctx.terms, st.samples, st.height,
-                                 ctx.cfg.points, seed=ctx.cfg.seed, centres=st.centres, progress=progress)  # fmt: skip
+                                 ctx.cfg.points, seed=ctx.cfg.seed, centres=st.centres, progress=progress,
+                                 surface_fn=surface_fn)  # fmt: skip
     else:
-        zs = feasible_perturbations(ctx.model.surface, z0.to(ctx.model.device), ctx.terms, st.samples, st.radius,
-                                    seed=ctx.cfg.seed)  # fmt: skip
+        zs = feasible_perturbations(surface_fn or ctx.model.surface, z0.to(ctx.model.device), ctx.terms, st.samples,
+                                    st.radius, seed=ctx.cfg.seed)  # fmt: skip
     arr = np.array(zs, dtype=np.float32).reshape(len(zs), -1)
     atomic_write(path, lambda tmp: np.savez(open(tmp, "wb"), z=arr))
     return list(arr)

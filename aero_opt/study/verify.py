@@ -11,14 +11,14 @@ import numpy as np
 import torch
 
 from aero_opt.io_utils import atomic_write_text
-from aero_opt.study.context import StudyContext, decoded_mesh
+from aero_opt.study.context import StudyContext, design_mesh
 from aero_opt.study.schema import conditions_record
 
 
 def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, spec: str = ""):
-    """The CFD run of ``mesh`` (decoded from latent code ``z``, shape ``(d,)``), stored at ``path``.
+    """The CFD run of ``mesh`` (the design of latent code ``z``, shape ``(d,)``), stored at ``path``.
 
-    With ``verify.store`` the run of the same case (latent code, template, conditions) is read from that
+    With ``verify.store`` the run of the same case (surface, template, conditions) is read from that
     sample store when it holds one; with ``verify.add_runs: true`` a new run is also added to it at once
     (never by default: a shipped study does not write into a tracked file unless its YAML says so).
     """
@@ -28,7 +28,7 @@ def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None,
     store = ctx.cfg.verify.store if z is not None else None
     if path.is_file():
         result = CFDResult.from_json(path.read_text())
-    elif store and (result := _stored_run(ctx, z)) is not None:
+    elif store and (result := _stored_run(ctx, mesh.vertices[mesh.surface])) is not None:
         atomic_write_text(path, result.to_json() + "\n")
         return result  # it is in the store already
     else:
@@ -38,12 +38,12 @@ def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None,
         result = evaluator.predict_mesh(mesh, ctx.conditions)
         atomic_write_text(path, result.to_json() + "\n")
     if store and ctx.cfg.verify.add_runs:
-        _store_run(ctx, z, spec, path.stem.removeprefix("cfd-"), result)
+        _store_run(ctx, z, mesh.vertices[mesh.surface], spec, path.stem.removeprefix("cfd-"), result)
     return result
 
 
-def _stored_run(ctx: StudyContext, z: np.ndarray):
-    """The run of latent code ``z`` from ``verify.store`` as a CFD result, or ``None`` (also for a solver
+def _stored_run(ctx: StudyContext, surface: np.ndarray):
+    """The run of the design surface ``(S, 2)`` from ``verify.store`` as a CFD result, or ``None`` (also for a solver
     crash or a wall-time limit, which may be transient and is run again). The case decides, not the solver
     controls it ran with: a stored run settled by the same Cd rule (or capped) is the same answer within that
     rule's tolerance."""
@@ -54,7 +54,7 @@ def _stored_run(ctx: StudyContext, z: np.ndarray):
     if not Path(ctx.cfg.verify.store).is_file():
         return None
     with SampleStore(ctx.cfg.verify.store, readonly=True) as st:
-        s = st.find_case(z, conditions_record(ctx.cfg.conditions), ctx.cfg.template)
+        s = st.find_case(surface, conditions_record(ctx.cfg.conditions), ctx.cfg.template)
     if s is None or (s.status == "failed" and SOLVER_CRASH.match(s.reason or "")):
         return None
     return CFDResult(status=CFDStatus(s.status), case=ctx.cfd_case,
@@ -64,16 +64,17 @@ def _stored_run(ctx: StudyContext, z: np.ndarray):
                      log_tail=f"reused from {ctx.cfg.verify.store} (sample {s.key})")  # fmt: skip
 
 
-def _store_run(ctx: StudyContext, z: np.ndarray, spec: str, which: str, result) -> None:
+def _store_run(ctx: StudyContext, z: np.ndarray, surface: np.ndarray, spec: str, which: str, result) -> None:
     """Add the run to ``verify.store`` unless that case is there already (``SampleStore.add_new``); a run
     of a case stored as a transient failure (solver crash, wall-time limit) takes that sample's place."""
     from aero_opt.cfd.store import SampleStore
     from aero_opt.samples.build import SOLVER_CRASH
     from aero_opt.samples.from_study import run_sample
 
-    sample = run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, conditions_record(ctx.cfg.conditions), ctx.cfg.template)
+    sample = run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, conditions_record(ctx.cfg.conditions),
+                        ctx.cfg.template, surface=surface)  # fmt: skip
     with SampleStore(ctx.cfg.verify.store) as st:
-        old = st.find_case(z, conditions_record(ctx.cfg.conditions), ctx.cfg.template)
+        old = st.find_case(surface, conditions_record(ctx.cfg.conditions), ctx.cfg.template)
         if old is not None and old.status == "failed" and SOLVER_CRASH.match(old.reason or ""):
             st.put(dataclasses.replace(sample, key=old.key))  # the same key: a dataset build sees it done
         else:
@@ -81,7 +82,7 @@ def _store_run(ctx: StudyContext, z: np.ndarray, spec: str, which: str, result) 
 
 
 def submit_verify(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Path, spec: str) -> list:
-    """Submit the CFD runs of the initial and the optimised decoded mesh; a run already done returns at once."""
+    """Submit the CFD runs of the initial and the optimised design's mesh; a run already done returns at once."""
     zs = {k: np.load(folder / f"latent_{k}.npy") for k in ("initial", "optimized")}
-    meshes = {k: decoded_mesh(ctx, torch.as_tensor(z)) for k, z in zs.items()}
+    meshes = {k: design_mesh(ctx, np.load(folder / f"surface_{k}.npy"), torch.as_tensor(z)) for k, z in zs.items()}
     return [pool.submit(verify_run, ctx, meshes[k], folder / f"cfd-{k}.json", zs[k], spec) for k in ("initial", "optimized")]

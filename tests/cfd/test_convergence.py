@@ -36,6 +36,14 @@ def test_a_limit_cycle_is_oscillating_with_its_mean():
     assert assess(cd, no_cycles).verdict == "running"
 
 
+def test_a_decaying_oscillation_is_not_a_limit_cycle():
+    """Its mean over whole cycles holds still too, but its amplitude shrinks: it runs on and converges."""
+    cd = 0.05 + 0.005 * np.exp(-IT / 8000) * np.sin(2 * np.pi * IT / 800)
+    rule = SolverControls(max_iter=60_000, min_iter=12_000, window=4_000, cd_tol=0.01, drift_tol=0.002, cycle_after=20_000)
+    verdicts = [assess(cd[:n], rule).verdict for n in range(20_000, 40_001, 500)]
+    assert "oscillating" not in verdicts and verdicts[-1] == "converged"
+
+
 def test_a_cycle_on_a_ramp_is_still_running():
     cd = 0.05 + 2e-7 * IT + 0.005 * np.sin(2 * np.pi * IT / 800)
     assert assess(cd, RULE).verdict == "running"

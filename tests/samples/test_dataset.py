@@ -122,34 +122,37 @@ def test_merge_samples_adds_only_new_keys(tmp_path):
 
 def test_merge_skips_the_same_cfd_case_under_another_key(tmp_path):
     """A shape merged once under an old name and again under a new one is stored once: the same case
-    (latent code, template, conditions) on both sides of a train/holdout split would leak."""
-    z = np.linspace(-1.0, 1.0, 8)
+    (surface, template, conditions) on both sides of a train/holdout split would leak."""
+    surf = np.column_stack([np.linspace(0.0, 1.0, 8), np.linspace(-0.1, 0.1, 8)])
     old = Sample(key="old", spec="naca:0012@s-optimized", source="study-s", status="converged",
-                 conditions={"mach": 0.85, "alpha": 0.0}, template="coarse", cd=0.05, latent=z)  # fmt: skip
+                 conditions={"mach": 0.85, "alpha": 0.0}, template="coarse", cd=0.05, surface=surf)  # fmt: skip
     with SampleStore(tmp_path / "a.sqlite") as st:
         st.put(old)
-        renamed = dataclasses.replace(old, key="new", spec=f"naca:0012@s-optimized-{latent_hash(z)}")
+        renamed = dataclasses.replace(old, key="new", spec=f"naca:0012@s-optimized-{latent_hash(surf.ravel())}",
+                                      surface=surf + 1e-9)  # the same case to 1e-7 c  # fmt: skip
         other_flow = dataclasses.replace(renamed, key="new-m08", conditions={"mach": 0.8, "alpha": 0.0})
-        other_shape = dataclasses.replace(renamed, key="new-z", latent=z + 1e-9)
-        assert st.add_new([renamed, other_flow, other_shape]) == 2
+        other_shape = dataclasses.replace(renamed, key="new-z", surface=surf + 1e-6)
+        twice = dataclasses.replace(other_shape, key="new-z2")  # the same new case twice in one call
+        assert st.add_new([renamed, other_flow, other_shape, twice]) == 2
         assert st.keys() == {"old", "new-m08", "new-z"}
-        assert st.add_new([dataclasses.replace(old, key="x", latent=np.zeros(0))]) == 1  # no code: by key only
+        assert st.add_new([dataclasses.replace(old, key="x", surface=np.zeros((0, 2)))]) == 1  # no surface: by key only
 
 
-def test_find_case_matches_latent_template_and_conditions_only(tmp_path):
-    """The stored run of a CFD case is found by its latent code, template and conditions, whatever its key."""
-    z = np.linspace(-1.0, 1.0, 8)
+def test_find_case_matches_surface_template_and_conditions_only(tmp_path):
+    """The stored run of a CFD case is found by its surface (to 1e-7 c), template and conditions, whatever its key."""
+    surf = np.column_stack([np.linspace(0.0, 1.0, 8), np.linspace(-0.1, 0.1, 8)])
     cond = {"mach": 0.85, "alpha": 0.0}
     with SampleStore(tmp_path / "a.sqlite") as st:
         st.put(Sample(key="a", spec="naca:0012@x", source="t", status="converged", conditions=cond, template="coarse",
-                      cd=0.05, latent=z, cp=np.ones(3), surface=np.zeros((3, 2))))  # fmt: skip
+                      cd=0.05, cp=np.ones(3), surface=surf))  # fmt: skip
         st.put(Sample(key="b", spec="other", source="t", status="converged", conditions=cond, template="coarse",
-                      cd=0.07, latent=z + 1.0))  # fmt: skip
-        found = st.find_case(z.copy(), {"alpha": 0.0, "mach": 0.85}, "coarse")
+                      cd=0.07, surface=surf + 1.0))  # fmt: skip
+        found = st.find_case(surf + 5e-8, {"alpha": 0.0, "mach": 0.85}, "coarse")
         assert found is not None and found.key == "a" and found.cd == 0.05 and np.array_equal(found.cp, np.ones(3))
-        assert st.find_case(z + 1e-9, cond, "coarse") is None
-        assert st.find_case(z, {"mach": 0.8, "alpha": 0.0}, "coarse") is None
-        assert st.find_case(z, cond, "default") is None
+        assert st.find_case(surf + 1e-6, cond, "coarse") is None
+        assert st.find_case(surf, {"mach": 0.8, "alpha": 0.0}, "coarse") is None
+        assert st.find_case(surf, cond, "default") is None
+        assert st.find_case(surf[:4], cond, "coarse") is None  # another surface size
 
 
 def test_retry_failed_reruns_only_solver_crashes_and_wall_time_limits(tmp_path):

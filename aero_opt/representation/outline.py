@@ -1,0 +1,168 @@
+"""Exact baselines: the template's surface vertices on the user's own outline, the interior by the exact
+energy solve.
+
+A latent code reconstructs an airfoil only approximately (the decoded NACA 0012 is up to 9e-4 c off, and
+OpenFOAM gives it lift at alpha 0). :func:`surface_on_outline` instead places the template's surface
+vertices on a cubic spline through the input outline, in the template's order and with its distribution
+(the same fractions of each side's arc length, the leading-edge vertex at the outline's leading edge), so
+the surface *is* the user's airfoil and a symmetric airfoil stays mirror-symmetric. :class:`SurfaceMesher`
+then moves the deformation area to that surface by the minimiser of the AM layer's energy (one sparse
+factorisation per template, differentiable), which gives a simulation-ready mesh.
+
+A design built on a latent code ``z`` is ``surface(z) + r`` with the fixed residual ``r = outline -
+surface(z0)`` of the initial code ``z0`` (:class:`DesignSurface`): at ``z0`` it is the input airfoil, and
+constraints that refer to the initial shape see the true outline.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from aero_opt.airfoils.airfoil import Airfoil
+from aero_opt.airfoils.spline import OutlineSpline
+from aero_opt.errors import ConfigError
+from aero_opt.mesh.model import Mesh
+
+#: Mesh post-processing names: ``outline`` (the default of encode and studies) and the paper's latent-only ones.
+BASELINES = ("outline", "latent")
+
+
+def _side_fractions(points: np.ndarray) -> np.ndarray:
+    """Cumulative arc length of a polyline ``(k, 2)`` as fractions of its length, ``(k,)`` from 0 to 1."""
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    return s / s[-1]
+
+
+def template_leading_edge(template: Mesh) -> int:
+    """Position in ``template.surface`` of its leading-edge vertex (farthest from the trailing edge)."""
+    s = template.vertices[template.surface]
+    return int(np.argmax(np.linalg.norm(s - s[0], axis=1)))
+
+
+def surface_on_outline(airfoil: Airfoil, template: Mesh) -> np.ndarray:
+    """The template's surface vertices placed on ``airfoil``'s outline, ``(S, 2)`` in template order.
+
+    Each side (trailing edge to leading edge on the upper surface, back on the lower) gets the template's
+    vertices at the same fractions of its arc length, measured on a cubic spline through the outline; the
+    leading-edge vertex sits at the outline's leading edge (the point farthest from the trailing edge) and
+    the trailing-edge vertex at the midpoint of the outline's ends (for a blunt trailing edge, half its
+    thickness from either end).
+    """
+    ts = template.vertices[template.surface]
+    le = template_leading_edge(template)
+    up = _side_fractions(ts[: le + 1])  # TE -> LE
+    lo = _side_fractions(np.vstack([ts[le:], ts[:1]]))  # LE -> TE
+    sp = OutlineSpline(airfoil)
+    s_le = sp.arc_length_of(sp.leading_edge_parameter())
+    s_up = up * s_le
+    s_lo = s_le + lo * (sp.length - s_le)
+    out = np.empty_like(ts)
+    out[: le + 1] = sp.at_arc_length(s_up)
+    out[le:] = sp.at_arc_length(s_lo[:-1])
+    out[0] = 0.5 * (airfoil.coords[0] + airfoil.coords[-1])
+    return out
+
+
+def distance_to_loop(points: np.ndarray, loop: np.ndarray) -> np.ndarray:
+    """Distance of each point ``(P, 2)`` to the closed polygon ``loop`` ``(S, 2)``: ``(P,)``."""
+    closed = np.vstack([loop, loop[:1]])
+    best = np.full(len(points), np.inf)
+    for a, b in zip(closed[:-1], closed[1:]):
+        d = b - a
+        t = np.clip(((points - a) @ d) / max(float(d @ d), 1e-30), 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(points - (a + t[:, None] * d), axis=1))
+    return best
+
+
+def outline_of_points(points: np.ndarray, surface: np.ndarray, name: str = "point cloud", bins: int = 400) -> Airfoil:
+    """An ordered outline ``Airfoil`` of an unordered point cloud ``(P, 2)``, ordered along a surface
+    ``(S, 2)`` close to it (a decoded one, in Selig order): each point takes the arc-length position of
+    its nearest point on that polygon, and the points are averaged in ``bins`` equal bins of it (dense
+    clouds are smoothed, not interpolated through every point). The ends join at the trailing edge."""
+    loop = np.vstack([surface, surface[:1]])
+    seg = np.diff(loop, axis=0)
+    s_loop = np.concatenate([[0.0], np.cumsum(np.linalg.norm(seg, axis=1))])
+    pos = np.empty(len(points))
+    best = np.full(len(points), np.inf)
+    for k in range(len(seg)):  # nearest point on each segment, vectorised over the points
+        d = seg[k]
+        t = np.clip(((points - loop[k]) @ d) / max(float(d @ d), 1e-30), 0.0, 1.0)
+        dist = np.linalg.norm(points - (loop[k] + t[:, None] * d), axis=1)
+        closer = dist < best
+        best[closer], pos[closer] = dist[closer], s_loop[k] + t[closer] * np.linalg.norm(d)
+    frac = pos / s_loop[-1]
+    edges = np.linspace(0.0, 1.0, min(bins, max(len(points) // 2, 8)) + 1)
+    idx = np.clip(np.searchsorted(edges, frac, side="right") - 1, 0, len(edges) - 2)
+    count = np.bincount(idx, minlength=len(edges) - 1)
+    keep = count > 0
+    mean = np.column_stack([np.bincount(idx, weights=points[:, j], minlength=len(edges) - 1) for j in (0, 1)])
+    pts = mean[keep] / count[keep, None]
+    if len(pts) < 8:
+        raise ConfigError(f"{name}: too few points along the outline ({len(pts)} bins hold points) for an exact baseline")
+    te = surface[0]
+    pts = np.vstack([te, pts, te])
+    return Airfoil(name, pts)
+
+
+class SurfaceMesher:
+    """The template with its surface at given positions and the deformation area by the exact energy
+    solve (:class:`~aero_opt.representation.active_model.ExactEnergySolve`, factorised once).
+
+    Args:
+        template: The template mesh (its surface vertex count ``S`` fixes the input size).
+    """
+
+    def __init__(self, template: Mesh, dtype=torch.float64) -> None:
+        from aero_opt.representation.active_model import ExactEnergySolve
+        from aero_opt.representation.kmatrix import build_k_matrix
+
+        self.template = template
+        self.dtype = dtype
+        self._solve = ExactEnergySolve(template, build_k_matrix(template), dtype=dtype)
+        self._surface = torch.as_tensor(np.array(template.surface))
+
+    def vertices(self, surface: torch.Tensor) -> torch.Tensor:
+        """All vertices ``(N, 2)``/``(B, N, 2)`` for surfaces ``(S, 2)``/``(B, S, 2)``, differentiable."""
+        single = surface.dim() == 2
+        s = surface.reshape(-1, len(self.template.surface), 2).to(self.dtype)
+        base = torch.tensor(np.array(self.template.vertices), dtype=self.dtype).expand(s.shape[0], -1, -1)
+        v = base.index_copy(1, self._surface, s)
+        v = self._solve(v)
+        return v[0] if single else v
+
+    def mesh(self, surface: np.ndarray | torch.Tensor, name: str | None = None) -> Mesh:
+        """The simulation-ready mesh whose surface is ``surface`` ``(S, 2)``."""
+        s = torch.as_tensor(np.asarray(surface, dtype=float) if not torch.is_tensor(surface) else surface.detach())
+        if s.shape != (len(self.template.surface), 2):
+            raise ConfigError(f"template '{self.template.name}' has {len(self.template.surface)} surface vertices "
+                              f"(got a surface of shape {tuple(s.shape)})")  # fmt: skip
+        with torch.no_grad():
+            v = self.vertices(s).cpu().numpy()
+        return self.template.with_vertices(v, name=name or f"{self.template.name}-on-outline")
+
+
+class DesignSurface:
+    """The design surface of a latent code: the decoded surface plus a fixed residual.
+
+    Args:
+        surface_fn: The representation's ``surface`` (latent ``(B, d)`` -> ``(B, S, 2)``).
+        residual: ``(S, 2)`` added to every decoded surface (``None``: the latent-only design).
+    """
+
+    def __init__(self, surface_fn, residual: torch.Tensor | None = None) -> None:
+        self.surface_fn = surface_fn
+        self.residual = residual
+
+    def __call__(self, z: torch.Tensor) -> torch.Tensor:
+        s = self.surface_fn(z)
+        if self.residual is None:
+            return s
+        return s + self.residual.to(device=s.device, dtype=s.dtype)
+
+    @classmethod
+    def on_outline(cls, model, z0: torch.Tensor, outline: np.ndarray) -> "DesignSurface":
+        """The design space through the exact outline ``(S, 2)`` at ``z0``."""
+        with torch.no_grad():
+            s0 = model.surface(z0.reshape(1, -1)).reshape(-1, 2).double().cpu()
+        return cls(model.surface, torch.as_tensor(outline, dtype=torch.float64) - s0)

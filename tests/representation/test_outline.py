@@ -1,0 +1,129 @@
+"""Exact baselines (aero_opt.representation.outline): the template's surface on the user's outline, the
+interior by the exact energy solve, designs through the outline at z0."""
+
+import numpy as np
+import pytest
+import torch
+
+from aero_opt.airfoils import load_airfoil
+from aero_opt.airfoils.airfoil import Airfoil
+from aero_opt.representation.outline import (
+    DesignSurface,
+    SurfaceMesher,
+    distance_to_loop,
+    outline_of_points,
+    surface_on_outline,
+    template_leading_edge,
+)
+
+
+def _dense(foil: Airfoil) -> np.ndarray:
+    from aero_opt.airfoils.spline import OutlineSpline
+
+    sp = OutlineSpline(foil)
+    return sp.at_arc_length(np.linspace(0.0, sp.length, 40_001))
+
+
+@pytest.mark.parametrize("spec", ["naca:0012", "naca:2412", "naca:23015", "uiuc:clarky"])
+def test_surface_lies_on_the_outline_in_template_order(templates, spec):
+    t = templates["coarse"]
+    foil = load_airfoil(spec)
+    s = surface_on_outline(foil, t)
+    assert s.shape == (len(t.surface), 2)
+    assert np.max(distance_to_loop(s, _dense(foil))) < 1e-6
+    # the template's order and spacing: TE first, upper side, the LE vertex at the outline's LE, lower side
+    le = template_leading_edge(t)
+    assert np.all(s[1:le, 1] > s[le + 1 :][::-1, 1])
+    d_te = np.linalg.norm(_dense(foil) - 0.5 * (foil.coords[0] + foil.coords[-1]), axis=1)
+    assert np.linalg.norm(s[le] - _dense(foil)[np.argmax(d_te)]) < 1e-4
+    gaps = np.linalg.norm(np.diff(np.vstack([s, s[:1]]), axis=0), axis=1)
+    ref = np.linalg.norm(np.diff(np.vstack([t.vertices[t.surface]] * 1 + [t.vertices[t.surface][:1]]), axis=0), axis=1)
+    assert np.max(np.abs(gaps / gaps.sum() - ref / ref.sum())) < 2e-3  # the template's distribution
+
+
+def test_naca0012_gives_the_template_itself_and_symmetric_inputs_stay_symmetric(templates):
+    t = templates["coarse"]
+    assert np.max(np.abs(surface_on_outline(load_airfoil("naca:0012"), t) - t.vertices[t.surface])) < 2e-5
+    le = template_leading_edge(t)
+    for spec in ("naca:0006", "naca:0012", "naca:0021"):
+        s = surface_on_outline(load_airfoil(spec), t)
+        up, lo = s[1:le], s[le + 1 :][::-1]
+        assert np.max(np.abs(up[:, 0] - lo[:, 0])) < 1e-6 and np.max(np.abs(up[:, 1] + lo[:, 1])) < 1e-6
+        assert abs(s[0, 1]) < 1e-12 and abs(s[le, 1]) < 1e-6
+
+
+def test_blunt_trailing_edge_vertex_sits_at_the_midpoint(templates):
+    t = templates["coarse"]
+    c = load_airfoil("naca:2412").coords.copy()
+    c[0, 1] += 2e-3
+    c[-1, 1] -= 2e-3
+    s = surface_on_outline(Airfoil("blunt", c), t)
+    np.testing.assert_allclose(s[0], 0.5 * (c[0] + c[-1]), atol=1e-14)
+
+
+def test_mesher_puts_the_surface_exactly_and_keeps_symmetry(templates):
+    t = templates["coarse"]
+    m = SurfaceMesher(t)
+    s = surface_on_outline(load_airfoil("naca:0015"), t)
+    mesh = m.mesh(s)
+    np.testing.assert_allclose(mesh.vertices[mesh.surface], s, atol=1e-12)
+    assert np.all(mesh.signed_areas() > 0)
+    frozen = ~t.movable
+    np.testing.assert_array_equal(mesh.vertices[frozen], t.vertices[frozen])
+    # The template is mirror-symmetric about the chord line: so is the mesh of a symmetric airfoil.
+    from scipy.spatial import cKDTree
+
+    mirror = cKDTree(t.vertices).query(t.vertices * (1.0, -1.0))[1]
+    assert np.max(np.abs(t.vertices[mirror] - t.vertices * (1, -1))) < 1e-9
+    assert np.max(np.abs(mesh.vertices[mirror] - mesh.vertices * (1, -1))) < 1e-9
+    with pytest.raises(Exception, match="160 surface vertices"):
+        m.mesh(s[:10])
+
+
+def test_mesher_gradient_matches_finite_differences(templates):
+    t = templates["tri-coarse"]
+    m = SurfaceMesher(t)
+    s0 = torch.tensor(t.vertices[t.surface], dtype=torch.float64)
+    w = torch.randn(t.n_vertices, 2, dtype=torch.float64, generator=torch.Generator().manual_seed(0))
+    f = lambda s: (m.vertices(s) * w).sum()  # noqa: E731
+    s = s0.clone().requires_grad_(True)
+    f(s).backward()
+    d = torch.zeros_like(s0)
+    d[5, 1] = 1.0
+    h = 1e-5
+    fd = (f(s0 + h * d) - f(s0 - h * d)) / (2 * h)
+    assert float(s.grad[5, 1]) == pytest.approx(float(fd), rel=1e-6)
+
+
+def test_design_surface_passes_through_the_outline_at_z0(templates):
+    t = templates["coarse"]
+
+    class Linear:  # a stand-in representation: surface(z) = template surface + z-scaled bump
+        template = t
+
+        def surface(self, z):
+            z = z.reshape(-1, 2)
+            base = torch.tensor(t.vertices[t.surface], dtype=torch.float32)
+            return base + 1e-2 * z[:, None, :] * torch.linspace(0, 1, len(t.surface))[None, :, None]
+
+    model = Linear()
+    z0 = torch.tensor([0.3, -0.2])
+    outline = surface_on_outline(load_airfoil("naca:2412"), t)
+    design = DesignSurface.on_outline(model, z0, outline)
+    np.testing.assert_allclose(design(z0).reshape(-1, 2).double().numpy(), outline, atol=1e-6)
+    z = torch.tensor([0.5, 0.1], requires_grad=True)
+    design(z).sum().backward()
+    z2 = torch.tensor([0.5, 0.1], requires_grad=True)
+    model.surface(z2).sum().backward()
+    torch.testing.assert_close(z.grad, z2.grad)  # the residual is fixed: the same gradient
+
+
+def test_outline_of_a_point_cloud(templates):
+    t = templates["coarse"]
+    foil = load_airfoil("naca:2412")
+    dense = _dense(foil)
+    rng = np.random.default_rng(0)
+    cloud = dense[rng.choice(len(dense), 20_000, replace=False)] + rng.normal(0, 1e-5, (20_000, 2))
+    near = surface_on_outline(load_airfoil("naca:2512"), t)  # a nearby surface to order the cloud by
+    s = surface_on_outline(outline_of_points(cloud, near), t)
+    assert np.max(distance_to_loop(s, dense)) < 2e-4
