@@ -73,13 +73,22 @@ def _cmd_predict(args: argparse.Namespace) -> int:
         template = args.template or surrogate.template_name
     else:
         template = args.template or surrogate.surface_template or "coarse"
-    model = load_representation(Path(args.model) if args.model else DEFAULT_MODEL, template=template, device=args.device)
-    pts = random_points(load_airfoil(args.spec), args.points, seed=0)
-    enc = model.encode(pts, EncodeSettings(init="nearest"))
-    surface = enc.mesh.vertices[enc.mesh.surface]
+    foil = load_airfoil(args.spec)
+    if args.post == "outline":  # the template's surface on the airfoil's own outline: no encoding needed
+        from aero_opt.mesh.templates import build_template
+        from aero_opt.representation.outline import SurfaceMesher, surface_on_outline
+
+        tpl = build_template(template)
+        surface = surface_on_outline(foil, tpl)
+        mesh = SurfaceMesher(tpl).mesh(surface) if isinstance(surrogate, OpenFOAMEvaluator) else None
+        encode_seconds = 0.0
+    else:
+        model = load_representation(Path(args.model) if args.model else DEFAULT_MODEL, template=template, device=args.device)
+        enc = model.encode(random_points(foil, args.points, seed=0), EncodeSettings(init="nearest"))
+        mesh, surface, encode_seconds = enc.mesh, enc.mesh.vertices[enc.mesh.surface], enc.seconds
     t0 = time.perf_counter()
-    if isinstance(surrogate, OpenFOAMEvaluator):  # a whole mesh: the decoded one, not a rebuilt volume
-        r = surrogate.predict_mesh(enc.mesh, conditions)
+    if isinstance(surrogate, OpenFOAMEvaluator):  # a whole mesh, not a rebuilt volume
+        r = surrogate.predict_mesh(mesh, conditions)
         cd, cl, cp = r.cd, r.cl, np.asarray(r.cp)
         status = r.status.value
     else:
@@ -90,7 +99,7 @@ def _cmd_predict(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     result = {"spec": args.spec, "surrogate": args.surrogate, "conditions": vars(conditions), "status": status,
-              "cd": cd, "cl": cl, "seconds": seconds, "encode_seconds": enc.seconds, "template": template,
+              "cd": cd, "cl": cl, "seconds": seconds, "encode_seconds": encode_seconds, "template": template, "post": args.post,
               "surface": surface.tolist(), "cp": np.asarray(cp).tolist()}  # fmt: skip
     atomic_write_text(out / "result.json", json.dumps(result, indent=2) + "\n")
     if len(cp) == len(surface) and np.all(np.isfinite(cp)):
@@ -130,7 +139,10 @@ def add_parsers(sub) -> None:
     p.add_argument("--reynolds", type=float, default=None, help="neuralfoil/rans: Reynolds number")
     p.add_argument("--template", default=None, help="template to decode on (default: the surrogate's)")
     p.add_argument("--model", default=None, help="auto-decoder model.pt (default: the shipped one)")
-    p.add_argument("--points", type=int, default=200, help="surface points sampled for the encoding")
+    p.add_argument("--post", choices=("outline", "latent"), default="outline",
+                   help="outline (default): the template's surface on the airfoil's outline; latent: the decoded "
+                        "surface of its encoding (the paper's)")  # fmt: skip
+    p.add_argument("--points", type=int, default=200, help="latent: surface points sampled for the encoding")
     p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_predict)

@@ -12,9 +12,9 @@ points: 200
 case: euler
 conditions: {mach: 0.85, alpha: 0.0}
 # Warm-started runs stop once Cd varied < 1 % over the last 9,000 iterations and the window's mean moved
-# < 0.2 % between its halves; a limit cycle (mean still, band wide) stops from 30,000 iterations on as
-# `oscillating` (its mean and band are kept; training leaves it out).
-controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 30000}
+# < 0.2 % between its halves; a limit cycle (mean still, amplitude steady, band wide) stops from 40,000
+# iterations on as `oscillating` (its mean and band are kept; training leaves it out).
+controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 40000}
 warm_start: true
 workers: 2
 seed: 0
