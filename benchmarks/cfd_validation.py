@@ -53,7 +53,8 @@ def euler_rows(store: SampleStore, skip_tm_a: bool) -> list[dict]:
             continue
         mesh = build_template(name)
         ctl = SolverControls(**{**EulerConditions.default_controls().__dict__, "n_proc": n_proc, "wall_time": 5400.0})
-        r = cached(store, f"euler-{name}", lambda: run_cfd(mesh, EulerConditions(), ctl, keep_case="never"))
+        # The key carries the cell count: a template rebuilt differently (its farfield moved) is another run.
+        r = cached(store, f"euler-{name}-{mesh.n_cells}", lambda: run_cfd(mesh, EulerConditions(), ctl, keep_case="never"))
         rows.append({"mesh": name, "cells": mesh.n_cells, "n_proc": n_proc, "status": r.status.value,
                      "iterations": r.iterations, "wall_s": round(r.wall_time, 1), "Cd": r.cd, "Cl": r.cl,
                      "Cd_ref": CD_REF_EULER, "Cd_err_%": 100 * (r.cd - CD_REF_EULER) / CD_REF_EULER})  # fmt: skip
@@ -150,7 +151,8 @@ def sequenced_rows(store: SampleStore, skip_tm_a: bool) -> list[dict]:
         if name == "tm-a" and skip_tm_a:
             break
         mesh = build_template(name)
-        key, npz = f"seq-euler-{name}", fields_dir / f"seq-euler-{name}.npz"
+        key = f"seq-euler-{name}-{mesh.n_cells}"
+        npz = fields_dir / f"{key}.npz"
         init = map_cell_fields(prev_mesh, prev_fields, mesh) if prev_fields is not None else None
         base = EulerConditions.default_controls().__dict__
         # 70,000 iterations in all: the default mesh's uniform-start run was capped at 60,000; tm-a

@@ -73,8 +73,9 @@ class OpenFOAMEvaluator(Surrogate):
             v = self._solve(torch.as_tensor(v).unsqueeze(0))[0].numpy()
         return tpl.with_vertices(v, name=f"{self.template_name}-deformed")
 
-    def predict_mesh(self, mesh, conditions: FlowConditions):
-        """Run the solver on a complete mesh; returns the :class:`CFDResult`."""
+    def predict_mesh(self, mesh, conditions: FlowConditions, progress=None):
+        """Run the solver on a complete mesh; returns the :class:`CFDResult`. ``progress(iteration, cd)`` is
+        called as the run goes (see :func:`aero_opt.cfd.runner.run_cfd`)."""
         import dataclasses
 
         from aero_opt.cfd.conditions import SolverControls
@@ -88,7 +89,7 @@ class OpenFOAMEvaluator(Surrogate):
             fields = dict(np.load(self.warm_start))
             if all(len(f) == mesh.n_cells for f in fields.values()):
                 init = fields
-        return run_cfd(mesh, cond, controls, initial_fields=init)
+        return run_cfd(mesh, cond, controls, initial_fields=init, progress=progress)
 
     def predict(self, surface: torch.Tensor, conditions: FlowConditions) -> Prediction:
         """Real CFD for each surface of ``(S, 2)``/``(B, S, 2)``; a failed run gives NaN (see ``last_results``)."""

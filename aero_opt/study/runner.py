@@ -36,7 +36,7 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
     if ctx.cfg.verify.solver == "openfoam":
         # The two runs are independent subprocesses: with 2 workers they run side by side.
         with ThreadPoolExecutor(max(1, min(2, ctx.cfg.verify.workers))) as pool:
-            runs = tuple(f.result() for f in verify.submit_verify(pool, ctx, folder, spec))
+            runs = tuple(f.result() for f in verify.submit_verify(pool, ctx, folder, spec, bars=progress))
     return finish_airfoil(ctx, folder, stage, runs)
 
 

@@ -15,12 +15,13 @@ from aero_opt.study.context import StudyContext, design_mesh
 from aero_opt.study.schema import conditions_record
 
 
-def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, spec: str = ""):
+def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, spec: str = "", bar: int | None = None):
     """The CFD run of ``mesh`` (the design of latent code ``z``, shape ``(d,)``), stored at ``path``.
 
     With ``verify.store`` the run of the same case (surface, template, conditions) is read from that
     sample store when it holds one; with ``verify.add_runs: true`` a new run is also added to it at once
     (never by default: a shipped study does not write into a tracked file unless its YAML says so).
+    ``bar``: show a progress bar at that terminal line (``None``: none).
     """
     from aero_opt.cfd.result import CFDResult
     from aero_opt.samples.openfoam import OpenFOAMEvaluator
@@ -35,7 +36,21 @@ def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None,
         warm = Path("data/cfd-dataset.warmstart.npz")
         evaluator = OpenFOAMEvaluator(template=ctx.cfg.template, case=ctx.cfd_case,
                                       controls=ctx.cfg.verify.controls, warm_start=str(warm) if warm.is_file() else None)  # fmt: skip
-        result = evaluator.predict_mesh(mesh, ctx.conditions)
+        show = None
+        if bar is not None:
+            from tqdm.auto import tqdm
+
+            pbar = tqdm(desc=f"OpenFOAM {spec} {path.stem.removeprefix('cfd-')}", unit="it", position=bar, leave=True)
+
+            def show(it: int, cd: float) -> None:
+                pbar.update(it - pbar.n)
+                pbar.set_postfix(cd=f"{cd:.5f}")
+
+        try:
+            result = evaluator.predict_mesh(mesh, ctx.conditions, progress=show)
+        finally:
+            if bar is not None:
+                pbar.close()
         atomic_write_text(path, result.to_json() + "\n")
     if store and ctx.cfg.verify.add_runs:
         _store_run(ctx, z, mesh.vertices[mesh.surface], spec, path.stem.removeprefix("cfd-"), result)
@@ -81,8 +96,10 @@ def _store_run(ctx: StudyContext, z: np.ndarray, surface: np.ndarray, spec: str,
             st.add_new([sample])
 
 
-def submit_verify(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Path, spec: str) -> list:
-    """Submit the CFD runs of the initial and the optimised design's mesh; a run already done returns at once."""
+def submit_verify(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Path, spec: str, bars: bool = False) -> list:
+    """Submit the CFD runs of the initial and the optimised design's mesh; a run already done returns at once.
+    ``bars``: one progress bar per run (a single airfoil's study; a batch counts finished runs instead)."""
     zs = {k: np.load(folder / f"latent_{k}.npy") for k in ("initial", "optimized")}
     meshes = {k: design_mesh(ctx, np.load(folder / f"surface_{k}.npy"), torch.as_tensor(z)) for k, z in zs.items()}
-    return [pool.submit(verify_run, ctx, meshes[k], folder / f"cfd-{k}.json", zs[k], spec) for k in ("initial", "optimized")]
+    return [pool.submit(verify_run, ctx, meshes[k], folder / f"cfd-{k}.json", zs[k], spec, i if bars else None)
+            for i, k in enumerate(("initial", "optimized"))]

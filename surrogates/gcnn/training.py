@@ -60,6 +60,8 @@ class SurrogateTrainConfig(YamlConfig):
         panel: Feed the GCNN each vertex's incompressible Cp from the Hess-Smith panel method as one more
             input (:mod:`surrogates.panel`; computed once per training sample).
         weight_decay: Decoupled weight decay (AdamW) when positive; 0 is plain Adam (the paper's).
+        oscillating: Also train on runs that ended in a limit cycle (``oscillating``), at their mean Cd and
+            the pressure of their last iteration. Off by default: their Cd is a band, not a value.
         validation: Fraction of the training samples (by a second hash of each key, so never the holdout)
             set aside and scored every ``checkpoint_every`` epochs (``val_cd_counts`` in ``history.jsonl``):
             for choosing settings without looking at the holdout. 0 trains on all of them.
@@ -90,6 +92,7 @@ class SurrogateTrainConfig(YamlConfig):
     device: str = "auto"
     threads: int = 0
     checkpoint_every: int = 25
+    oscillating: bool = False
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "SurrogateTrainConfig":
@@ -149,11 +152,15 @@ def split_samples(samples: list[Sample], fraction: float, salt: str = "",
     return out
 
 
-def load_training_samples(path: str | Path, max_samples: int = 0) -> list[Sample]:
-    """Converged samples of one flow condition, one CFD template and one surface size; a mix is an error
-    (Cd depends on the mesh: samples of two templates are two referees)."""
+def load_training_samples(path: str | Path, max_samples: int = 0, oscillating: bool = False) -> list[Sample]:
+    """Converged samples (with ``oscillating``, limit cycles too, at their mean Cd) of one flow condition,
+    one CFD template and one surface size; a mix is an error (Cd depends on the mesh: samples of two
+    templates are two referees)."""
     with SampleStore(path, readonly=True) as store:
-        samples = store.samples(status="converged", order="finished")
+        if oscillating:
+            samples = [s for s in store.samples(status=None, order="finished") if s.status in ("converged", "oscillating")]
+        else:
+            samples = store.samples(status="converged", order="finished")
     if max_samples:
         samples = samples[:max_samples]
     samples.sort(key=lambda s: s.key)
@@ -238,7 +245,7 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     from aero_opt.device import resolve_device
 
     out = Path(out)
-    samples = load_training_samples(cfg.data, cfg.max_samples)
+    samples = load_training_samples(cfg.data, cfg.max_samples, oscillating=cfg.oscillating)
     train, test = split_samples(samples, cfg.holdout, split=cfg.split)
     train, val = split_samples(train, cfg.validation, salt="validation:", split=cfg.split)
     if not train:
