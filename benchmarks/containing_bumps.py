@@ -41,7 +41,7 @@ BASELINE = ROOT / "runs/studies/naca0012-bounding"  # the flagship's decoded NAC
 
 def write_design(name: str, bumps: list[tuple[float, float]], path: Path) -> None:
     from aero_opt.airfoils.naca import thickness
-    from aero_opt.study.doe import hicks_henne
+    from aero_opt.airfoils.perturb import hicks_henne
 
     x = 0.5 * (1 - np.cos(np.linspace(0, math.pi, 121)))
     t = thickness(x, 0.12) + sum(h * hicks_henne(x, c) for c, h in bumps)

@@ -47,12 +47,12 @@ def _c(window: int, band: float, drift: float = 0.0, cycles: int = 0, min_iter: 
 RULES = [
     Rule("former: band 1 % over 9,000 (last value)", _c(9000, 0.01), last_value=True),
     Rule("band 1 % over 9,000", _c(9000, 0.01)),
-    Rule("dataset: band 1 % + drift 0.2 % over 9,000, cycles from 30,000", _c(9000, 0.01, 0.002, 30_000)),
-    Rule("band 3 % + drift 0.2 % over 4,000", _c(4000, 0.03, 0.002)),
-    Rule("band 3 % + drift 0.1 % over 4,000", _c(4000, 0.03, 0.001)),
-    Rule("band 5 % + drift 0.1 % over 4,000", _c(4000, 0.05, 0.001)),
+    Rule("dataset: band 1 % + drift 0.2 % over 9,000, cycles from 40,000", _c(9000, 0.01, 0.002, 40_000)),
+    Rule("band 1 % + drift 0.2 % over 9,000, cycles from 24,000", _c(9000, 0.01, 0.002, 24_000)),
+    Rule("band 2 % + drift 0.1 % over 9,000, cycles from 24,000", _c(9000, 0.02, 0.001, 24_000)),
     Rule("band 3 % + drift 0.1 % over 6,000, cycles from 24,000", _c(6000, 0.03, 0.001, 24_000)),
     Rule("band 2 % + drift 0.1 % over 6,000, cycles from 24,000", _c(6000, 0.02, 0.001, 24_000)),
+    Rule("band 3 % + drift 0.2 % over 4,000", _c(4000, 0.03, 0.002)),
 ]
 
 

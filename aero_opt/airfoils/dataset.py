@@ -83,3 +83,40 @@ def paper_split(seed: int = 0, n_train: int = 1000, n_test: int = 100) -> tuple[
     """Disjoint training and test NACA designations from one seed."""
     designations = random_naca_designations(n_train + n_test, seed)
     return designations[:n_train], designations[n_train:]
+
+
+def broad_set(naca_designations: list[str], uiuc: int, perturbed: int, n_points: int = 600, seed: int = 0,
+              height: float = 0.03, progress: bool = False) -> AirfoilSet:  # fmt: skip
+    """A training set beyond NACA: the given NACA profiles, ``uiuc`` UIUC airfoils (a seeded draw of the
+    aerosandbox database without :data:`UIUC_TEST_AIRFOILS`; -1: all of them) and ``perturbed`` smooth
+    variants of those and of NACA 0012 (:func:`aero_opt.airfoils.perturb.random_variant`, a quarter of
+    them of NACA 0012, the design issue's baseline). Airfoils that do not read or resample are skipped.
+    Each is sampled with ``n_points`` cosine-spaced points by arc length."""
+    from aero_opt.airfoils import uiuc as uiuc_db
+    from aero_opt.airfoils.perturb import random_variant
+    from aero_opt.errors import AeroOptError
+
+    rng = np.random.default_rng(seed)
+    bases: list[tuple[str, object]] = [(f"naca:{d}", naca(d, n_points=801)) for d in naca_designations]
+    pool = sorted(set(uiuc_db.names()) - set(UIUC_TEST_AIRFOILS))
+    chosen = pool if uiuc < 0 else [pool[i] for i in sorted(rng.choice(len(pool), min(uiuc, len(pool)), replace=False))]
+    for name in tqdm(chosen, desc="UIUC airfoils", unit="airfoil", disable=not progress):
+        try:
+            bases.append((f"uiuc:{name}", load_airfoil(f"uiuc:{name}")))
+        except (AeroOptError, ValueError):
+            continue
+    n0012 = ("naca:0012", naca("0012", n_points=801))
+    items = list(bases)
+    for k in range(perturbed):
+        name, foil = n0012 if k % 4 == 0 else bases[int(rng.integers(0, len(bases)))]
+        items.append((f"{name}~v{k}", random_variant(foil, rng, height)))
+    names, pts = [], []
+    for name, foil in tqdm(items, desc="broad training set", unit="airfoil", disable=not progress):
+        try:
+            p = resample(foil, n_points).coords
+        except (AeroOptError, ValueError):
+            continue
+        if np.all(np.isfinite(p)):
+            names.append(name)
+            pts.append(p)
+    return AirfoilSet(names=tuple(names), points=np.stack(pts))

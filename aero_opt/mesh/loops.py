@@ -39,3 +39,19 @@ def to_selig(surface: torch.Tensor) -> torch.Tensor | list[torch.Tensor]:
             r = torch.roll(s, -j, dims=0)
             out.append(torch.cat([r, r[:1]], dim=0))
     return out
+
+
+def protrusion(points: np.ndarray, loop: np.ndarray) -> np.ndarray:
+    """How far each point ``(P, 2)`` lies outside the closed polygon ``loop`` ``(S, 2)``: its distance to
+    the polygon where it is outside, 0 inside, ``(P,)``. The containment check of a bounding constraint
+    on a whole outline rather than on the template's vertices."""
+    from matplotlib.path import Path as PolyPath
+
+    closed = np.vstack([loop, loop[:1]])
+    inside = PolyPath(closed).contains_points(points, radius=0.0)
+    dist = np.full(len(points), np.inf)
+    for a, b in zip(closed[:-1], closed[1:]):
+        d = b - a
+        t = np.clip(((points - a) @ d) / max(float(d @ d), 1e-30), 0.0, 1.0)
+        dist = np.minimum(dist, np.linalg.norm(points - (a + t[:, None] * d), axis=1))
+    return np.where(inside, 0.0, dist)

@@ -15,6 +15,7 @@ import yaml
 from tqdm.auto import tqdm
 
 from aero_opt.airfoils import naca_set, paper_split
+from aero_opt.airfoils.dataset import broad_set
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.config_utils import YamlConfig, dataclass_from_mapping
 from aero_opt.errors import ConfigError
@@ -37,6 +38,8 @@ class TrainConfig(YamlConfig):
     layers: int = 4
     n_train: int = 1000
     n_test: int = 100
+    uiuc: int = 0  # UIUC airfoils added to the NACA ones (test list left out; -1: all): a broad training set
+    perturbed: int = 0  # smooth variants (bumps, thickness, aft loading) of those and of NACA 0012
     n_points: int = 600
     epochs: int = 20
     batch_size: int = 5
@@ -55,7 +58,12 @@ class TrainConfig(YamlConfig):
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "TrainConfig":
-        return dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads"))
+        raw = dict(raw)
+        uiuc = raw.pop("uiuc", 0)
+        if not isinstance(uiuc, int) or isinstance(uiuc, bool) or uiuc < -1:
+            raise ConfigError(f"{source}: expected an integer >= 0 for uiuc, or -1 for all UIUC airfoils (got {uiuc!r})")
+        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "perturbed"))
+        return dataclasses.replace(cfg, uiuc=uiuc)
 
     @property
     def weights(self) -> LossWeights:
@@ -92,7 +100,12 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
     torch.manual_seed(cfg.seed)
     template = build_template(cfg.template)
     names, _ = paper_split(cfg.seed, cfg.n_train, cfg.n_test)
-    targets = torch.as_tensor(naca_set(names, cfg.n_points, progress=progress).points, dtype=torch.float32, device=device)
+    if cfg.uiuc or cfg.perturbed:
+        shapes = broad_set(names, cfg.uiuc, cfg.perturbed, cfg.n_points, seed=cfg.seed, progress=progress)
+        names = list(shapes.names)
+    else:
+        shapes = naca_set(names, cfg.n_points, progress=progress)
+    targets = torch.as_tensor(shapes.points, dtype=torch.float32, device=device)
     net = AutoDecoderNet(cfg.latent_dim, cfg.hidden, cfg.layers).to(device)
     codes = torch.nn.Embedding(len(names), cfg.latent_dim).to(device)
     torch.nn.init.normal_(codes.weight, std=cfg.code_init_std)

@@ -15,13 +15,13 @@ real CFD of feasible shapes near the baseline before it is asked for gradients t
 
 from __future__ import annotations
 
-import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 import torch
 
 from aero_opt.airfoils.airfoil import Airfoil
+from aero_opt.airfoils.perturb import thickened
 from aero_opt.constraint.base import ConstraintContext
 
 DOE_KINDS = ("latent", "bumps")
@@ -38,28 +38,6 @@ def check_bumps(height, centres, where_height: str, where_centres: str) -> tuple
             or not 0 < centres[0] < centres[1] < 1):  # fmt: skip
         raise ConfigError(f"{where_centres}: expected [lo, hi] with 0 < lo < hi < 1 (x/c of the bump centres; got {centres!r})")
     return float(height), (float(centres[0]), float(centres[1]))
-
-
-def hicks_henne(x: np.ndarray, centre: float, width: float = 3.0) -> np.ndarray:
-    """The Hicks-Henne bump ``sin(pi x^(ln 0.5 / ln centre))^width``: 1 at ``x = centre``, 0 at x = 0 and 1."""
-    if not 0.0 < centre < 1.0:
-        raise ValueError(f"expected a bump centre in (0, 1) (got {centre})")
-    e = math.log(0.5) / math.log(centre)
-    return np.sin(math.pi * np.clip(x, 0.0, 1.0) ** e) ** width
-
-
-def thickened(airfoil: Airfoil, bumps: list[tuple[float, float]], width: float = 3.0) -> Airfoil:
-    """``airfoil`` with bumps ``(centre, height)`` added outward: up on the upper surface, down on the lower.
-
-    The outline is in Selig order (trailing edge, upper surface, leading edge, lower surface), so
-    the points up to the leading edge (smallest x) are the upper surface.
-    """
-    c = np.array(airfoil.coords, dtype=float)
-    le = int(np.argmin(c[:, 0]))
-    dy = sum(h * hicks_henne(c[:, 0], xc, width) for xc, h in bumps)
-    sign = np.where(np.arange(len(c)) <= le, 1.0, -1.0)
-    c[:, 1] += sign * dy
-    return Airfoil(f"{airfoil.name} +{len(bumps)} bump(s)", c)
 
 
 def bump_designs(airfoil: Airfoil, n: int, height: float, seed: int = 0,
@@ -87,7 +65,7 @@ def project_feasible(surface_fn: Callable[[torch.Tensor], torch.Tensor], z: torc
     (``needs_prediction``) are left to the optimiser.
     """
     geo = [t for t in terms if not t.constraint.needs_prediction]
-    surf = lambda z: surface_fn(z).reshape(-1, 2).to(torch.float64)  # noqa: E731
+    surf = lambda z: surface_fn(z).reshape(-1, 2).to(torch.float64)
     z = z.detach().clone().requires_grad_(True)
     opt = torch.optim.Adam([z], lr=lr)
     for _ in range(steps + 1):

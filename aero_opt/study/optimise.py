@@ -106,6 +106,7 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
         row["start"], row["starts"] = winner, start_rows
         plot_starts(start_rows, winner, folder / "starts.png",
                     title=f"{cfg.name}: {spec}\noptimised {cfg.objective} per start (red: best feasible; hatched: infeasible)")  # fmt: skip
+    row["outline_protrusion"] = _outline_protrusion(spec, s1)
     row["surrogate_checkpoint"] = ctx.surrogate.checkpoint_id()
     row["warnings"] = []
     if result.cd <= 0:
@@ -117,6 +118,18 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
     atomic_write_text(record, json.dumps(stage, indent=2) + "\n")  # written last: it marks the stage done
     state_path.unlink(missing_ok=True)
     return {**stage, "s0": s0, "s1": s1, "cp0": cp0, "cp1": cp1}
+
+
+def _outline_protrusion(spec: str, surface: np.ndarray) -> float:
+    """How far the initial airfoil's own outline (2,000 points on a spline through it) leaves the design
+    surface ``(S, 2)`` at most, in chords (0: the design contains it everywhere, not only at the vertices)."""
+    from aero_opt.airfoils.spec import load_airfoil
+    from aero_opt.airfoils.spline import OutlineSpline
+    from aero_opt.mesh.loops import protrusion
+
+    sp = OutlineSpline(load_airfoil(spec))
+    dense = sp.at_arc_length(np.linspace(0.0, sp.length, 2000))
+    return float(np.max(protrusion(dense, surface)))
 
 
 def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder: Path, progress: bool):

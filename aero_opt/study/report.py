@@ -63,6 +63,9 @@ def airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
         for k in ("initial", "optimized"):
             c = row["cfd"][k]
             lines.append(f"\nOpenFOAM {k}: {c['status']} ({c['reason']}), {c['iterations']} iterations, {c['wall_time']:.0f} s.")
+    if row.get("outline_protrusion") is not None:
+        lines.append(f"\nThe initial airfoil's outline (2,000 points) leaves the optimised shape by at most "
+                     f"{row['outline_protrusion']:.1e} c.")  # fmt: skip
     lines += [f"\n**Warning:** {w}." for w in row.get("warnings", [])]
     lines += ["", "## Constraints", "", "```", constraint_table, "```", ""]
     if row.get("starts"):

@@ -118,3 +118,27 @@ def test_the_documented_example_works():
     assert torch.isfinite(g).all()
     with pytest.raises(ConfigError, match="must exceed"):
         build_constraint("thickness_location", lo=0.5, hi=0.3)
+
+
+def test_bounding_at_stations_sees_a_dent_between_vertices():
+    """A design whose vertices keep the initial ordinates but whose vertices slide along the chord cuts
+    into the initial outline between them: vertex to vertex does not see it, the stations do."""
+    import numpy as np
+
+    from aero_opt.airfoils import load_airfoil
+    from aero_opt.constraint import build_constraint
+    from aero_opt.constraint.base import ConstraintContext
+
+    c = load_airfoil("naca:0012").coords[:-1]
+    init = torch.tensor(c, dtype=torch.float64)
+    slid = init.clone()
+    up = (slid[:, 1] > 0) & (slid[:, 0] > 0.2) & (slid[:, 0] < 0.8)
+    slid[up, 0] += 0.03  # same ordinates 3 % of the chord aft: the thickest part moves back
+    ctx = ConstraintContext(surface=slid, initial=init)
+    assert float(build_constraint("bounding").values(ctx).max()) <= 0.0
+    dense = build_constraint("bounding", stations=200).values(ctx)
+    assert float(dense.max()) > 1e-4 and dense.shape == (len(c) + 400,)
+    same = build_constraint("bounding", stations=200).values(ConstraintContext(surface=init, initial=init))
+    assert float(same.abs().max()) < 1e-12
+    with pytest.raises(ConfigError, match="stations"):
+        build_constraint("bounding", stations=-1)

@@ -180,3 +180,34 @@ def test_encode_cli_writes_all_files(trained, tmp_path):
     assert np.load(out / "latent.npy").shape == (8,)
     assert set(json.loads((out / "quality.json").read_text())) >= {"E1", "Q4"}
     assert main(["encode", "naca:2412", "--model", str(tmp_path / "none.pt"), "--out", str(out)]) == 2
+
+
+def test_broad_training_set_holds_uiuc_and_perturbed_shapes_but_no_test_airfoil(tmp_path):
+    from aero_opt.airfoils.dataset import UIUC_TEST_AIRFOILS
+
+    model = train(TrainConfig(**{**TINY, "uiuc": 6, "perturbed": 8}), tmp_path, progress=False)
+    ck = load_checkpoint(model)
+    names = ck["train_names"]
+    assert len(names) == 10 + 6 + 8 and ck["codes"].shape == (24, 8)
+    assert sum(n.startswith("uiuc:") and "~" not in n for n in names) == 6
+    assert sum("~v" in n for n in names) == 8 and sum(n.startswith("naca:0012~") for n in names) == 2
+    assert not {n.split("~")[0].removeprefix("uiuc:") for n in names} & set(UIUC_TEST_AIRFOILS)
+    with pytest.raises(ConfigError, match="uiuc"):
+        TrainConfig.from_dict({"uiuc": -3})
+
+
+def test_random_variants_are_smooth_valid_outlines():
+    import numpy as np
+
+    from aero_opt.airfoils.naca import naca
+    from aero_opt.airfoils.perturb import random_variant, scaled_thickness
+
+    f = naca("0012", n_points=401)
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        v = random_variant(f, rng)
+        assert v.coords.shape == f.coords.shape and np.all(np.isfinite(v.coords))
+        np.testing.assert_allclose(v.coords[:, 0], f.coords[:, 0])  # ordinates move, stations stay
+        assert np.max(np.abs(v.coords[:, 1] - f.coords[:, 1])) < 0.05
+    t = scaled_thickness(f, 1.25)
+    assert np.max(t.coords[:, 1]) == pytest.approx(1.25 * np.max(f.coords[:, 1]), rel=1e-3)

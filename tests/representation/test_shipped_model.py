@@ -25,7 +25,10 @@ def test_shipped_weights_come_with_their_config():
 
     shipped = Path(__file__).parents[2] / "aero_opt" / "representation" / "configs" / "default.yaml"
     want = dataclasses.asdict(TrainConfig.from_yaml(shipped))
-    assert {k: v for k, v in ck["config"].items() if k != "device"} == {k: v for k, v in want.items() if k != "device"}
+    # Keys added since the weights were trained default to what that training did (uiuc 0, perturbed 0).
+    have = {**dataclasses.asdict(TrainConfig()), **ck["config"]}
+    assert {k: v for k, v in have.items() if k != "device"} == {k: v for k, v in want.items() if k != "device"}
+    assert have["uiuc"] == 0 and have["perturbed"] == 0
 
 
 @pytest.mark.slow

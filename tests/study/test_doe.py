@@ -7,10 +7,11 @@ import pytest
 import torch
 import yaml
 
+from aero_opt.airfoils.perturb import hicks_henne, thickened
 from aero_opt.airfoils.spec import load_airfoil
 from aero_opt.errors import ConfigError
 from aero_opt.sbo.loop import load_sbo
-from aero_opt.study.doe import bump_designs, feasible_bump_codes, hicks_henne, thickened
+from aero_opt.study.doe import bump_designs, feasible_bump_codes
 
 
 def test_hicks_henne_bump_peaks_at_its_centre_and_vanishes_at_the_edges():
