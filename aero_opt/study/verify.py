@@ -47,7 +47,7 @@ def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None,
                 pbar.set_postfix(cd=f"{cd:.5f}")
 
         try:
-            result = evaluator.predict_mesh(mesh, ctx.conditions, progress=show)
+            result = evaluator.predict_mesh(mesh, ctx.conditions, **({"progress": show} if show else {}))
         finally:
             if bar is not None:
                 pbar.close()
@@ -101,5 +101,5 @@ def submit_verify(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Path, spe
     ``bars``: one progress bar per run (a single airfoil's study; a batch counts finished runs instead)."""
     zs = {k: np.load(folder / f"latent_{k}.npy") for k in ("initial", "optimized")}
     meshes = {k: design_mesh(ctx, np.load(folder / f"surface_{k}.npy"), torch.as_tensor(z)) for k, z in zs.items()}
-    return [pool.submit(verify_run, ctx, meshes[k], folder / f"cfd-{k}.json", zs[k], spec, i if bars else None)
+    return [pool.submit(verify_run, ctx, meshes[k], folder / f"cfd-{k}.json", zs[k], spec, **({"bar": i} if bars else {}))
             for i, k in enumerate(("initial", "optimized"))]

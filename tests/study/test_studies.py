@@ -166,7 +166,7 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
                 active["n"] -= 1
 
     monkeypatch.setattr(verify, "verify_run", counted)
-    controls = {"max_iter": 1500, "min_iter": 1500, "window": 500, "cd_tol": 1e-12}
+    controls = {"max_iter": 1500, "min_iter": 1500, "window": 500, "cd_tol": 1e-12, "cd_abs_tol": 0.0}  # never settles
     # Unconstrained, so the 10 steps do move the shape: a bounded start may keep the initial code, and
     # merge-samples stores one CFD case once.
     raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "controls": controls, "workers": 2},
@@ -193,7 +193,8 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
         got = {smp.spec.rsplit("-", 1)[0]: smp for smp in store.samples(status=None)}
     assert sorted(got) == ["naca:0012@naca0012-bounding-initial", "naca:0012@naca0012-bounding-optimized"]
     opt = got["naca:0012@naca0012-bounding-optimized"]
-    assert opt.spec.endswith("-" + latent_hash(np.load(out / "latent_optimized.npy")))  # content-addressed name
+    # content-addressed name: a hash of the design surface the run meshed
+    assert opt.spec.endswith("-" + latent_hash(np.load(out / "surface_optimized.npy").ravel()))
     mesh = load_mesh(out / "mesh" / "mesh.npz")
     np.testing.assert_allclose(opt.surface, mesh.vertices[mesh.surface], atol=1e-6)
     assert opt.cd == pytest.approx(s["cd_cfd_optimized"]) and opt.cp.shape == (len(mesh.surface),)
