@@ -41,17 +41,22 @@ def to_selig(surface: torch.Tensor) -> torch.Tensor | list[torch.Tensor]:
     return out
 
 
+def distance_to_loop(points: np.ndarray, loop: np.ndarray) -> np.ndarray:
+    """Distance of each point ``(P, 2)`` to the closed polygon ``loop`` ``(S, 2)``: ``(P,)``."""
+    closed = np.vstack([loop, loop[:1]])
+    best = np.full(len(points), np.inf)
+    for a, b in zip(closed[:-1], closed[1:]):
+        d = b - a
+        t = np.clip(((points - a) @ d) / max(float(d @ d), 1e-30), 0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(points - (a + t[:, None] * d), axis=1))
+    return best
+
+
 def protrusion(points: np.ndarray, loop: np.ndarray) -> np.ndarray:
     """How far each point ``(P, 2)`` lies outside the closed polygon ``loop`` ``(S, 2)``: its distance to
     the polygon where it is outside, 0 inside, ``(P,)``. The containment check of a bounding constraint
     on a whole outline rather than on the template's vertices."""
     from matplotlib.path import Path as PolyPath
 
-    closed = np.vstack([loop, loop[:1]])
-    inside = PolyPath(closed).contains_points(points, radius=0.0)
-    dist = np.full(len(points), np.inf)
-    for a, b in zip(closed[:-1], closed[1:]):
-        d = b - a
-        t = np.clip(((points - a) @ d) / max(float(d @ d), 1e-30), 0.0, 1.0)
-        dist = np.minimum(dist, np.linalg.norm(points - (a + t[:, None] * d), axis=1))
-    return np.where(inside, 0.0, dist)
+    inside = PolyPath(np.vstack([loop, loop[:1]])).contains_points(points, radius=0.0)
+    return np.where(inside, 0.0, distance_to_loop(points, loop))

@@ -22,6 +22,7 @@ import torch
 from aero_opt.airfoils.airfoil import Airfoil
 from aero_opt.airfoils.spline import OutlineSpline
 from aero_opt.errors import ConfigError
+from aero_opt.mesh.loops import distance_to_loop  # noqa: F401  (part of this module's API)
 from aero_opt.mesh.model import Mesh
 
 #: Mesh post-processing names: ``outline`` (the default of encode and studies) and the paper's latent-only ones.
@@ -62,17 +63,6 @@ def surface_on_outline(airfoil: Airfoil, template: Mesh) -> np.ndarray:
     out[le:] = sp.at_arc_length(s_lo[:-1])
     out[0] = 0.5 * (airfoil.coords[0] + airfoil.coords[-1])
     return out
-
-
-def distance_to_loop(points: np.ndarray, loop: np.ndarray) -> np.ndarray:
-    """Distance of each point ``(P, 2)`` to the closed polygon ``loop`` ``(S, 2)``: ``(P,)``."""
-    closed = np.vstack([loop, loop[:1]])
-    best = np.full(len(points), np.inf)
-    for a, b in zip(closed[:-1], closed[1:]):
-        d = b - a
-        t = np.clip(((points - a) @ d) / max(float(d @ d), 1e-30), 0.0, 1.0)
-        best = np.minimum(best, np.linalg.norm(points - (a + t[:, None] * d), axis=1))
-    return best
 
 
 def outline_of_points(points: np.ndarray, surface: np.ndarray, name: str = "point cloud", bins: int = 400) -> Airfoil:
