@@ -9,7 +9,7 @@ converged there, spread over its Cd range and densest at low drag, and 5 that hi
 solution, as the dataset builder starts its runs. NACA 0012 itself (the template) runs first from
 uniform flow; its final fields are the others' start.
 
-Every finished run is kept under benchmarks/results/cfd_cost/runs/ (Cd and Cl every 10 iterations, wall
+Every finished run is kept under benchmarks/results/cfd_cost/histories/ (Cd and Cl every 10 iterations, wall
 clock against iteration, final Cd), so the benchmark resumes where it stopped and the stop rules can be
 replayed on the histories (``benchmarks/stop_rules.py``). One core per run; ``--jobs`` runs that many at once.
 Writes benchmarks/results/cfd_cost/references.{md,json}.
@@ -31,7 +31,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "benchmarks" / "results" / "cfd_cost"
-RUNS = OUT / "runs"
+RUNS = OUT / "histories"
 DATA = ROOT / "data" / "cfd-dataset-r20.sqlite"
 TEMPLATE = "coarse"
 STRIDE = 10  # history kept every STRIDE iterations

@@ -4,7 +4,7 @@ Run: .venv/bin/python benchmarks/stop_rules.py
 
 The histories are the fixed-length reference runs of ``benchmarks/cfd_cost.py`` (Euler, Mach 0.85,
 alpha 0, 100,000 iterations on the ``coarse`` template, farfield 100 c; Cd kept every 10 iterations), read
-from benchmarks/results/cfd_cost/runs/. The reference Cd of a run is the mean of its last 9,000
+from benchmarks/results/cfd_cost/histories/. The reference Cd of a run is the mean of its last 9,000
 iterations. Each rule is :func:`aero_opt.cfd.convergence.assess` with its controls, asked every 100
 iterations as the runner polls; it answers ``converged`` or ``oscillating`` (the window's mean is its Cd),
 or the run reaches the rule's cap (``capped``: the last value is its Cd, as the runner reports it). The
@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 from aero_opt.cfd.conditions import SolverControls
 from aero_opt.cfd.convergence import assess
 
-RUNS = ROOT / "benchmarks" / "results" / "cfd_cost" / "runs"
+RUNS = ROOT / "benchmarks" / "results" / "cfd_cost" / "histories"
 TOL_REL, TOL_ABS = 0.005, 0.5e-4  # the accuracy target: 0.5 % or 0.5 count, whichever is larger
 
 

@@ -14,3 +14,16 @@ LINK = re.compile(r"\]\(([^)#\s]+)(?:#[^)]*)?\)")
 def test_relative_links_resolve(page):
     missing = [t for t in LINK.findall(page.read_text()) if "://" not in t and not (page.parent / t).exists()]
     assert not missing, f"{page.relative_to(ROOT)} links to missing files: {missing}"
+
+
+def test_benchmark_results_are_not_ignored():
+    """What a benchmark writes under benchmarks/results/ (caches included) can be committed."""
+    import shutil
+    import subprocess
+
+    if shutil.which("git") is None or not (ROOT / ".git").exists():
+        pytest.skip("not a git checkout")
+    probes = ["benchmarks/results/x.md", "benchmarks/results/cfd_cost/histories/x.json.gz",
+              "benchmarks/results/cfd_cost/histories/naca0012-fields.npz"]  # fmt: skip
+    r = subprocess.run(["git", "check-ignore", *probes], cwd=ROOT, capture_output=True, text=True)
+    assert r.stdout.strip() == "", f"ignored by .gitignore: {r.stdout.split()}"
