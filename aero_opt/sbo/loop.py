@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import shutil
-import sqlite3
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,6 +19,10 @@ import numpy as np
 from aero_opt.config_utils import read_yaml_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write, atomic_write_text
+from aero_opt.sbo.stages import State, prepare_dataset, run_doe, shape_name
+
+
+STRATEGIES = ("global", "trust_region")
 
 
 @dataclass(frozen=True)
@@ -42,6 +44,14 @@ class SBOConfig:
         doe: ``latent`` (random latent perturbations of radius ``doe_radius``) or ``bumps`` (the outline
             thickened by one or two random Hicks-Henne bumps up to ``doe_height`` chords, centred in
             ``doe_centres`` (x/c), then encoded).
+        strategy: ``global`` (Algorithm 1: retrain, optimise each initial airfoil freely, simulate the
+            optima) or ``trust_region`` (:mod:`aero_opt.sbo.trust_loop`: one initial airfoil, the surrogate
+            fine-tuned each round and optimised within a region around the incumbent that grows or shrinks
+            with how well it predicted).
+        trust_region: The region's settings (:class:`~aero_opt.sbo.trust_region.TrustRegionSpec`).
+        warm_start: (trust_region) When the dataset has no template solution (``DATASET.warmstart.npz``),
+            compute it first: every run then starts from the converged fields of the nearest stored sample
+            (in a trust region: the incumbent's neighbourhood), or from it.
     """
 
     name: str
@@ -61,6 +71,9 @@ class SBOConfig:
     doe: str = "latent"
     doe_height: float = 0.02
     doe_centres: tuple[float, float] = (0.2, 0.95)
+    strategy: str = "global"
+    trust_region: object = None
+    warm_start: bool = True
     source: str = "sbo"
 
 
@@ -102,9 +115,21 @@ def load_sbo(path: str | Path) -> SBOConfig:
     sched = raw.get("scheduler")
     if sched is not None and not isinstance(sched, str):
         raise ConfigError(f"{w}scheduler: expected a scheduler address such as tcp://host:8786 (got {sched!r})")
+    from aero_opt.sbo.trust_region import TrustRegionSpec
     from aero_opt.study.schema import load_study
     from aero_opt.surrogate.training import build_trainer
 
+    strategy = raw.get("strategy", "global")
+    if strategy not in STRATEGIES:
+        raise ConfigError(f"{w}strategy: unknown strategy {strategy!r}; choose one of: {', '.join(STRATEGIES)}")
+    if strategy == "global" and "trust_region" in raw:
+        raise ConfigError(f"{w}trust_region: only used with strategy: trust_region")
+    region = TrustRegionSpec.from_mapping(raw.get("trust_region"), f"{w}trust_region")
+    if strategy == "trust_region" and len(init) != 1:
+        raise ConfigError(f"{w}initial: strategy trust_region follows one incumbent; give one airfoil (got {len(init)})")
+    warm_start = raw.get("warm_start", True)
+    if not isinstance(warm_start, bool):
+        raise ConfigError(f"{w}warm_start: expected true or false (got {warm_start!r})")
     trainer = raw.get("trainer", "gcnn")
     if not isinstance(trainer, str):
         raise ConfigError(f"{w}trainer: expected the name of a surrogate trainer such as gcnn (got {trainer!r})")
@@ -120,33 +145,8 @@ def load_sbo(path: str | Path) -> SBOConfig:
                      rounds=raw.get("rounds", 2), epochs=raw.get("epochs", 0), workers=raw.get("workers", 1),
                      scheduler=sched, controls=dict(controls), doe_samples=raw.get("doe_samples", 0),
                      doe_radius=float(radius), doe=doe, doe_height=height,
-                     doe_centres=centres, source=str(path))  # fmt: skip
-
-
-class _State:
-    def __init__(self, path: Path) -> None:
-        self.path = path
-        self.data = json.loads(path.read_text()) if path.is_file() else {"done": []}
-
-    def done(self, stage: str) -> bool:
-        return stage in self.data["done"]
-
-    def mark(self, stage: str, **info) -> None:
-        self.data["done"].append(stage)
-        self.data.setdefault("info", {})[stage] = info
-        atomic_write_text(self.path, json.dumps(self.data, indent=2) + "\n")
-
-
-def shape_name(spec: str, stage: str, index: int, z: np.ndarray) -> str:
-    """``SPEC@STAGEINDEX-HASH``: the sample name of a decoded shape, with a hash of its latent code.
-
-    The hash makes the name (and so the sample key) content-addressed: a base dataset that already
-    holds another run's ``naca:0012@sbo1`` (merged from an earlier loop) does not pass that sample off
-    as this round's, while the very same code is still recognised as done after a restart.
-    """
-    from aero_opt.cfd.store import latent_hash
-
-    return f"{spec}@{stage}{index}-{latent_hash(z)}"
+                     doe_centres=centres, strategy=strategy, trust_region=region,
+                     warm_start=warm_start, source=str(path))  # fmt: skip
 
 
 def _check_dataset_template(path: str, template: str, where: str) -> None:
@@ -162,53 +162,6 @@ def _check_dataset_template(path: str, template: str, where: str) -> None:
                           f"'{template}'; use a dataset of '{template}' runs (aero-opt cfd-dataset with template: {template})")  # fmt: skip
 
 
-def _copy_db(src: Path, dst: Path) -> None:
-    """A consistent copy of a live SQLite database (its WAL included)."""
-    tmp = dst.with_suffix(".copying")
-    tmp.unlink(missing_ok=True)
-    with sqlite3.connect(f"file:{src}?mode=ro", uri=True) as a, sqlite3.connect(tmp) as b:
-        a.backup(b)
-    tmp.replace(dst)
-
-
-def _run_doe(cfg: SBOConfig, study, dcfg, db: Path, warm: Path | None, progress: bool) -> None:
-    from aero_opt.airfoils.spec import load_airfoil
-    from aero_opt.cfd.store import SampleStore
-    from aero_opt.samples.build import payloads, run_samples
-    import torch
-
-    from aero_opt.study.context import encode_initial, initial_design, prepare, slug
-    from aero_opt.study.doe import feasible_bump_codes, feasible_perturbations
-
-    ctx = prepare(dataclasses.replace(study, device="cpu"), surrogate=False)
-    model = ctx.model
-    latents: dict[str, np.ndarray] = {}
-    surfaces: dict[str, np.ndarray] = {}
-    for spec in cfg.initial:
-        f = Path(cfg.out) / "doe" / f"{slug(spec)}{'' if cfg.doe == 'latent' else '-bumps'}.npz"
-        z0 = encode_initial(ctx, spec, f.parent / slug(spec))
-        design = initial_design(ctx, spec, z0, f.parent / slug(spec))
-        if not f.is_file():
-            if cfg.doe == "bumps":
-                zs = feasible_bump_codes(model, load_airfoil(spec), z0, ctx.terms, cfg.doe_samples, cfg.doe_height,
-                                         study.points, seed=study.seed, centres=cfg.doe_centres, progress=progress,
-                                         surface_fn=design)  # fmt: skip
-            else:
-                zs = feasible_perturbations(design, z0, ctx.terms, cfg.doe_samples, cfg.doe_radius, seed=study.seed)
-            f.parent.mkdir(parents=True, exist_ok=True)
-            atomic_write(f, lambda tmp, zs=zs: np.savez(open(tmp, "wb"), z=np.array(zs).reshape(len(zs), -1)))
-        with np.load(f) as d:
-            for i, z in enumerate(d["z"]):
-                name = shape_name(spec, "doe" if cfg.doe == "latent" else "bump", i, z)
-                latents[name] = z
-                with torch.no_grad():
-                    surfaces[name] = design(torch.as_tensor(z, dtype=torch.float32)).reshape(-1, 2).double().numpy()
-    tasks = payloads(dcfg, [("sbo-doe", key) for key in latents], warm, db, latents=latents,
-                     surfaces=surfaces if study.baseline == "outline" else None)  # fmt: skip
-    with SampleStore(db) as store:
-        run_samples(store, tasks, workers=cfg.workers, scheduler=cfg.scheduler, progress=progress, desc="SBO design of experiments")
-
-
 def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
     """Run (or resume) the loop; returns the per-round table as markdown (also ``OUT/rounds.md``)."""
     import torch
@@ -219,19 +172,14 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
     from aero_opt.study.schema import VerifySpec, load_study
     from aero_opt.surrogate.training import build_trainer
 
+    if cfg.strategy == "trust_region":
+        from aero_opt.sbo.trust_loop import run_trust_region
+
+        return run_trust_region(cfg, progress=progress)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
-    state = _State(out / "state.json")
-    db = out / "dataset.sqlite"
-    if not state.done("copy-dataset"):
-        _copy_db(Path(cfg.dataset), db)
-        warm = Path(cfg.dataset).with_suffix(".warmstart.npz")
-        if warm.is_file():
-            shutil.copyfile(warm, db.with_suffix(".warmstart.npz"))
-        fields = Path(cfg.dataset).with_suffix(".fields")
-        if fields.is_dir():  # converged fields of the base samples: warm starts for the new ones
-            shutil.copytree(fields, db.with_suffix(".fields"), dirs_exist_ok=True)
-        state.mark("copy-dataset")
+    state = State(out / "state.json")
+    db = prepare_dataset(cfg, out, state)
     study = load_study(cfg.study)
     if study.threads:
         import torch
@@ -244,7 +192,7 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
                          controls=dict(cfg.controls), workers=cfg.workers)  # fmt: skip
     warm = db.with_suffix(".warmstart.npz")
     if cfg.doe_samples and not state.done("doe"):
-        _run_doe(cfg, study, dcfg, db, warm if warm.is_file() else None, progress)
+        run_doe(cfg, study, dcfg, db, warm if warm.is_file() else None, progress)
         state.mark("doe")
     for k in range(1, cfg.rounds + 1):
         rdir = out / f"round-{k}"

@@ -97,6 +97,11 @@ class Surrogate(ABC):
     def predict(self, surface: torch.Tensor, conditions: FlowConditions) -> Prediction:
         """Pressure and forces for ``surface`` ``(S, 2)`` or ``(B, S, 2)``; outputs are batched ``(B, ...)``."""
 
+    def predict_members(self, surface: torch.Tensor, conditions: FlowConditions) -> list[Prediction]:
+        """Each member's prediction, for a surrogate that is an ensemble (their spread measures how much it
+        knows of ``surface``); a single model gives ``[predict(...)]``."""
+        return [self.predict(surface, conditions)]
+
     def save(self, path: str | Path) -> Path:
         raise NotImplementedError(f"{type(self).__name__} has no trained state to save")
 

@@ -123,6 +123,9 @@ def train(cfg, out: str | Path, progress: bool = True, member: int | None = None
             raise ConfigError(f"--member {member}: the config is a single network, not an ensemble")
         return train_surrogate(cfg, out, progress=progress)
     n = len(cfg.members)
+    # fine-tuning an ensemble: member i starts from member i of an ensemble ``init`` (of a single network: all from it)
+    cfg = EnsembleTrainConfig(members=tuple(dataclasses.replace(m, init_member=i) if m.init and _is_ensemble(m.init) else m
+                                            for i, m in enumerate(cfg.members)))  # fmt: skip
     if member is not None and not 0 <= member < n:
         raise ConfigError(f"--member {member}: the ensemble has members 0-{n - 1}")
     todo = [member] if member is not None else list(range(n))
@@ -145,6 +148,13 @@ def train(cfg, out: str | Path, progress: bool = True, member: int | None = None
     if not all(p.is_file() for p in paths):
         return None
     return assemble(paths, out / "model.pt")
+
+
+def _is_ensemble(path: str) -> bool:
+    from surrogates.gcnn.training import DEFAULT_CHECKPOINT
+
+    ck = load_checkpoint(DEFAULT_CHECKPOINT if path == "default" else path, map_location="cpu")
+    return isinstance(ck, dict) and ck.get("network") == "ensemble"
 
 
 def assemble(paths: list[Path], out: Path) -> Path:

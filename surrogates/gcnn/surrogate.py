@@ -11,11 +11,9 @@ from aero_opt.errors import ConfigError, SurrogateError
 from aero_opt.surrogate.base import FlowConditions, Prediction, Surrogate, as_batch
 from aero_opt.surrogate.registry import register_surrogate
 from surrogates.forces import pressure_force_coefficients
-from surrogates.gcnn.ensemble import describe, network_from_checkpoint
+from surrogates.gcnn.ensemble import MemberMean, describe, network_from_checkpoint
 from surrogates.gcnn.symmetry import symmetrized
-from surrogates.gcnn.training import CHECKPOINT_FORMAT
-
-DEFAULT_CHECKPOINT = Path(__file__).resolve().parent / "weights" / "default.pt"
+from surrogates.gcnn.training import CHECKPOINT_FORMAT, DEFAULT_CHECKPOINT
 
 
 @register_surrogate("gcnn")
@@ -85,6 +83,21 @@ class GCNNSurrogate(Surrogate):
         cp = symmetrized(self.net, s) if self.symmetrize and abs(conditions.alpha) < 1e-12 else self.net(s)
         cd, cl = pressure_force_coefficients(s, cp, conditions.alpha)
         return Prediction(cp=cp, cd=cd, cl=cl)
+
+    def predict_members(self, surface: torch.Tensor, conditions: FlowConditions) -> list[Prediction]:
+        """Each ensemble member's Cp, Cd and Cl (their mean is :meth:`predict`'s); one network: ``[predict(...)]``."""
+        if not isinstance(self.net, MemberMean):
+            return [self.predict(surface, conditions)]
+        self.check_conditions(conditions)
+        s, _ = as_batch(surface)
+        s = s.to(self.device, next(self.net.parameters()).dtype)
+        sym = self.symmetrize and abs(conditions.alpha) < 1e-12
+        out = []
+        for m in self.net.members:
+            cp = symmetrized(m, s) if sym else m(s)
+            cd, cl = pressure_force_coefficients(s, cp, conditions.alpha)
+            out.append(Prediction(cp=cp, cd=cd, cl=cl))
+        return out
 
     def save(self, path: str | Path) -> Path:
         import shutil

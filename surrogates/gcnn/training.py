@@ -30,6 +30,8 @@ from surrogates.gcnn.model import NETWORKS
 from surrogates.gcnn.symmetry import mirror_index, mirror_surface, symmetrized
 
 CHECKPOINT_FORMAT = "aero-opt-pressure-surrogate"
+DEFAULT_CHECKPOINT = Path(__file__).resolve().parent / "weights" / "default.pt"
+"""The shipped checkpoint: what ``checkpoint: default`` and ``init: default`` name."""
 SPLITS = ("family", "key")
 LEGACY_DEFAULTS = {"split": "key"}
 """What a checkpoint written before a setting existed was trained with, where that differs from today's default."""
@@ -65,6 +67,11 @@ class SurrogateTrainConfig(YamlConfig):
         validation: Fraction of the training samples (by a second hash of each key, so never the holdout)
             set aside and scored every ``checkpoint_every`` epochs (``val_cd_counts`` in ``history.jsonl``):
             for choosing settings without looking at the holdout. 0 trains on all of them.
+        init: Fine-tuning: a surrogate ``model.pt`` (``default``: the shipped one) whose weights the network
+            starts from instead of random ones; its architecture must be this config's. Of an ensemble
+            checkpoint, member ``init_member`` (an ensemble config sets each member's own index). Its
+            training data may be of another template: only the weights carry over.
+        init_member: Which member of an ensemble ``init`` to start from.
     """
 
     data: str = "data/cfd-dataset.sqlite"
@@ -93,10 +100,12 @@ class SurrogateTrainConfig(YamlConfig):
     threads: int = 0
     checkpoint_every: int = 25
     oscillating: bool = False
+    init: str = ""
+    init_member: int = 0
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "SurrogateTrainConfig":
-        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "max_samples"))
+        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "max_samples", "init_member"))
         if cfg.network not in NETWORKS:
             raise ConfigError(f"{source}: unknown network '{cfg.network}'; choose one of: {', '.join(sorted(NETWORKS))}")
         if cfg.split not in SPLITS:
@@ -112,6 +121,8 @@ class SurrogateTrainConfig(YamlConfig):
             raise ConfigError(f"{source}: panel: true needs network: gcnn (got network: {cfg.network})")
         if not cfg.weight_decay >= 0.0:
             raise ConfigError(f"{source}: expected weight_decay >= 0 (got {cfg.weight_decay})")
+        if cfg.init and cfg.init != "default" and not Path(cfg.init).is_file():
+            raise ConfigError(f"{source}: init: {cfg.init!r}: no such surrogate checkpoint")
         return cfg
 
 
@@ -207,6 +218,24 @@ def build_network(cfg: SurrogateTrainConfig, n_vertices: int) -> torch.nn.Module
     return NETWORKS["mlp"](n_vertices=n_vertices, hidden=4 * cfg.hidden, layers=cfg.mlp_layers)
 
 
+def initial_weights(cfg: SurrogateTrainConfig, net: torch.nn.Module) -> dict:
+    """The state dict ``cfg.init`` holds for ``net`` (member ``cfg.init_member`` of an ensemble); a checkpoint of
+    another architecture or format is a :class:`ConfigError` naming the file."""
+    path = DEFAULT_CHECKPOINT if cfg.init == "default" else Path(cfg.init)
+    ck = load_checkpoint(path, map_location="cpu")
+    if not isinstance(ck, dict) or ck.get("format") != CHECKPOINT_FORMAT:
+        raise ConfigError(f"{path}: init: not an aero-opt pressure-surrogate checkpoint")
+    entry = ck
+    if ck["network"] == "ensemble":
+        if not 0 <= cfg.init_member < len(ck["members"]):
+            raise ConfigError(f"{path}: init_member {cfg.init_member}: the ensemble has members 0-{len(ck['members']) - 1}")
+        entry = ck["members"][cfg.init_member]
+    if entry["network"] != cfg.network or entry["arch"] != net.arch:
+        raise ConfigError(f"{path}: init: a {entry['network']} with {entry['arch']}, but the config builds a "
+                          f"{cfg.network} with {net.arch}")  # fmt: skip
+    return entry["net"]
+
+
 def with_panel_cp(data: dict[str, torch.Tensor], chunk: int = 64) -> dict[str, torch.Tensor]:
     """``data`` plus ``panel_cp`` ``(B, S)``: the panel-method input of every surface, solved once (no gradient)."""
     from surrogates.panel import panel_cp_feature
@@ -262,6 +291,8 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     if cfg.panel and cfg.network == "gcnn":
         data = with_panel_cp(data)
     net = build_network(cfg, data["surface"].shape[1]).to(device)
+    if cfg.init:
+        net.load_state_dict(initial_weights(cfg, net))
     if cfg.weight_decay > 0:
         opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     else:

@@ -90,7 +90,7 @@ def test_sbo_rejects_an_unknown_doe_and_a_bad_bump_height(tmp_path):
 
 def test_sbo_sample_names_are_content_addressed():
     """An earlier loop's ``naca:0012@sbo1`` in the base dataset must not pass for this round's sample."""
-    from aero_opt.sbo.loop import shape_name
+    from aero_opt.sbo.stages import shape_name
 
     z = np.linspace(-1.0, 1.0, 256)
     a = shape_name("naca:0012", "sbo", 1, z)

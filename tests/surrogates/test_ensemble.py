@@ -109,3 +109,31 @@ def test_members_trained_in_parallel_processes_equal_the_sequential_ones(tmp_pat
     assert not all(torch.equal(x, y) for x, y in zip(seq["members"][0]["net"].values(), seq["members"][1]["net"].values()))
     with pytest.raises(ConfigError, match="--jobs 0"):
         train(cfg, tmp_path / "bad", progress=False, jobs=0)
+
+
+def test_fine_tuning_starts_each_member_from_its_own_weights(tmp_path):
+    """``init``: a fine-tuned ensemble's member i starts from member i; 0 epochs of change keep it equal."""
+    db = synthetic_store(tmp_path / "d.sqlite", n=12)
+    first = train(load_train_config(_write(tmp_path, db, ensemble=[{}, {"seed": 1}])), tmp_path / "a", progress=False)
+    tuned = train(load_train_config(_write(tmp_path, db, init=str(first), lr=1e-12, lr_final=0.0, ensemble=[{}, {"seed": 1}])),
+                  tmp_path / "b", progress=False)  # fmt: skip
+    a, b = load_checkpoint(first), load_checkpoint(tuned)
+    assert [m["config"]["init_member"] for m in b["members"]] == [0, 1]
+    for ma, mb in zip(a["members"], b["members"]):  # a learning rate of 1e-12: the start is the result
+        for k, v in ma["net"].items():
+            if v.is_floating_point() and "running" not in k:
+                torch.testing.assert_close(mb["net"][k], v, rtol=0, atol=1e-6)
+    s = torch.tensor(ellipse_loop(64, 0.11, 0.02), dtype=torch.float32)
+    cond = FlowConditions(mach=0.85, alpha=0.0)
+    members = GCNNSurrogate(tuned, device="cpu").predict_members(s, cond)
+    assert len(members) == 2 and not torch.equal(members[0].cd, members[1].cd)
+    torch.testing.assert_close(0.5 * (members[0].cd + members[1].cd), GCNNSurrogate(tuned, device="cpu").predict(s, cond).cd)
+
+
+def test_fine_tuning_from_another_architecture_is_an_error(tmp_path):
+    db = synthetic_store(tmp_path / "d.sqlite", n=12)
+    first = train_surrogate(load_train_config(_write(tmp_path, db)), tmp_path / "a", progress=False)
+    with pytest.raises(ConfigError, match=r"init: a gcnn with .*'hidden': 8.* but the config builds a gcnn with .*'hidden': 16"):
+        train_surrogate(load_train_config(_write(tmp_path, db, init=str(first), hidden=16)), tmp_path / "b", progress=False)
+    with pytest.raises(ConfigError, match=r"init: 'nope.pt': no such surrogate checkpoint"):
+        load_train_config(_write(tmp_path, db, init="nope.pt"))

@@ -1,0 +1,263 @@
+"""Trust-region SBO (Algorithm 1 made to converge): optimise the surrogate only where it has been checked.
+
+Round 0 simulates the initial airfoil (the first incumbent) and the design of experiments. Round k:
+
+1. fine-tune the surrogate on every sample so far, starting from the previous round's weights (round 1:
+   the surrogate config's ``init``, e.g. the shipped GCNN);
+2. minimise it from the incumbent with the study's constraints plus the trust region (no surface vertex
+   more than ``radius`` chords from the incumbent's);
+3. simulate the optimum and the optima of the optimistic bound mean - kappa x spread of the ensemble
+   members' Cd (shapes predicted good that the members disagree on: where CFD teaches most);
+4. move the incumbent to the best converged CFD result if it beats it, and grow or shrink the radius by
+   rho = actual / predicted improvement of the optimum.
+
+The loop stops after ``rounds`` rounds or when the radius falls below ``min_radius``. Every stage is
+recorded in ``state.json`` when it ends and every CFD run is committed as it ends, so a killed loop
+resumes where it was. ``rounds.md`` / ``rounds.json`` / ``rounds.png`` show each round.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+
+from aero_opt.errors import ConfigError
+from aero_opt.io_utils import atomic_write, atomic_write_text
+
+
+def _cfd(cfg, dcfg, db: Path, warm: Path | None, source: str, latents: dict, surfaces: dict | None, progress: bool,
+         desc: str) -> dict:  # fmt: skip
+    """Run the named shapes and return their samples by name. A shape already stored (by name, or the same
+    surface to 1e-7 c under another name, e.g. a candidate equal to the incumbent) is not run again."""
+    from aero_opt.cfd.store import SampleStore
+    from aero_opt.samples.build import payloads, run_samples
+
+    tasks = payloads(dcfg, [(source, name) for name in latents], warm, db, latents=latents, surfaces=surfaces)
+    names = dict(zip((key for key, _ in tasks), latents))
+    found: dict[str, object] = {}
+    with SampleStore(db) as store:
+        if surfaces is not None:
+            for key, payload in tasks:
+                hit = store.find_case(surfaces[names[key]], payload["conditions"], payload["template"])
+                if hit is not None:
+                    found[names[key]] = hit
+        todo, seen = [], set()
+        for key, payload in tasks:  # two candidates of one surface: one run
+            sig = np.asarray(payload["surface"]).round(7).tobytes() if surfaces is not None else key.encode()
+            if names[key] not in found and sig not in seen:
+                todo.append((key, payload))
+                seen.add(sig)
+        run_samples(store, todo, workers=cfg.workers, scheduler=cfg.scheduler, progress=progress, desc=desc)
+        by_key = {s.key: s for s in store.samples(status=None)}
+        for key, name in names.items():
+            if name not in found and key in by_key:
+                found[name] = by_key[key]
+            elif name not in found and surfaces is not None:
+                found[name] = store.find_case(surfaces[name], tasks[0][1]["conditions"], dcfg.template)
+    return {n: v for n, v in found.items() if v is not None}
+
+
+def run_trust_region(cfg, progress: bool = True) -> str:
+    """Run (or resume) the trust-region loop of the SBO config ``cfg``; returns ``rounds.md``'s text."""
+    import torch
+
+    from aero_opt.optimize import DesignProblem, minimize
+    from aero_opt.optimize.problem import ConstraintTerm
+    from aero_opt.samples.build import DatasetConfig
+    from aero_opt.sbo.stages import State, prepare_dataset, run_doe, shape_name
+    from aero_opt.sbo.trust_region import (ConfidenceBound, SurfaceTrustRegion, displacement, improvement_ratio,
+                                           member_spread, next_radius, pull_inside)  # fmt: skip
+    from aero_opt.study.context import encode_initial, initial_design, prepare, slug
+    from aero_opt.study.schema import VerifySpec, load_study
+    from aero_opt.surrogate.training import build_trainer
+
+    spec_tr = cfg.trust_region
+    (spec,) = cfg.initial
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    state = State(out / "state.json")
+    db = prepare_dataset(cfg, out, state)
+    study = load_study(cfg.study)
+    if study.threads:
+        torch.set_num_threads(study.threads)
+    trainer = build_trainer(cfg.trainer)
+    dcfg = DatasetConfig(db=str(db), template=study.template, model=study.model if study.model != "default" else "",
+                         conditions={"mach": study.conditions.mach, "alpha": study.conditions.alpha},
+                         controls=dict(cfg.controls), workers=cfg.workers)  # fmt: skip
+    warm = db.with_suffix(".warmstart.npz")
+    if cfg.warm_start and not warm.is_file():
+        from aero_opt.samples.build import warm_start_fields
+
+        warm_start_fields(dataclasses.replace(dcfg, warm_start=True), warm, progress=progress)
+    warm = warm if warm.is_file() else None
+    exact = study.baseline == "outline"
+    folder = out / "initial" / slug(spec)
+    base = prepare(dataclasses.replace(study, device="cpu", verify=VerifySpec()), surrogate=False)
+    z0 = encode_initial(base, spec, folder)
+    design = initial_design(base, spec, z0, folder)
+
+    def surface_of(z) -> np.ndarray:
+        with torch.no_grad():
+            return design(torch.as_tensor(z, dtype=torch.float32)).reshape(-1, 2).double().numpy()
+
+    tr = state.data.setdefault("trust_region", {})
+    if not state.done("initial"):
+        name = shape_name(spec, "init", 0, z0.numpy())
+        got = _cfd(cfg, dcfg, db, warm, "sbo-initial", {name: z0.numpy()}, {name: surface_of(z0)} if exact else None,
+                   progress, "SBO initial airfoil CFD")[name]  # fmt: skip
+        if got.status != "converged":
+            raise ConfigError(f"{cfg.source}: the initial airfoil {spec}'s CFD run ended '{got.status}' "
+                              f"({got.reason or 'no reason given'}); the loop needs a converged incumbent")  # fmt: skip
+        tr.update(incumbent={"name": name, "z": z0.numpy().tolist(), "cd": got.cd, "cl": got.cl, "round": 0},
+                  radius=spec_tr.radius, initial_cd=got.cd)  # fmt: skip
+        state.mark("initial", cd=got.cd)
+    if cfg.doe_samples and not state.done("doe"):
+        run_doe(cfg, study, dcfg, db, warm, progress)
+        state.mark("doe")
+    rows = state.data.get("rows", [])
+    prev_model = None
+    for k in range(1, cfg.rounds + 1):
+        rdir = out / f"round-{k}"
+        model_path = rdir / "surrogate" / "model.pt"
+        if state.done(f"round-{k}"):
+            prev_model = model_path
+            continue
+        radius = float(tr["radius"])
+        if radius < spec_tr.min_radius:
+            break
+        inc = tr["incumbent"]
+        z_inc = torch.tensor(inc["z"], dtype=torch.float32)
+        if not state.done(f"train-{k}"):
+            options = {"init": str(prev_model)} if prev_model is not None else {}
+            trainer.train(cfg.surrogate_config, rdir / "surrogate", data=db, epochs=cfg.epochs, progress=progress,
+                          jobs=cfg.workers, max_samples=0, **options)  # fmt: skip
+            state.mark(f"train-{k}")
+        prev_model = model_path
+        scfg = dataclasses.replace(study, initial=(spec,), surrogate=trainer.surrogate, device="cpu",
+                                   surrogate_options={"checkpoint": str(model_path)}, verify=VerifySpec(),
+                                   out=str(rdir))  # fmt: skip
+        ctx = prepare(scfg)
+        centre = torch.as_tensor(surface_of(z_inc))
+        region = ConstraintTerm(SurfaceTrustRegion(centre, radius), weight=spec_tr.weight,
+                                mode="native" if _native(ctx) else "penalty")  # fmt: skip
+        prob = DesignProblem(design, ctx.surrogate, ctx.conditions, z0, scfg.objective, [*ctx.terms, region],
+                             scfg.latent_weight)  # fmt: skip
+        f = rdir / "candidates.npz"
+        if not f.is_file():
+            codes, kinds = [], []
+            for j in range(spec_tr.candidates):  # j = 0: the surrogate's optimum; then its optimistic bounds
+                sur = ctx.surrogate if j == 0 else ConfidenceBound(ctx.surrogate, spec_tr.kappa * j)
+                pj = DesignProblem(design, sur, ctx.conditions, z0, scfg.objective, [*ctx.terms, region], scfg.latent_weight)
+                res = minimize(pj, ctx.settings, start=z_inc)
+                codes.append(pull_inside(design, z_inc, torch.as_tensor(res.z, dtype=torch.float32), centre, radius))
+            with torch.no_grad():
+                pred = [float(prob.evaluate(z.float()).prediction.cd.reshape(-1)[0]) for z in [z_inc, *codes]]
+            spread = [member_spread(ctx.surrogate, ctx.conditions, design(z.float()).reshape(-1, 2)) for z in codes]
+            rdir.mkdir(parents=True, exist_ok=True)
+            atomic_write(f, lambda tmp: np.savez(open(tmp, "wb"), z=torch.stack(codes).numpy(), pred=np.array(pred[1:]),
+                                                 pred_incumbent=pred[0], spread=np.array(spread)))  # fmt: skip
+        with np.load(f) as d:
+            codes_np, pred, pred_inc = d["z"], [float(x) for x in d["pred"]], float(d["pred_incumbent"])
+            spread = [float(x) for x in d["spread"]]
+        names = [shape_name(spec, f"tr{k}", i, z) for i, z in enumerate(codes_np)]
+        latents = dict(zip(names, codes_np))
+        got = _cfd(cfg, dcfg, db, warm, f"sbo-round-{k}", latents,
+                   {n: surface_of(z) for n, z in latents.items()} if exact else None, progress,
+                   f"SBO round {k} CFD")  # fmt: skip
+        cands = []
+        for i, n in enumerate(names):
+            s = got.get(n)
+            cands.append({"name": n, "kind": "optimum" if i == 0 else f"bound {spec_tr.kappa * i:g}", "predicted_cd": pred[i],
+                          "member_spread": spread[i],
+                          "cfd_cd": s.cd if s is not None and s.status == "converged" else None,
+                          "status": s.status if s is not None else "missing",
+                          "displacement": displacement(design, torch.as_tensor(codes_np[i]), centre)})  # fmt: skip
+        opt = cands[0]
+        rho = improvement_ratio(inc["cd"], opt["cfd_cd"], pred_inc, opt["predicted_cd"]) if opt["cfd_cd"] is not None else 0.0
+        ok = [c for c in cands if c["cfd_cd"] is not None]
+        best = min(ok, key=lambda c: c["cfd_cd"]) if ok else None
+        moved = best is not None and best["cfd_cd"] < inc["cd"]
+        if moved:
+            j = names.index(best["name"])
+            s = got[best["name"]]
+            tr["incumbent"] = {"name": best["name"], "z": codes_np[j].tolist(), "cd": s.cd, "cl": s.cl, "round": k}
+        new_radius = next_radius(spec_tr, radius, rho, at_edge=opt["displacement"] >= 0.9 * radius)
+        errs = [abs(c["predicted_cd"] - c["cfd_cd"]) for c in ok]
+        row = {"round": k, "radius": radius, "next_radius": new_radius, "rho": rho,
+               "incumbent_cd_before": inc["cd"], "predicted_incumbent_cd": pred_inc,
+               "incumbent_cd": tr["incumbent"]["cd"], "incumbent": tr["incumbent"]["name"], "moved": moved,
+               "cd_mae_counts": 1e4 * float(np.mean(errs)) if errs else None, "candidates": cands}  # fmt: skip
+        tr["radius"] = new_radius
+        rows = [r for r in rows if r["round"] != k] + [row]
+        state.data["rows"] = rows
+        state.mark(f"round-{k}", rho=rho, radius=new_radius)
+    np.save(out / "incumbent_z.npy", np.asarray(tr["incumbent"]["z"], dtype=np.float32))
+    np.save(out / "incumbent_surface.npy", surface_of(tr["incumbent"]["z"]))
+    text = rounds_markdown(cfg.name, spec, tr, rows)
+    atomic_write_text(out / "rounds.md", text)
+    atomic_write_text(out / "rounds.json", json.dumps({"initial_cd": tr["initial_cd"], "incumbent": {
+        k: v for k, v in tr["incumbent"].items() if k != "z"}, "radius": tr["radius"], "rows": rows}, indent=2) + "\n")  # fmt: skip
+    plot_rounds(tr, rows, out / "rounds.png")
+    return text
+
+
+def _native(ctx) -> bool:
+    from aero_opt.optimize.settings import supports_native
+
+    return supports_native(ctx.settings.algorithm)
+
+
+def rounds_markdown(name: str, spec: str, tr: dict, rows: list[dict]) -> str:
+    """Per round: radius, rho, the incumbent, and each candidate's predicted and CFD Cd."""
+    cd0 = tr["initial_cd"]
+    fmt = lambda v, f=".5f": "-" if v is None else format(v, f)  # noqa: E731
+    lines = [f"# Trust-region SBO: {name}", "",
+             f"Initial airfoil {spec}: CFD Cd {cd0:.5f}. Incumbent now: CFD Cd {tr['incumbent']['cd']:.5f} "
+             f"({100 * (tr['incumbent']['cd'] / cd0 - 1):+.1f} %), from round {tr['incumbent']['round']}; radius "
+             f"{tr['radius']:.4g} c.", "",
+             "| round | radius (c) | candidate | predicted Cd | members' spread | CFD Cd | CFD status | displacement (c) | rho | incumbent Cd after | surrogate error on the round (counts) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for r in rows:
+        for i, c in enumerate(r["candidates"]):
+            head = (f"| {r['round']} | {r['radius']:.4g} |" if i == 0 else "| | |")
+            tail = (f" {r['rho']:.2f} | {r['incumbent_cd']:.5f}{' (moved)' if r['moved'] else ''} | {fmt(r['cd_mae_counts'], '.1f')} |"
+                    if i == 0 else " | | |")  # fmt: skip
+            lines.append(f"{head} {c['kind']} | {c['predicted_cd']:.5f} | {c['member_spread']:.5f} | {fmt(c['cfd_cd'])} | {c['status']} | "
+                         f"{c['displacement']:.4f} |{tail}")  # fmt: skip
+    lines += ["", "rho: the optimum's actual CFD improvement over the incumbent divided by the surrogate's predicted one; "
+              "the radius shrinks below 0.25 and grows above 0.75 when the optimum reached the region's edge."]  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+def plot_rounds(tr: dict, rows: list[dict], path: Path) -> None:
+    """Incumbent and candidates' CFD Cd (and predictions) per round, radius on a second axis."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ks = [0] + [r["round"] for r in rows]
+    ax.step(ks, [tr["initial_cd"]] + [r["incumbent_cd"] for r in rows], where="post", color="k", label="incumbent (CFD)")
+    for r in rows:
+        for c in r["candidates"]:
+            mk = "o" if c["kind"] == "optimum" else "s"
+            ax.plot(r["round"], c["predicted_cd"], mk, mfc="none", color="tab:blue")
+            if c["cfd_cd"] is not None:
+                ax.plot(r["round"], c["cfd_cd"], mk, color="tab:red")
+    ax.plot([], [], "o", mfc="none", color="tab:blue", label="predicted (o optimum, s optimistic bound)")
+    ax.plot([], [], "o", color="tab:red", label="CFD")
+    ax.set_xlabel("round")
+    ax.set_ylabel("Cd")
+    ax2 = ax.twinx()
+    ax2.step([r["round"] for r in rows], [r["radius"] for r in rows], where="mid", color="tab:green", alpha=0.6)
+    ax2.set_ylabel("trust radius (c)", color="tab:green")
+    ax.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    from aero_opt.io_utils import atomic_write
+
+    atomic_write(path, lambda tmp: fig.savefig(tmp, format="png", dpi=120))
+    plt.close(fig)

@@ -1,0 +1,108 @@
+"""The trust-region SBO loop end to end on real (short) OpenFOAM runs, killed with SIGKILL mid-loop and resumed."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from aero_opt.cfd.store import SampleStore
+from aero_opt.errors import ConfigError
+from aero_opt.samples.build import DatasetConfig, build_dataset
+from aero_opt.sbo.loop import load_sbo, run_sbo
+
+FAST = {"max_iter": 300, "min_iter": 100, "window": 100, "cd_tol": 0.5}
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _setup(tmp_path: Path) -> Path:
+    db = tmp_path / "base.sqlite"
+    build_dataset(DatasetConfig(specs=("naca:0012", "naca:2412", "naca:0015", "naca:4412", "naca:0009"),
+                                controls=FAST, warm_start=False, points=80), db=db, progress=False)  # fmt: skip
+    study = yaml.safe_load(open(ROOT / "studies/naca0012-bounding.yaml"))
+    study.pop("starts")
+    study.update(optimizer={"algorithm": "adam", "max_iter": 5}, out=str(tmp_path / "unused"), verify="none")
+    (tmp_path / "study.yaml").write_text(yaml.safe_dump(study))
+    (tmp_path / "gcnn.yaml").write_text(yaml.safe_dump({"data": "x", "hidden": 8, "blocks": 2, "layers_per_block": 2,
+                                                         "epochs": 3, "batch_size": 4, "holdout": 0.0, "device": "cpu",
+                                                         "threads": 1, "ensemble": [{}, {"seed": 1}]}))  # fmt: skip
+    cfg = {"name": "t", "study": str(tmp_path / "study.yaml"), "dataset": str(db), "surrogate_config": str(tmp_path / "gcnn.yaml"),
+           "out": str(tmp_path / "sbo"), "initial": ["naca:0012"], "rounds": 2, "workers": 1, "controls": FAST,
+           "strategy": "trust_region", "warm_start": False,
+           "trust_region": {"radius": 0.004, "candidates": 2}}  # fmt: skip
+    (tmp_path / "sbo.yaml").write_text(yaml.safe_dump(cfg))
+    return tmp_path / "sbo.yaml"
+
+
+@pytest.mark.slow
+@pytest.mark.usefixtures("openfoam")
+def test_trust_region_loop_resumes_after_sigkill(tmp_path):
+    path = _setup(tmp_path)
+    out = tmp_path / "sbo"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen([sys.executable, "-m", "aero_opt.cli.main", "sbo", str(path)], cwd=tmp_path, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    state = out / "state.json"
+    deadline = time.monotonic() + 900
+    while time.monotonic() < deadline and proc.poll() is None:
+        if state.is_file() and "round-1" in json.loads(state.read_text())["done"]:
+            break
+        time.sleep(0.2)
+    assert proc.poll() is None, f"the loop ended before it could be killed: {proc.stderr.read()[-2000:]}"
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done = json.loads(state.read_text())["done"]
+    assert "round-1" in done and "round-2" not in done
+    first = (out / "round-1" / "candidates.npz").read_bytes()
+    with SampleStore(out / "dataset.sqlite", readonly=True) as s:
+        round1 = {r.key for r in s.samples(status=None, source="sbo-round-1")}
+    assert 1 <= len(round1) <= 2  # a candidate equal to a stored shape (e.g. the incumbent) is not run again
+
+    text = run_sbo(load_sbo(path), progress=False)  # resumes: round 1 is not redone
+    assert (out / "round-1" / "candidates.npz").read_bytes() == first
+    with SampleStore(out / "dataset.sqlite", readonly=True) as s:
+        assert {r.key for r in s.samples(status=None, source="sbo-round-1")} == round1
+        assert 1 <= len(s.samples(status=None, source="sbo-round-2")) <= 2
+        assert len(s.samples(status=None, source="sbo-initial")) == 1
+    rounds = json.loads((out / "rounds.json").read_text())
+    assert [r["round"] for r in rounds["rows"]] == [1, 2]
+    for r in rounds["rows"]:
+        assert [c["kind"] for c in r["candidates"]] == ["optimum", "bound 2"]
+        assert all(c["status"] == "converged" and c["cfd_cd"] > 0 for c in r["candidates"])
+        assert all(c["displacement"] <= r["radius"] * (1 + 1e-3) for c in r["candidates"])  # inside the region
+        assert r["incumbent_cd"] <= r["incumbent_cd_before"]
+    assert rounds["incumbent"]["cd"] <= rounds["initial_cd"]
+    assert "| 1 |" in text and "| 2 |" in text and (out / "rounds.png").stat().st_size > 0
+    # round 2 fine-tuned round 1's networks
+    from aero_opt.checkpoint import load_checkpoint
+
+    ck = load_checkpoint(out / "round-2" / "surrogate" / "model.pt")
+    assert all(m["config"]["init"] == str(out / "round-1" / "surrogate" / "model.pt") for m in ck["members"])
+    assert [m["config"]["init_member"] for m in ck["members"]] == [0, 1]
+
+
+def test_trust_region_config_errors(tmp_path):
+    cfg = tmp_path / "gcnn.yaml"
+    cfg.write_text(yaml.safe_dump({"data": "x", "hidden": 8}))
+    base = {"name": "x", "study": str(ROOT / "studies/naca0012-bounding.yaml"), "dataset": str(ROOT / "data/cfd-dataset.sqlite"),
+            "surrogate_config": str(cfg), "out": "o", "initial": ["naca:0012"], "strategy": "trust_region"}  # fmt: skip
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, "initial": ["naca:0012", "naca:2412"]}))
+    with pytest.raises(ConfigError, match="strategy trust_region follows one incumbent"):
+        load_sbo(tmp_path / "s.yaml")
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, "trust_region": {"radius": 0}}))
+    with pytest.raises(ConfigError, match=r"s.yaml: trust_region.radius: expected a positive number \(got 0\)"):
+        load_sbo(tmp_path / "s.yaml")
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, "strategy": "annealing"}))
+    with pytest.raises(ConfigError, match="unknown strategy 'annealing'; choose one of: global, trust_region"):
+        load_sbo(tmp_path / "s.yaml")
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, "strategy": "global", "trust_region": {}}))
+    with pytest.raises(ConfigError, match="trust_region: only used with strategy: trust_region"):
+        load_sbo(tmp_path / "s.yaml")
+    assert load_sbo(ROOT / "studies/sbo-tr-naca0012-bounding.yaml").trust_region.candidates == 2

@@ -1,0 +1,106 @@
+"""Trust-region pieces: the spec's validation, the region constraint (values, gradient), pulling a step back
+inside, the radius update, the ensemble's optimistic bound."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from aero_opt.constraint.base import ConstraintContext
+from aero_opt.errors import ConfigError
+from aero_opt.sbo.trust_region import (ConfidenceBound, SurfaceTrustRegion, TrustRegionSpec, displacement,
+                                       improvement_ratio, member_spread, next_radius, pull_inside)  # fmt: skip
+from aero_opt.surrogate.base import Prediction
+
+S = 12
+BASE = torch.stack([torch.cos(torch.linspace(0, 6.0, S)), 0.1 * torch.sin(torch.linspace(0, 6.0, S))], 1)
+DIRS = torch.randn(3, S, 2, generator=torch.Generator().manual_seed(0)) * 0.01
+
+
+def surface_fn(z: torch.Tensor) -> torch.Tensor:
+    """A smooth nonlinear z (3,) -> (S, 2) map standing in for a design surface."""
+    z = z.float()
+    return BASE + torch.einsum("k,ksd->sd", torch.tanh(z), DIRS) + 0.002 * (z**2).sum()
+
+
+def test_spec_defaults_and_errors():
+    spec = TrustRegionSpec.from_mapping({"radius": 0.01}, "x.yaml: trust_region")
+    assert spec.radius == 0.01 and spec.candidates == 2
+    with pytest.raises(ConfigError, match=r"x: unknown key\(s\) \['radios'\]"):
+        TrustRegionSpec.from_mapping({"radios": 0.01}, "x")
+    with pytest.raises(ConfigError, match=r"x.radius: expected a positive number \(got -1\)"):
+        TrustRegionSpec.from_mapping({"radius": -1}, "x")
+    with pytest.raises(ConfigError, match="min_radius <= radius <= max_radius"):
+        TrustRegionSpec.from_mapping({"radius": 0.5}, "x")
+    with pytest.raises(ConfigError, match=r"x.candidates: expected a positive integer \(got 0\)"):
+        TrustRegionSpec.from_mapping({"candidates": 0}, "x")
+    with pytest.raises(ConfigError, match="grow > 1"):
+        TrustRegionSpec.from_mapping({"grow": 0.5}, "x")
+
+
+def test_region_values_and_gradient_against_finite_differences():
+    centre = surface_fn(torch.zeros(3)).double()
+    region = SurfaceTrustRegion(centre, 0.005)
+    z = torch.tensor([0.3, -0.2, 0.1], dtype=torch.float64, requires_grad=True)
+
+    def total(z):
+        s = BASE.double() + torch.einsum("k,ksd->sd", torch.tanh(z), DIRS.double()) + 0.002 * (z**2).sum()
+        return region.values(ConstraintContext(surface=s, initial=centre)).sum()
+
+    v = region.values(ConstraintContext(surface=centre + 0.003, initial=centre))
+    assert torch.allclose(v, torch.full((S,), 0.003 * 2**0.5 - 0.005, dtype=torch.float64))
+    (g,) = torch.autograd.grad(total(z), z)
+    h = 1e-6
+    fd = torch.stack([(total(z.detach() + h * e) - total(z.detach() - h * e)) / (2 * h) for e in torch.eye(3, dtype=torch.float64)])
+    assert torch.allclose(g, fd, rtol=1e-5, atol=1e-9)
+
+
+def test_pull_inside_lands_on_the_edge():
+    zc = torch.zeros(3)
+    centre = surface_fn(zc)
+    far = torch.tensor([2.0, 1.0, -1.0])
+    assert displacement(surface_fn, far, centre) > 0.01
+    z = pull_inside(surface_fn, zc, far, centre, 0.01)
+    assert displacement(surface_fn, z, centre) == pytest.approx(0.01, rel=1e-3)
+    near = torch.tensor([0.01, 0.0, 0.0])
+    assert torch.equal(pull_inside(surface_fn, zc, near, centre, 0.01), near)  # already inside: unchanged
+
+
+def test_radius_update_and_ratio():
+    spec = TrustRegionSpec()
+    assert improvement_ratio(0.05, 0.04, 0.05, 0.04) == pytest.approx(1.0)
+    assert improvement_ratio(0.05, 0.06, 0.05, 0.04) == pytest.approx(-1.0)
+    assert improvement_ratio(0.05, 0.04, 0.04, 0.05) == 0.0  # no predicted gain
+    assert next_radius(spec, 0.004, 0.1, at_edge=True) == pytest.approx(0.002)
+    assert next_radius(spec, 0.004, 0.9, at_edge=True) == pytest.approx(0.008)
+    assert next_radius(spec, 0.004, 0.9, at_edge=False) == pytest.approx(0.004)
+    assert next_radius(spec, 0.004, 0.5, at_edge=True) == pytest.approx(0.004)
+    assert next_radius(spec, 0.025, 0.9, at_edge=True) == pytest.approx(spec.max_radius)
+
+
+class _TwoMembers:
+    """Members whose Cd differ by the lift of the surface's first vertex (differentiable)."""
+
+    def check_conditions(self, conditions):
+        pass
+
+    differentiable = True
+
+    def predict_members(self, surface, conditions):
+        s = surface.reshape(1, -1, 2)
+        lift = s[:, 0, 1] - BASE[0, 1]
+        one = Prediction(cp=torch.zeros(1, S), cd=0.02 + 0 * lift, cl=torch.zeros(1))
+        two = Prediction(cp=torch.ones(1, S), cd=0.02 + lift, cl=torch.ones(1))
+        return [one, two]
+
+
+def test_confidence_bound_is_mean_minus_kappa_spread_and_differentiable():
+    z = torch.tensor([0.4, -0.3, 0.2], requires_grad=True)
+    s = surface_fn(z)
+    lift = s[0, 1] - BASE[0, 1]
+    p = ConfidenceBound(_TwoMembers(), kappa=2.0).predict(s, None)
+    expect = 0.02 + lift / 2 - 2.0 * lift.abs() / 2**0.5  # the std of two values is |a - b| / sqrt(2)
+    assert torch.allclose(p.cd, expect.reshape(1)) and torch.allclose(p.cl, torch.tensor([0.5]))
+    (g,) = torch.autograd.grad(p.cd.sum(), z)
+    assert bool(torch.isfinite(g).all()) and float(g.abs().sum()) > 0
+    assert member_spread(_TwoMembers(), None, s.detach()) == pytest.approx(abs(float(lift.detach())) / 2**0.5, rel=1e-5)
