@@ -132,6 +132,26 @@ class SurfaceMesher:
         return self.template.with_vertices(v, name=name or f"{self.template.name}-on-outline")
 
 
+_MESHERS: dict[tuple[str, int, int], SurfaceMesher] = {}
+
+
+def surface_mesher(template: Mesh) -> SurfaceMesher:
+    """The :class:`SurfaceMesher` of ``template``, factorised once per process (by template name and size)."""
+    key = (template.name, len(template.vertices), template.n_cells)
+    if key not in _MESHERS:
+        _MESHERS[key] = SurfaceMesher(template)
+    return _MESHERS[key]
+
+
+def remesh(surface: np.ndarray, template: Mesh, name: str | None = None) -> Mesh:
+    """The mesh of ``template`` whose surface lies on the outline of ``surface`` ``(S', 2)`` (a design surface
+    of any template, in template order): the same airfoil on an independent mesh, its surface vertices placed
+    by :func:`surface_on_outline` on a cubic spline through ``surface``."""
+    loop = np.asarray(surface, dtype=float)
+    outline = Airfoil(name or "design", np.vstack([loop, loop[:1]]))
+    return surface_mesher(template).mesh(surface_on_outline(outline, template), name=name or f"{template.name}-remeshed")
+
+
 class DesignSurface:
     """The design surface of a latent code: the decoded surface plus a fixed residual.
 

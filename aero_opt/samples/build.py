@@ -122,17 +122,6 @@ def _model(path: str, template: str):
     return _MODELS[key]
 
 
-_MESHERS: dict[str, object] = {}
-
-
-def _mesher(template):
-    from aero_opt.representation.outline import SurfaceMesher
-
-    if template.name not in _MESHERS:
-        _MESHERS[template.name] = SurfaceMesher(template)
-    return _MESHERS[template.name]
-
-
 def run_sample(payload: dict) -> str:
     """Encode (or take the given latent code), decode, run CFD; the :class:`Sample` as JSON. Never raises
     for airfoil or CFD failures: they become ``failed`` samples with the reason."""
@@ -143,6 +132,7 @@ def run_sample(payload: dict) -> str:
     from aero_opt.cfd.conditions import SolverControls, make_conditions
     from aero_opt.cfd.runner import run_cfd
     from aero_opt.representation import EncodeSettings
+    from aero_opt.representation.outline import surface_mesher
 
     torch.set_num_threads(1)
     sample = Sample(key=payload["key"], spec=payload["spec"], source=payload["source"], status="failed",
@@ -151,7 +141,7 @@ def run_sample(payload: dict) -> str:
         model = _model(payload["model"], payload["template"])
         if payload.get("surface") is not None:
             z = np.asarray(payload["latent"] if payload.get("latent") is not None else [], dtype=float)
-            mesh = _mesher(model.template).mesh(np.asarray(payload["surface"], dtype=float),
+            mesh = surface_mesher(model.template).mesh(np.asarray(payload["surface"], dtype=float),
                                                 name=f"{payload['template']}-design")  # fmt: skip
         elif payload.get("latent") is not None:
             z = torch.tensor(payload["latent"], dtype=torch.float32)

@@ -36,7 +36,6 @@ class OpenFOAMEvaluator(Surrogate):
         self.controls = dict(controls or {})
         self.warm_start = warm_start
         self._template = None
-        self._solve = None
         self.last_results: list = []
 
     @property
@@ -62,20 +61,15 @@ class OpenFOAMEvaluator(Surrogate):
         if surface.shape != (len(tpl.surface), 2):
             raise SurrogateError(f"the openfoam surrogate on template '{self.template_name}' takes "
                                  f"{len(tpl.surface)} surface vertices (got {surface.shape[0]})")  # fmt: skip
-        if self._solve is None:
-            from aero_opt.representation.active_model import ExactEnergySolve
-            from aero_opt.representation.kmatrix import build_k_matrix
+        from aero_opt.representation.outline import surface_mesher
 
-            self._solve = ExactEnergySolve(tpl, build_k_matrix(tpl), dtype=torch.float64)
-        v = tpl.vertices.copy()
-        v[tpl.surface] = surface
-        with torch.no_grad():
-            v = self._solve(torch.as_tensor(v).unsqueeze(0))[0].numpy()
-        return tpl.with_vertices(v, name=f"{self.template_name}-deformed")
+        return surface_mesher(tpl).mesh(surface, name=f"{self.template_name}-deformed")
 
-    def predict_mesh(self, mesh, conditions: FlowConditions, progress=None):
+    def predict_mesh(self, mesh, conditions: FlowConditions, progress=None, initial_fields: dict | None = None,
+                     return_fields: bool = False):  # fmt: skip
         """Run the solver on a complete mesh; returns the :class:`CFDResult`. ``progress(iteration, cd)`` is
-        called as the run goes (see :func:`aero_opt.cfd.runner.run_cfd`)."""
+        called as the run goes (see :func:`aero_opt.cfd.runner.run_cfd`). ``initial_fields`` (cell fields of
+        ``mesh``) start the run instead of the template's warm start; ``return_fields`` keeps the final ones."""
         import dataclasses
 
         from aero_opt.cfd.conditions import SolverControls
@@ -84,12 +78,12 @@ class OpenFOAMEvaluator(Surrogate):
         cond = self._conditions(conditions)
         base = dataclasses.asdict(cond.default_controls())
         controls = SolverControls(**{**base, **self.controls})
-        init = None
-        if self.warm_start and self.case == "euler":
+        init = initial_fields
+        if init is None and self.warm_start and self.case == "euler":
             fields = dict(np.load(self.warm_start))
             if all(len(f) == mesh.n_cells for f in fields.values()):
                 init = fields
-        return run_cfd(mesh, cond, controls, initial_fields=init, progress=progress)
+        return run_cfd(mesh, cond, controls, initial_fields=init, progress=progress, return_fields=return_fields)
 
     def predict(self, surface: torch.Tensor, conditions: FlowConditions) -> Prediction:
         """Real CFD for each surface of ``(S, 2)``/``(B, S, 2)``; a failed run gives NaN (see ``last_results``)."""

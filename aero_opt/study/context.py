@@ -120,20 +120,14 @@ def initial_outline(ctx: StudyContext, spec: str, folder: Path) -> np.ndarray:
     return outline
 
 
-_MESHERS: dict[int, object] = {}
-
-
 def design_mesh(ctx: StudyContext, surface: np.ndarray, z: torch.Tensor):
     """The CFD mesh of a design: with the ``outline`` baseline the template moved to the design surface
     ``(S, 2)`` by the exact energy solve; with ``latent`` the decoded mesh of ``z`` (AM layer)."""
     if ctx.cfg.baseline == "latent":
         return decoded_mesh(ctx, z)
-    from aero_opt.representation.outline import SurfaceMesher
+    from aero_opt.representation.outline import surface_mesher
 
-    key = id(ctx.model.template)
-    if key not in _MESHERS or _MESHERS[key].template is not ctx.model.template:
-        _MESHERS[key] = SurfaceMesher(ctx.model.template)
-    return _MESHERS[key].mesh(surface, name=f"{ctx.cfg.template}-design")
+    return surface_mesher(ctx.model.template).mesh(surface, name=f"{ctx.cfg.template}-design")
 
 
 def decoded_mesh(ctx: StudyContext, z: torch.Tensor):

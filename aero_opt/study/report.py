@@ -13,9 +13,9 @@ from aero_opt.study.context import StudyContext
 from aero_opt.study.schema import StudyConfig, conditions_record
 
 
-def finish_airfoil(ctx: StudyContext, folder: Path, stage: dict, runs: tuple | None) -> dict:
-    """Add the CFD runs ``(initial, optimised)`` (or none) to the stage record; write ``cp.png``,
-    ``summary.md`` and, last, ``summary.json``. Returns the row."""
+def finish_airfoil(ctx: StudyContext, folder: Path, stage: dict, runs: tuple | None, others: dict | None = None) -> dict:
+    """Add the CFD runs ``(initial, optimised)`` (or none), and those on other templates ``{template: (initial,
+    optimised)}``, to the stage record; write ``cp.png``, ``summary.md`` and, last, ``summary.json``. Returns the row."""
     from aero_opt.surrogate.plot import plot_cp_curves
 
     cfg, row = ctx.cfg, dict(stage["row"])
@@ -32,6 +32,9 @@ def finish_airfoil(ctx: StudyContext, folder: Path, stage: dict, runs: tuple | N
             curves.append(("initial, OpenFOAM", s0, np.asarray(r0.cp)))
         if r1.ok:
             curves.append(("optimised, OpenFOAM", s1, np.asarray(r1.cp)))
+    if others:
+        row["cfd_templates"] = {t: {"initial": a.summary(), "optimized": b.summary(), "cd_initial": a.cd if a.ok else None,
+                                    "cd_optimized": b.cd if b.ok else None} for t, (a, b) in others.items()}  # fmt: skip
     plot_cp_curves(curves, folder / "cp.png", title=f"{cfg.name}: {row['spec']}")
     atomic_write_text(folder / "summary.md", airfoil_markdown(cfg, row, stage["constraint_table"]))
     atomic_write_text(folder / "summary.json", json.dumps(row, indent=2) + "\n")
@@ -60,9 +63,16 @@ def airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
         c0, c1 = row["cd_cfd_initial"], row["cd_cfd_optimized"]
         f = lambda v: f"{v:.5f}" if v is not None else "failed"  # noqa: E731
         lines.append(f"| Cd (OpenFOAM) | {f(c0)} | {f(c1)} | {_pct(c0, c1)} |")
+        for t, c in row.get("cfd_templates", {}).items():
+            lines.append(f"| Cd (OpenFOAM, template `{t}`) | {f(c['cd_initial'])} | {f(c['cd_optimized'])} | "
+                         f"{_pct(c['cd_initial'], c['cd_optimized'])} |")  # fmt: skip
         for k in ("initial", "optimized"):
             c = row["cfd"][k]
             lines.append(f"\nOpenFOAM {k}: {c['status']} ({c['reason']}), {c['iterations']} iterations, {c['wall_time']:.0f} s.")
+        for t, c in row.get("cfd_templates", {}).items():
+            for k in ("initial", "optimized"):
+                lines.append(f"\nOpenFOAM {k} on `{t}` (the outline re-meshed, started from the `{cfg.template}` solution): "
+                             f"{c[k]['status']} ({c[k]['reason']}), {c[k]['iterations']} iterations, {c[k]['wall_time']:.0f} s.")  # fmt: skip
     if row.get("outline_protrusion") is not None:
         lines.append(f"\nThe initial airfoil's outline (2,000 points) leaves the optimised shape by at most "
                      f"{row['outline_protrusion']:.1e} c.")  # fmt: skip

@@ -37,6 +37,8 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
         # The two runs are independent subprocesses: with 2 workers they run side by side.
         with ThreadPoolExecutor(max(1, min(2, ctx.cfg.verify.workers))) as pool:
             runs = tuple(f.result() for f in verify.submit_verify(pool, ctx, folder, spec, bars=progress))
+            others = verify.verify_on_templates(pool, ctx, folder, spec, bars=progress) if ctx.cfg.verify.templates else {}
+        return finish_airfoil(ctx, folder, stage, runs, others)
     return finish_airfoil(ctx, folder, stage, runs)
 
 

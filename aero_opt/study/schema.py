@@ -37,6 +37,9 @@ class VerifySpec:
         workers: CFD runs at once.
         store: A CFD sample store (``.sqlite``) whose runs of the same case are reused.
         add_runs: Also add each new run to ``store`` (by default it is only read).
+        templates: Also run both shapes on these templates (independent meshes of the same outlines, e.g.
+            the finer ``default``), each started from the study template's converged solution mapped onto
+            it (grid sequencing). Single-airfoil studies.
     """
 
     solver: str = "none"
@@ -44,6 +47,7 @@ class VerifySpec:
     workers: int = 2
     store: str | None = None
     add_runs: bool = False
+    templates: tuple[str, ...] = ()
 
     @property
     def enabled(self) -> bool:
@@ -248,10 +252,11 @@ def _parse_verify(raw: dict, w: str) -> VerifySpec:
 
     verify = raw.get("verify", "none")
     if isinstance(verify, dict):
-        bad = sorted(set(verify) - {"solver", "controls", "workers", "store", "add_runs"})
+        bad = sorted(set(verify) - {"solver", "controls", "workers", "store", "add_runs", "templates"})
         if bad:
             raise ConfigError(f"{w}verify: unknown key(s) {bad}; expected some of "
-                              "['add_runs', 'controls', 'solver', 'store', 'workers']")  # fmt: skip
+                              "['add_runs', 'controls', 'solver', 'store', 'templates', 'workers']")  # fmt: skip
+        vtemplates = verify.get("templates", []) or []
         vadd = verify.get("add_runs", False)
         _expect(isinstance(vadd, bool), f"{w}verify.add_runs",
                 "true or false (true adds each new run to verify.store; by default the store is only read)", vadd)
@@ -260,7 +265,7 @@ def _parse_verify(raw: dict, w: str) -> VerifySpec:
         vstore = verify.get("store")
         verify = verify.get("solver", "openfoam")
     else:
-        vcontrols, vworkers, vstore, vadd = {}, 2, None, False
+        vcontrols, vworkers, vstore, vadd, vtemplates = {}, 2, None, False, []
     _expect(not vadd or vstore is not None, f"{w}verify.add_runs", "set only together with verify.store", vadd)
     _expect(vstore is None or (isinstance(vstore, str) and vstore.endswith(".sqlite")), f"{w}verify.store",
             "the path of a CFD sample store ending in .sqlite (runs are reused from it and added to it)", vstore)  # fmt: skip
@@ -271,7 +276,19 @@ def _parse_verify(raw: dict, w: str) -> VerifySpec:
     bad = sorted(set(vcontrols) - set(SolverControls.__dataclass_fields__))
     if bad:
         raise ConfigError(f"{w}verify.controls: unknown key(s) {bad}; expected some of {sorted(SolverControls.__dataclass_fields__)}")
-    return VerifySpec(solver=verify, controls=dict(vcontrols), workers=vworkers, store=vstore, add_runs=vadd)
+    _expect(isinstance(vtemplates, list) and all(isinstance(t, str) for t in vtemplates), f"{w}verify.templates",
+            "a list of template names such as [default]", vtemplates)  # fmt: skip
+    return VerifySpec(solver=verify, controls=dict(vcontrols), workers=vworkers, store=vstore, add_runs=vadd,
+                      templates=tuple(vtemplates))
+
+
+def _check_verify_templates(templates: tuple[str, ...], study_template: str, n_initial: int, w: str) -> None:
+    from aero_opt.mesh.templates import template_names
+
+    for t in templates:
+        _expect(t in template_names(), f"{w}verify.templates", f"template names of {', '.join(template_names())}", t)
+        _expect(t != study_template, f"{w}verify.templates", f"templates other than the study's own ('{study_template}')", t)
+    _expect(not templates or n_initial == 1, f"{w}verify.templates", "set only in a single-airfoil study", list(templates))
 
 
 def _parse_run(raw: dict, w: str) -> tuple[str, int, int]:
@@ -309,6 +326,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     _expect(_is_num(lw) and lw >= 0, f"{w}latent_weight", "a non-negative number", lw)
     starts = parse_starts(raw.get("starts"), f"{w}starts")
     verify = _parse_verify(raw, w)
+    _check_verify_templates(verify.templates, template, len(initial), w)
     device, threads, seed = _parse_run(raw, w)
     return StudyConfig(name=name, initial=initial, out=out, points=points, model=model, template=template,
                        baseline=baseline, surrogate=surrogate, surrogate_options=surrogate_options, conditions=conditions,

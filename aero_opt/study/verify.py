@@ -10,18 +10,21 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from aero_opt.io_utils import atomic_write_text
+from aero_opt.io_utils import atomic_write, atomic_write_text
 from aero_opt.study.context import StudyContext, design_mesh
 from aero_opt.study.schema import conditions_record
 
 
-def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, spec: str = "", bar: int | None = None):
+def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, spec: str = "", bar: int | None = None,
+               template: str | None = None, initial_fields: dict | None = None, keep_fields: bool = False):  # fmt: skip
     """The CFD run of ``mesh`` (the design of latent code ``z``, shape ``(d,)``), stored at ``path``.
 
     With ``verify.store`` the run of the same case (surface, template, conditions) is read from that
     sample store when it holds one; with ``verify.add_runs: true`` a new run is also added to it at once
     (never by default: a shipped study does not write into a tracked file unless its YAML says so).
-    ``bar``: show a progress bar at that terminal line (``None``: none).
+    ``bar``: show a progress bar at that terminal line (``None``: none). ``template``: the mesh's template when
+    it is not the study's; ``initial_fields`` start the run; ``keep_fields`` saves the final cell fields next to
+    ``path`` (``.fields.npz``: the start of the same shape's run on another template).
     """
     from aero_opt.cfd.result import CFDResult
     from aero_opt.samples.openfoam import OpenFOAMEvaluator
@@ -34,7 +37,7 @@ def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None,
         return result  # it is in the store already
     else:
         warm = Path("data/cfd-dataset.warmstart.npz")
-        evaluator = OpenFOAMEvaluator(template=ctx.cfg.template, case=ctx.cfd_case,
+        evaluator = OpenFOAMEvaluator(template=template or ctx.cfg.template, case=ctx.cfd_case,
                                       controls=ctx.cfg.verify.controls, warm_start=str(warm) if warm.is_file() else None)  # fmt: skip
         show = None
         if bar is not None:
@@ -47,10 +50,13 @@ def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None,
                 pbar.set_postfix(cd=f"{cd:.5f}")
 
         try:
-            result = evaluator.predict_mesh(mesh, ctx.conditions, **({"progress": show} if show else {}))
+            result = evaluator.predict_mesh(mesh, ctx.conditions, **({"progress": show} if show else {}),
+                                            initial_fields=initial_fields, return_fields=keep_fields)  # fmt: skip
         finally:
             if bar is not None:
                 pbar.close()
+        if keep_fields and result.cell_fields:
+            atomic_write(fields_path(path), lambda tmp: np.savez_compressed(open(tmp, "wb"), **result.cell_fields))
         atomic_write_text(path, result.to_json() + "\n")
     if store and ctx.cfg.verify.add_runs:
         _store_run(ctx, z, mesh.vertices[mesh.surface], spec, path.stem.removeprefix("cfd-"), result)
@@ -96,10 +102,51 @@ def _store_run(ctx: StudyContext, z: np.ndarray, surface: np.ndarray, spec: str,
             st.add_new([sample])
 
 
+def fields_path(path: Path) -> Path:
+    """Where the final cell fields of the run stored at ``path`` (``cfd-KIND.json``) are kept."""
+    return path.with_name(path.stem + ".fields.npz")
+
+
 def submit_verify(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Path, spec: str, bars: bool = False) -> list:
     """Submit the CFD runs of the initial and the optimised design's mesh; a run already done returns at once.
-    ``bars``: one progress bar per run (a single airfoil's study; a batch counts finished runs instead)."""
+    ``bars``: one progress bar per run (a single airfoil's study; a batch counts finished runs instead).
+    With ``verify.templates`` each run keeps its final fields for :func:`verify_on_templates`."""
     zs = {k: np.load(folder / f"latent_{k}.npy") for k in ("initial", "optimized")}
     meshes = {k: design_mesh(ctx, np.load(folder / f"surface_{k}.npy"), torch.as_tensor(z)) for k, z in zs.items()}
-    return [pool.submit(verify_run, ctx, meshes[k], folder / f"cfd-{k}.json", zs[k], spec, **({"bar": i} if bars else {}))
-            for i, k in enumerate(("initial", "optimized"))]
+    keep = bool(ctx.cfg.verify.templates)
+    return [pool.submit(verify_run, ctx, meshes[k], folder / f"cfd-{k}.json", zs[k], spec, **({"bar": i} if bars else {}),
+                        keep_fields=keep)
+            for i, k in enumerate(("initial", "optimized"))]  # fmt: skip
+
+
+def verify_on_templates(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Path, spec: str,
+                        bars: bool = False) -> dict[str, tuple]:  # fmt: skip
+    """The initial and optimised shapes on each of ``verify.templates``: ``{template: (initial, optimised)}``.
+
+    Each shape's outline is meshed with that template (:func:`~aero_opt.representation.outline.remesh`: its
+    own surface distribution, an independent mesh) and the run starts from the study template's converged
+    fields of the same shape mapped onto it (:func:`~aero_opt.cfd.mapping.map_cell_fields`); without them
+    (that run failed) it starts from uniform flow. Runs go ``verify.workers`` at a time with the main ones'
+    controls; results are kept as ``cfd-KIND@TEMPLATE.json``.
+    """
+    from aero_opt.cfd.mapping import map_cell_fields
+    from aero_opt.mesh.templates import build_template
+    from aero_opt.representation.outline import remesh
+
+    futures, line = {}, 2
+    for t in ctx.cfg.verify.templates:
+        target = build_template(t)
+        for k in ("initial", "optimized"):
+            surface = np.load(folder / f"surface_{k}.npy")
+            mesh = remesh(surface, target, name=f"{t}-design")
+            src = fields_path(folder / f"cfd-{k}.json")
+            init = None
+            if src.is_file():
+                with np.load(src) as f:
+                    fields = {n: f[n] for n in f.files}
+                init = map_cell_fields(design_mesh(ctx, surface, torch.as_tensor(np.load(folder / f"latent_{k}.npy"))),
+                                       fields, mesh)  # fmt: skip
+            futures[(t, k)] = pool.submit(verify_run, ctx, mesh, folder / f"cfd-{k}@{t}.json", None, spec,
+                                          **({"bar": line} if bars else {}), template=t, initial_fields=init)  # fmt: skip
+            line += 1
+    return {t: (futures[(t, "initial")].result(), futures[(t, "optimized")].result()) for t in ctx.cfg.verify.templates}

@@ -154,13 +154,13 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
     real, active, peak = verify.verify_run, {"n": 0}, {"n": 0}
     lock = threading.Lock()
 
-    def counted(*args):
+    def counted(*args, **kwargs):
         with lock:
             active["n"] += 1
             peak["n"] = max(peak["n"], active["n"])
         time.sleep(0.5)  # both submitted before either finishes
         try:
-            return real(*args)
+            return real(*args, **kwargs)
         finally:
             with lock:
                 active["n"] -= 1
@@ -199,6 +199,59 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
     np.testing.assert_allclose(opt.surface, mesh.vertices[mesh.surface], atol=1e-6)
     assert opt.cd == pytest.approx(s["cd_cfd_optimized"]) and opt.cp.shape == (len(mesh.surface),)
     assert opt.conditions == {"mach": 0.85, "alpha": 0.0} and opt.template == "coarse"
+
+
+@pytest.mark.slow
+def test_verify_on_another_template_remeshes_the_outline_and_starts_from_the_mapped_solution(tmp_path, gcnn_checkpoint,
+                                                                                            openfoam, monkeypatch):  # fmt: skip
+    """verify.templates: both shapes also on `default` (its own surface distribution), each run started from the
+    `coarse` run's final fields mapped onto it; the summary reports both templates' Cd."""
+    from aero_opt.cfd import runner as cfd_runner
+    from aero_opt.mesh.loops import distance_to_loop
+    from aero_opt.mesh.templates import build_template
+    from aero_opt.study.runner import run_study
+
+    real, starts = cfd_runner.run_cfd, []
+
+    def spy(mesh, *args, **kwargs):
+        starts.append((mesh.n_cells, kwargs.get("initial_fields") is not None))
+        return real(mesh, *args, **kwargs)
+
+    monkeypatch.setattr(cfd_runner, "run_cfd", spy)
+    controls = {"max_iter": 300, "min_iter": 100, "window": 100, "cd_tol": 0.5}
+    raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "controls": controls, "templates": ["default"]},
+                 constraints=[])  # fmt: skip
+    raw["optimizer"]["max_iter"] = 10
+    out = run_study(parse_study(raw, "test"), progress=False)
+    s = json.loads((out / "summary.json").read_text())
+    fine = build_template("default")
+    assert sorted(starts)[-2:] == [(fine.n_cells, True), (fine.n_cells, True)]  # both fine runs from mapped fields
+    for k in ("initial", "optimized"):
+        c = s["cfd_templates"]["default"]
+        assert c[k]["status"] == "converged" and 0.01 < c[f"cd_{k}"] < 0.2
+        assert (out / f"cfd-{k}@default.json").is_file() and (out / f"cfd-{k}.fields.npz").is_file()
+    assert "Cd (OpenFOAM, template `default`)" in (out / "summary.md").read_text()
+    # the fine mesh's surface lies on the coarse design's outline
+    from aero_opt.representation.outline import remesh
+
+    surface = np.load(out / "surface_optimized.npy")
+    m = remesh(surface, fine)
+    assert len(m.surface) == len(fine.surface) != len(surface)
+    assert float(np.max(distance_to_loop(m.vertices[m.surface], surface))) < 2e-4
+
+
+@pytest.mark.parametrize("templates,message", [
+    (["nope"], "verify.templates: expected template names of"), (["coarse"], "templates other than the study's own"),
+    ("default", "verify.templates: expected a list of template names"),
+])  # fmt: skip
+def test_verify_templates_errors(tmp_path, gcnn_checkpoint, templates, message):
+    raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "templates": templates})
+    with pytest.raises(ConfigError, match=message):
+        parse_study(raw, "test")
+    raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "templates": ["default"]},
+                 initial=["naca:0012", "naca:2412"])  # fmt: skip
+    with pytest.raises(ConfigError, match="verify.templates: expected set only in a single-airfoil study"):
+        parse_study(raw, "test")
 
 
 def test_verify_workers_must_be_a_positive_integer(tmp_path, gcnn_checkpoint):
