@@ -1,0 +1,39 @@
+# The flagship's settings on airfoils nobody tuned them for: 10 NACA and 10 UIUC test airfoils of batch-50
+# (every other one of each family), each made to contain its own initial outline (bounding, Eq. 23) with
+# the flagship's optimiser and multi-start, verified with OpenFOAM before and after. 40 Euler runs: hours
+# on 2 cores. Every finished run is added to data/batch-bounding.sqlite (add_runs: the YAML says so), which
+# is committed, so the batch resumes across machines from the store.
+name: batch-bounding
+initial:
+  - naca:35021
+  - naca:34018
+  - naca:21010
+  - naca:8518
+  - naca:44109
+  - naca:1323
+  - naca:33014
+  - naca:8813
+  - naca:31024
+  - naca:42020
+  - uiuc:ag03
+  - uiuc:ag10
+  - uiuc:ag14
+  - uiuc:ag19
+  - uiuc:ag26
+  - uiuc:rg12
+  - uiuc:rg149
+  - uiuc:e168
+  - uiuc:e193
+  - uiuc:e221
+points: 200
+representation: {model: default, template: coarse}
+surrogate: {name: gcnn, options: {checkpoint: default}}
+conditions: {mach: 0.85, alpha: 0.0}
+objective: cd
+constraints:
+  - {name: bounding, weight: 1000000.0, mode: auto}
+optimizer: {algorithm: adam, max_iter: 300, lr: 0.005}
+starts: {doe: bumps, samples: 12, height: 0.03, centres: [0.5, 0.95]}
+verify: {solver: openfoam, store: data/batch-bounding.sqlite, add_runs: true}
+out: runs/studies/batch-bounding
+seed: 0
