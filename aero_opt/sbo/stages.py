@@ -66,7 +66,7 @@ def prepare_dataset(cfg, out: Path, state: State) -> Path:
     return db
 
 
-def run_doe(cfg, study, dcfg, db: Path, warm: Path | None, progress: bool) -> None:
+def run_doe(cfg, study, dcfg, db: Path, warm: Path | None, progress: bool) -> dict[str, np.ndarray]:
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.cfd.store import SampleStore
     from aero_opt.samples.build import payloads, run_samples
@@ -102,3 +102,4 @@ def run_doe(cfg, study, dcfg, db: Path, warm: Path | None, progress: bool) -> No
                      surfaces=surfaces if study.baseline == "outline" else None)  # fmt: skip
     with SampleStore(db) as store:
         run_samples(store, tasks, workers=cfg.workers, scheduler=cfg.scheduler, progress=progress, desc="SBO design of experiments")
+    return latents

@@ -114,9 +114,24 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         tr.update(incumbent={"name": name, "z": z0.numpy().tolist(), "cd": got.cd, "cl": got.cl, "round": 0},
                   radius=spec_tr.radius, initial_cd=got.cd)  # fmt: skip
         state.mark("initial", cd=got.cd)
-    if cfg.doe_samples and not state.done("doe"):
-        run_doe(cfg, study, dcfg, db, warm, progress)
-        state.mark("doe")
+    if cfg.doe_samples and not state.done("doe-incumbent"):
+        latents = run_doe(cfg, study, dcfg, db, warm, progress)  # samples already stored are not run again
+        if not state.done("doe"):
+            state.mark("doe")
+        # the design of experiments' shapes are feasible by construction: the best one may start the region
+        from aero_opt.cfd.store import SampleStore
+        from aero_opt.samples.build import sample_key
+
+        with SampleStore(db, readonly=True) as store:
+            by_key = {x.key: x for x in store.samples(status="converged")}
+        cond = dataclasses.asdict(dcfg.make_conditions())
+        cond = {k: cond[k] for k in dcfg.conditions}
+        done = {n: by_key[k] for n in latents if (k := sample_key(n, cond)) in by_key}
+        best = min(done, key=lambda n: done[n].cd, default=None)
+        if best is not None and done[best].cd < tr["incumbent"]["cd"]:
+            tr["incumbent"] = {"name": best, "z": np.asarray(latents[best]).tolist(), "cd": done[best].cd,
+                               "cl": done[best].cl, "round": 0}  # fmt: skip
+        state.mark("doe-incumbent", incumbent=tr["incumbent"]["name"], cd=tr["incumbent"]["cd"])
     rows = state.data.get("rows", [])
     prev_model = None
     for k in range(1, cfg.rounds + 1):

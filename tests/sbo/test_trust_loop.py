@@ -35,7 +35,7 @@ def _setup(tmp_path: Path) -> Path:
                                                          "threads": 1, "ensemble": [{}, {"seed": 1}]}))  # fmt: skip
     cfg = {"name": "t", "study": str(tmp_path / "study.yaml"), "dataset": str(db), "surrogate_config": str(tmp_path / "gcnn.yaml"),
            "out": str(tmp_path / "sbo"), "initial": ["naca:0012"], "rounds": 2, "workers": 1, "controls": FAST,
-           "strategy": "trust_region", "warm_start": False,
+           "strategy": "trust_region", "warm_start": False, "doe_samples": 1, "doe_radius": 0.05,
            "trust_region": {"radius": 0.004, "candidates": 2}}  # fmt: skip
     (tmp_path / "sbo.yaml").write_text(yaml.safe_dump(cfg))
     return tmp_path / "sbo.yaml"
@@ -69,8 +69,11 @@ def test_trust_region_loop_resumes_after_sigkill(tmp_path):
     assert (out / "round-1" / "candidates.npz").read_bytes() == first
     with SampleStore(out / "dataset.sqlite", readonly=True) as s:
         assert {r.key for r in s.samples(status=None, source="sbo-round-1")} == round1
-        assert 1 <= len(s.samples(status=None, source="sbo-round-2")) <= 2
+        assert len(s.samples(status=None, source="sbo-round-2")) <= 2  # none when both equal stored shapes
         assert len(s.samples(status=None, source="sbo-initial")) == 1
+        doe = s.samples(status="converged", source="sbo-doe")
+    first_cd = json.loads(state.read_text())["info"]["doe-incumbent"]["cd"]
+    assert first_cd == min([json.loads(state.read_text())["info"]["initial"]["cd"], *[d.cd for d in doe]])
     rounds = json.loads((out / "rounds.json").read_text())
     assert [r["round"] for r in rounds["rows"]] == [1, 2]
     for r in rounds["rows"]:
