@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import statistics
 import sys
@@ -141,7 +142,9 @@ def main() -> int:
     fmt = lambda v: f"{v:.3g}" if isinstance(v, float) else str(v)  # noqa: E731
     table = "\n".join(["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
                       + ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for r in rows])  # fmt: skip
-    machine = f"{platform.machine()}, 2 cores (1 torch thread), Python {platform.python_version()}"
+    load = os.getloadavg()[1]  # other jobs beside the run stretch the encode times, not the accuracy
+    machine = (f"{platform.machine()}, 2 cores (1 torch thread), Python {platform.python_version()}, load average "
+               f"{load:.1f} at the end (encode times are wall times: above 1, other jobs shared the cores)")
     md = (f"# Reconstruction (paper IV.A)\n\nCommand: `.venv/bin/python benchmarks/reconstruction.py {' '.join(sys.argv[1:])}`; "
           f"model {Path(args.model).name}; {args.steps} Adam steps (lr {EncodeSettings().lr:g}) from the nearest training code; machine: {machine}.\n\n"
           "Paper (TM-A, V100): mean CD 8.9e-6 / 9.3e-6 (NACA, 100/50 pts), 8.3e-6 / 8.7e-6 (non-NACA); 30.1 s per airfoil.\n\n"
