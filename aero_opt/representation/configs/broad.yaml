@@ -4,7 +4,7 @@
 # (Hicks-Henne bumps, thickness x 0.8-1.3, aft loading; a quarter of them of NACA 0012) so that thicker-aft,
 # flatter-topped designs near NACA 0012 lie in the latent space. Otherwise the shipped config's settings.
 # Train (resumable; about 5,100 shapes, several sessions on 2 cores):
-#   aero-opt train aero_opt/representation/configs/broad.yaml --out runs/train-broad
+#   aero-opt train aero_opt/representation/configs/broad.yaml --out data/train-broad   (its checkpoint is committed there)
 template: default
 latent_dim: 256
 hidden: 64
