@@ -233,11 +233,11 @@ def rounds_markdown(name: str, spec: str, tr: dict, rows: list[dict]) -> str:
              f"Initial airfoil {spec}: CFD Cd {cd0:.5f}. Incumbent now: CFD Cd {tr['incumbent']['cd']:.5f} "
              f"({100 * (tr['incumbent']['cd'] / cd0 - 1):+.1f} %), from round {tr['incumbent']['round']}; radius "
              f"{tr['radius']:.4g} c.", "",
-             "| round | radius (c) | candidate | predicted Cd | members' spread | CFD Cd | CFD status | displacement (c) | rho | incumbent Cd after | surrogate error on the round (counts) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+             "| round | incumbent Cd before | radius (c) | candidate | predicted Cd | members' spread | CFD Cd | CFD status | displacement (c) | rho | incumbent Cd after | surrogate error on the round (counts) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in rows:
         for i, c in enumerate(r["candidates"]):
-            head = (f"| {r['round']} | {r['radius']:.4g} |" if i == 0 else "| | |")
+            head = (f"| {r['round']} | {r['incumbent_cd_before']:.5f} | {r['radius']:.4g} |" if i == 0 else "| | | |")
             tail = (f" {r['rho']:.2f} | {r['incumbent_cd']:.5f}{' (moved)' if r['moved'] else ''} | {fmt(r['cd_mae_counts'], '.1f')} |"
                     if i == 0 else " | | |")  # fmt: skip
             lines.append(f"{head} {c['kind']} | {c['predicted_cd']:.5f} | {c['member_spread']:.5f} | {fmt(c['cfd_cd'])} | {c['status']} | "
