@@ -127,3 +127,20 @@ def test_outline_of_a_point_cloud(templates):
     near = surface_on_outline(load_airfoil("naca:2512"), t)  # a nearby surface to order the cloud by
     s = surface_on_outline(outline_of_points(cloud, near), t)
     assert np.max(distance_to_loop(s, dense)) < 2e-4
+
+
+def test_remesh_puts_another_templates_surface_on_the_design_outline(templates):
+    """A design surface of one template re-meshed on another (verify.templates): the same outline, the new
+    template's vertex count and order, its leading-edge vertex at the design's leading edge, one cached mesher."""
+    from aero_opt.representation.outline import remesh, surface_mesher
+
+    coarse, fine = templates["coarse"], templates["default"]
+    design = surface_on_outline(load_airfoil("naca:2412"), coarse)
+    mesh = remesh(design, fine)
+    s = mesh.vertices[mesh.surface]
+    assert s.shape == (len(fine.surface), 2) != design.shape
+    assert float(distance_to_loop(s, design).max()) < 2e-4  # on a spline through the coarse polygon
+    le = template_leading_edge(fine)
+    assert np.linalg.norm(s[le] - design[template_leading_edge(coarse)]) < 2e-3
+    np.testing.assert_allclose(mesh.vertices[fine.surface], s)
+    assert surface_mesher(fine) is surface_mesher(fine)
