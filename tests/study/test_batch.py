@@ -45,7 +45,7 @@ def test_batch_pipelines_cfd_and_resumes_after_a_crash(tmp_path, gcnn_checkpoint
         log.append(("optimise", spec))
         return real_optimised(ctx, spec, folder, progress)
 
-    def fake_verify(ctx, mesh, path, z=None, spec=""):
+    def fake_verify(ctx, mesh, path, z=None, spec="", **options):  # keep_fields etc.: unused by the fake
         if path.is_file():
             return CFDResult.from_json(path.read_text())
         name = f"{path.parent.name}/{path.stem}"
@@ -107,7 +107,7 @@ def test_verify_store_keeps_each_run_and_a_rerun_reuses_them(tmp_path, gcnn_chec
     cfg = parse_study(raw, "test")
     calls, ready = [], []
 
-    def fake_run(self, mesh, conditions):
+    def fake_run(self, mesh, conditions, **options):  # initial_fields, return_fields: unused by the fake
         calls.append(1)
         try:  # the store is made before the first run, so no worker can find it half-made by another
             with SampleStore(store, readonly=True):
@@ -175,7 +175,7 @@ def test_verify_store_is_read_only_unless_the_study_says_add_runs(tmp_path, gcnn
     raw["optimizer"]["max_iter"] = 3
     cfg = parse_study(raw, "test")
 
-    def fake_run(self, mesh, conditions):
+    def fake_run(self, mesh, conditions, **options):  # initial_fields, return_fields: unused by the fake
         n = len(mesh.surface)
         return CFDResult(status=CFDStatus.CONVERGED, case="euler", conditions={"mach": 0.85, "alpha": 0.0}, cd=0.02,
                          cl=0.0, iterations=10, wall_time=1.0, reason="Cd settled", cp=np.zeros(n), p_surface=np.ones(n))  # fmt: skip
