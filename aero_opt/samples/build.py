@@ -72,6 +72,12 @@ class DatasetConfig(YamlConfig):
 
         return make_conditions(self.case, **self.conditions)
 
+    def sample_conditions(self) -> dict:
+        """The flow conditions as samples record them and their keys name them (the configured keys, with
+        their full values; without any, ``mach`` and ``alpha``)."""
+        full = dataclasses.asdict(self.make_conditions())
+        return {k: full[k] for k in self.conditions} or {k: full[k] for k in ("mach", "alpha") if k in full}
+
     def make_controls(self):
         from aero_opt.cfd.conditions import SolverControls
 
@@ -281,8 +287,7 @@ def payloads(cfg: DatasetConfig, items: list[tuple[str, str]], warm: Path | None
     """One task per ``(source, spec)``: encoded from the airfoil, or decoded from ``latents[spec]``, or (with
     ``surfaces[spec]``, ``(S, 2)``) the template moved to that design surface by the exact energy solve."""
     controls = dataclasses.asdict(cfg.make_controls())
-    conditions = dataclasses.asdict(cfg.make_conditions())
-    conditions = {k: conditions[k] for k in cfg.conditions} or {k: conditions[k] for k in ("mach", "alpha") if k in conditions}
+    conditions = cfg.sample_conditions()
     out = []
     for source, spec in items:
         key = sample_key(spec, conditions)

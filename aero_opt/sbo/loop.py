@@ -19,7 +19,7 @@ import numpy as np
 from aero_opt.config_utils import read_yaml_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write, atomic_write_text
-from aero_opt.sbo.stages import State, prepare_dataset, run_doe, shape_name
+from aero_opt.sbo.stages import run_doe, shape_name, start_loop
 
 
 STRATEGIES = ("global", "trust_region")
@@ -167,29 +167,17 @@ def run_sbo(cfg: SBOConfig, progress: bool = True) -> str:
     import torch
 
     from aero_opt.cfd.store import SampleStore
-    from aero_opt.samples.build import DatasetConfig, payloads, run_samples
+    from aero_opt.samples.build import payloads, run_samples
     from aero_opt.study.context import prepare, slug
-    from aero_opt.study.schema import VerifySpec, load_study
-    from aero_opt.surrogate.training import build_trainer
+    from aero_opt.study.schema import VerifySpec
 
     if cfg.strategy == "trust_region":
         from aero_opt.sbo.trust_loop import run_trust_region
 
         return run_trust_region(cfg, progress=progress)
-    out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
-    state = State(out / "state.json")
-    db = prepare_dataset(cfg, out, state)
-    study = load_study(cfg.study)
-    if study.threads:
-        import torch
-
-        torch.set_num_threads(study.threads)  # small graphs: one thread; more only oversubscribe next to CFD
-    trainer = build_trainer(cfg.trainer)
+    ls = start_loop(cfg)
+    out, state, db, study, trainer, dcfg = ls.out, ls.state, ls.db, ls.study, ls.trainer, ls.dcfg
     rows = state.data.get("rows", [])
-    dcfg = DatasetConfig(db=str(db), template=study.template, model=study.model if study.model != "default" else "",
-                         conditions={"mach": study.conditions.mach, "alpha": study.conditions.alpha},
-                         controls=dict(cfg.controls), workers=cfg.workers)  # fmt: skip
     warm = db.with_suffix(".warmstart.npz")
     if cfg.doe_samples and not state.done("doe"):
         run_doe(cfg, study, dcfg, db, warm if warm.is_file() else None, progress)

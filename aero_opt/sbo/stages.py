@@ -42,6 +42,40 @@ def shape_name(spec: str, stage: str, index: int, z: np.ndarray) -> str:
     return f"{spec}@{stage}{index}-{latent_hash(z)}"
 
 
+@dataclasses.dataclass
+class LoopStart:
+    """What every SBO strategy starts from: its output folder and state, its own dataset, the study, the
+    surrogate trainer and the CFD runs' dataset settings."""
+
+    out: Path
+    state: State
+    db: Path
+    study: object  # StudyConfig
+    trainer: object  # SurrogateTrainer
+    dcfg: object  # DatasetConfig
+
+
+def start_loop(cfg) -> LoopStart:
+    """Create (or reopen) the loop's folder, state and dataset copy; load its study and trainer."""
+    import torch
+
+    from aero_opt.samples.build import DatasetConfig
+    from aero_opt.study.schema import load_study
+    from aero_opt.surrogate.training import build_trainer
+
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    state = State(out / "state.json")
+    db = prepare_dataset(cfg, out, state)
+    study = load_study(cfg.study)
+    if study.threads:
+        torch.set_num_threads(study.threads)  # small graphs: one thread; more only oversubscribe next to CFD
+    dcfg = DatasetConfig(db=str(db), template=study.template, model=study.model if study.model != "default" else "",
+                         conditions={"mach": study.conditions.mach, "alpha": study.conditions.alpha},
+                         controls=dict(cfg.controls), workers=cfg.workers)  # fmt: skip
+    return LoopStart(out, state, db, study, build_trainer(cfg.trainer), dcfg)
+
+
 def copy_db(src: Path, dst: Path) -> None:
     """A consistent copy of a live SQLite database (its WAL included)."""
     tmp = dst.with_suffix(".copying")

@@ -66,27 +66,16 @@ def run_trust_region(cfg, progress: bool = True) -> str:
 
     from aero_opt.optimize import DesignProblem, minimize
     from aero_opt.optimize.problem import ConstraintTerm
-    from aero_opt.samples.build import DatasetConfig
-    from aero_opt.sbo.stages import State, prepare_dataset, run_doe, shape_name
+    from aero_opt.sbo.stages import run_doe, shape_name, start_loop
     from aero_opt.sbo.trust_region import (ConfidenceBound, SurfaceTrustRegion, displacement, improvement_ratio,
                                            member_spread, next_radius, pull_inside)  # fmt: skip
     from aero_opt.study.context import encode_initial, initial_design, prepare, slug
-    from aero_opt.study.schema import VerifySpec, load_study
-    from aero_opt.surrogate.training import build_trainer
+    from aero_opt.study.schema import VerifySpec
 
     spec_tr = cfg.trust_region
     (spec,) = cfg.initial
-    out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
-    state = State(out / "state.json")
-    db = prepare_dataset(cfg, out, state)
-    study = load_study(cfg.study)
-    if study.threads:
-        torch.set_num_threads(study.threads)
-    trainer = build_trainer(cfg.trainer)
-    dcfg = DatasetConfig(db=str(db), template=study.template, model=study.model if study.model != "default" else "",
-                         conditions={"mach": study.conditions.mach, "alpha": study.conditions.alpha},
-                         controls=dict(cfg.controls), workers=cfg.workers)  # fmt: skip
+    ls = start_loop(cfg)
+    out, state, db, study, trainer, dcfg = ls.out, ls.state, ls.db, ls.study, ls.trainer, ls.dcfg
     warm = db.with_suffix(".warmstart.npz")
     if cfg.warm_start and not warm.is_file():
         from aero_opt.samples.build import warm_start_fields
@@ -124,9 +113,7 @@ def run_trust_region(cfg, progress: bool = True) -> str:
 
         with SampleStore(db, readonly=True) as store:
             by_key = {x.key: x for x in store.samples(status="converged")}
-        cond = dataclasses.asdict(dcfg.make_conditions())
-        cond = {k: cond[k] for k in dcfg.conditions}
-        done = {n: by_key[k] for n in latents if (k := sample_key(n, cond)) in by_key}
+        done = {n: by_key[k] for n in latents if (k := sample_key(n, dcfg.sample_conditions())) in by_key}
         best = min(done, key=lambda n: done[n].cd, default=None)
         if best is not None and done[best].cd < tr["incumbent"]["cd"]:
             tr["incumbent"] = {"name": best, "z": np.asarray(latents[best]).tolist(), "cd": done[best].cd,
