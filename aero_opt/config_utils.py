@@ -36,12 +36,13 @@ def read_yaml_mapping(path: str | Path) -> dict:
     return raw
 
 
-def dataclass_from_mapping(cls, raw: dict, source: str, allow_zero: tuple[str, ...] = ()):
+def dataclass_from_mapping(cls, raw: dict, source: str, allow_zero: tuple[str, ...] = (),
+                           positive: tuple[str, ...] = ()):  # fmt: skip
     """Build dataclass ``cls`` from ``raw``, typed by the fields' defaults.
 
     Unknown keys are rejected; ints must be positive (non-negative for ``allow_zero``),
-    floats non-negative, bools true/false, strings strings; other defaults (dicts,
-    tuples) are checked by the class itself.
+    floats non-negative (positive for ``positive``), bools true/false, strings strings; other
+    defaults (dicts, tuples) are checked by the class itself.
     """
     fields = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(raw) - set(fields))
@@ -60,8 +61,9 @@ def dataclass_from_mapping(cls, raw: dict, source: str, allow_zero: tuple[str, .
                 what = "non-negative" if low == 0 else "positive"
                 raise ConfigError(f"{source}: expected a {what} integer for {key} (got {val!r})")
         elif isinstance(default, float):
-            if not isinstance(val, (int, float)) or isinstance(val, bool) or val < 0:
-                raise ConfigError(f"{source}: expected a non-negative number for {key} (got {val!r})")
+            if not isinstance(val, (int, float)) or isinstance(val, bool) or val < 0 or (key in positive and val == 0):
+                what = "positive" if key in positive else "non-negative"
+                raise ConfigError(f"{source}: expected a {what} number for {key} (got {val!r})")
             val = float(val)
         elif isinstance(default, str) and not isinstance(val, str):
             raise ConfigError(f"{source}: expected a string for {key} (got {val!r})")

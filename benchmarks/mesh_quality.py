@@ -2,13 +2,14 @@
 
 Rows: the template; model #3 (L_reg training, no AM layer); model #4 (L_reg training + AM layer,
 240 Jacobi steps); the exact energy solve; an RBF morphing baseline (scipy RBFInterpolator of the
-decoded surface displacements, thin-plate spline). Models #1/#2 need a model trained without L_reg
-(`use_reg: false`); pass it with --no-reg-model to add those rows. The real checkMesh runs on every
-model #4 mesh.
+decoded surface displacements, thin-plate spline). Models #1/#2 are the shipped model trained without
+L_reg (`aero_opt/representation/weights/no-reg.pt`, from `aero-opt train
+aero_opt/representation/configs/no-reg.yaml`); --no-reg-model '' leaves those rows out. The real checkMesh
+runs on every model #4 mesh.
 
 Run: .venv/bin/python benchmarks/mesh_quality.py [--n 50] [--no-reg-model PATH] [--noreg-am-iterations 8000]
-Every finished airfoil is cached in runs/bench-mesh-quality/, so an interrupted run resumes; a second process
-with --reverse shares the work.
+Every finished airfoil is kept in benchmarks/results/mesh_quality/ (a JSONL file per setting, keyed by the
+models' contents), so an interrupted run resumes; a second process with --reverse shares the work.
 Writes benchmarks/results/mesh_quality.{md,json}.
 """
 
@@ -35,6 +36,7 @@ from aero_opt.openfoam_env import openfoam_available
 from aero_opt.representation import EncodeSettings, load_representation
 
 ROOT = Path(__file__).resolve().parents[1]
+NO_REG_MODEL = ROOT / "aero_opt/representation/weights/no-reg.pt"
 METRICS = ("E1", "E2", "E3", "E4", "Q1", "Q2", "Q3", "Q4")
 
 
@@ -67,10 +69,9 @@ def _train_command(path: str) -> str:
 
 def _cache_path(args) -> Path:
     """One JSONL file per benchmark setting: a line per finished airfoil, so an interrupted run resumes."""
-    stamp = json.dumps({"model": args.model, "noreg": args.no_reg_model, "steps": args.steps,
-                        "am_noreg": args.noreg_am_iterations,
-                        "mtimes": [Path(m).stat().st_mtime for m in (args.model, args.no_reg_model) if m]})  # fmt: skip
-    return ROOT / "runs" / "bench-mesh-quality" / f"{hashlib.sha1(stamp.encode()).hexdigest()[:16]}.jsonl"
+    digests = [hashlib.sha1(Path(m).read_bytes()).hexdigest() for m in (args.model, args.no_reg_model) if m]
+    stamp = json.dumps({"steps": args.steps, "am_noreg": args.noreg_am_iterations, "models": digests})
+    return ROOT / "benchmarks" / "results" / "mesh_quality" / f"{hashlib.sha1(stamp.encode()).hexdigest()[:16]}.jsonl"
 
 
 def _read_cache(cache: Path) -> dict[str, dict]:
@@ -114,7 +115,8 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=50, help="airfoils per family (NACA and non-NACA)")
     ap.add_argument("--model", default=str(ROOT / "aero_opt/representation/weights/default.pt"))
-    ap.add_argument("--no-reg-model", default=None)
+    ap.add_argument("--no-reg-model", default=str(NO_REG_MODEL),
+                    help="model trained without L_reg for rows #1/#2 ('' leaves them out)")
     ap.add_argument("--noreg-am-iterations", type=int, default=8000,
                     help="AM iterations for the model trained without L_reg (paper model #2: over 8,000)")
     ap.add_argument("--steps", type=int, default=800)
@@ -160,7 +162,7 @@ def main() -> int:
     table = "\n".join(["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
                       + ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for r in rows])  # fmt: skip
     machine = f"{platform.machine()}, 2 cores, Python {platform.python_version()}"
-    noreg = f" --no-reg-model {args.no_reg_model}" if args.no_reg_model else ""
+    noreg = "" if args.no_reg_model == str(NO_REG_MODEL) else f" --no-reg-model '{args.no_reg_model}'"
     trained = "; ".join(_train_command(m) for m in (args.model, args.no_reg_model) if m)
     md = (f"# Decoded-mesh quality (paper IV.C.1, Table 2)\n\nCommand: `.venv/bin/python benchmarks/mesh_quality.py --n {args.n}{noreg}`; "
           f"models: {trained}; template `{template.name}`; {args.n} NACA test + {args.n} UIUC airfoils at 100 points, "

@@ -15,6 +15,7 @@ from typing import Callable
 
 import torch
 
+from aero_opt.config_utils import dataclass_from_mapping
 from aero_opt.constraint.base import Constraint, ConstraintContext
 from aero_opt.errors import ConfigError
 from aero_opt.surrogate.base import Prediction, Surrogate
@@ -58,21 +59,8 @@ class TrustRegionSpec:
             raw = {}
         if not isinstance(raw, dict):
             raise ConfigError(f"{where}: expected a mapping such as {{radius: 0.004}} (got {raw!r})")
-        fields = {f.name: f for f in dataclasses.fields(cls)}
-        unknown = sorted(set(raw) - set(fields))
-        if unknown:
-            raise ConfigError(f"{where}: unknown key(s) {unknown}; expected some of {sorted(fields)}")
-        values = {}
-        for key, f in fields.items():
-            v = raw.get(key, f.default)
-            if f.type in ("int", int):
-                if not isinstance(v, int) or isinstance(v, bool) or v < (1 if key == "candidates" else 0):
-                    raise ConfigError(f"{where}.{key}: expected a {'positive' if key == 'candidates' else 'non-negative'} "
-                                      f"integer (got {v!r})")  # fmt: skip
-            elif not isinstance(v, (int, float)) or isinstance(v, bool) or not v > 0:
-                raise ConfigError(f"{where}.{key}: expected a positive number (got {v!r})")
-            values[key] = v
-        spec = cls(**values)
+        floats = tuple(f.name for f in dataclasses.fields(cls) if isinstance(f.default, float))
+        spec = dataclass_from_mapping(cls, raw, where, positive=floats)
         if not spec.min_radius <= spec.radius <= spec.max_radius:
             raise ConfigError(f"{where}: expected min_radius <= radius <= max_radius (got {spec.min_radius}, "
                               f"{spec.radius}, {spec.max_radius})")  # fmt: skip

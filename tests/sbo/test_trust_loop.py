@@ -100,7 +100,7 @@ def test_trust_region_config_errors(tmp_path):
     with pytest.raises(ConfigError, match="strategy trust_region follows one incumbent"):
         load_sbo(tmp_path / "s.yaml")
     (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, "trust_region": {"radius": 0}}))
-    with pytest.raises(ConfigError, match=r"s.yaml: trust_region.radius: expected a positive number \(got 0\)"):
+    with pytest.raises(ConfigError, match=r"s.yaml: trust_region: expected a positive number for radius \(got 0\)"):
         load_sbo(tmp_path / "s.yaml")
     (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, "strategy": "annealing"}))
     with pytest.raises(ConfigError, match="unknown strategy 'annealing'; choose one of: global, trust_region"):

@@ -28,11 +28,11 @@ def test_spec_defaults_and_errors():
     assert spec.radius == 0.01 and spec.candidates == 2
     with pytest.raises(ConfigError, match=r"x: unknown key\(s\) \['radios'\]"):
         TrustRegionSpec.from_mapping({"radios": 0.01}, "x")
-    with pytest.raises(ConfigError, match=r"x.radius: expected a positive number \(got -1\)"):
+    with pytest.raises(ConfigError, match=r"x: expected a positive number for radius \(got -1\)"):
         TrustRegionSpec.from_mapping({"radius": -1}, "x")
     with pytest.raises(ConfigError, match="min_radius <= radius <= max_radius"):
         TrustRegionSpec.from_mapping({"radius": 0.5}, "x")
-    with pytest.raises(ConfigError, match=r"x.candidates: expected a positive integer \(got 0\)"):
+    with pytest.raises(ConfigError, match=r"x: expected a positive integer for candidates \(got 0\)"):
         TrustRegionSpec.from_mapping({"candidates": 0}, "x")
     with pytest.raises(ConfigError, match="grow > 1"):
         TrustRegionSpec.from_mapping({"grow": 0.5}, "x")
