@@ -1,7 +1,10 @@
 """Reconstruction accuracy (paper IV.A, Fig. 7) of the shipped auto-decoder, with a floor and a CST baseline.
 
-Run: .venv/bin/python benchmarks/reconstruction.py [--n 50] [--model PATH] [--checkmesh]
+Run: .venv/bin/python benchmarks/reconstruction.py [--n 50] [--model PATH] [--checkmesh] [--families NACA,non-NACA,bumps]
 (--checkmesh also applies the AM layer to every decoded mesh and runs the real OpenFOAM checkMesh on it.)
+Families: ``NACA`` (the paper's NACA test split), ``non-NACA`` (the fixed UIUC test list, never trained on) and
+``bumps``: NACA 0012 thickened by one symmetric Hicks-Henne bump of 0.01/0.02/0.03 c centred at x/c 0.5, 0.65,
+0.8 or 0.95 (12 shapes): the thicker-aft designs that drag minimisation under the bounding constraint needs.
 Writes benchmarks/results/reconstruction.{md,json}.
 """
 
@@ -21,6 +24,7 @@ from tqdm.auto import tqdm
 
 from aero_opt.airfoils import UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_split, resample
 from aero_opt.airfoils.cst import cst_eval, cst_fit
+from aero_opt.airfoils.perturb import thickened
 from aero_opt.airfoils.spline import OutlineSpline
 from aero_opt.mesh.checkmesh import run_checkmesh
 from aero_opt.representation import EncodeSettings, load_representation
@@ -71,6 +75,21 @@ def cst_surface(ordered: np.ndarray, x_upper: np.ndarray, x_lower: np.ndarray) -
     return np.vstack([up, lo])
 
 
+BUMPS = [(c, h) for c in (0.5, 0.65, 0.8, 0.95) for h in (0.01, 0.02, 0.03)]
+
+
+def bump_spec(centre: float, height: float) -> str:
+    return f"naca:0012+bump({centre:g},{height:g})"
+
+
+def airfoil_of(spec: str):
+    """The outline of a family member: ``naca:DIGITS``, ``uiuc:NAME`` or a :func:`bump_spec`."""
+    if "+bump(" in spec:
+        centre, height = map(float, spec.split("+bump(")[1].rstrip(")").split(","))
+        return thickened(naca("0012", 801), [(centre, height)])
+    return naca(spec[5:], 801) if spec.startswith("naca:") else load_airfoil(spec)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=50, help="airfoils per family")
@@ -78,7 +97,7 @@ def main() -> int:
     ap.add_argument("--steps", type=int, default=800)
     ap.add_argument("--name", default="reconstruction", help="results file stem under benchmarks/results/")
     ap.add_argument("--checkmesh", action="store_true", help="AM layer + real checkMesh on every decoded mesh")
-    ap.add_argument("--families", default="NACA,non-NACA", help="comma-separated subset of NACA,non-NACA")
+    ap.add_argument("--families", default="NACA,non-NACA", help="comma-separated subset of NACA,non-NACA,bumps")
     ap.add_argument("--points", default="100,50", help="comma-separated target point counts")
     args = ap.parse_args()
     torch.set_num_threads(1)
@@ -90,7 +109,11 @@ def main() -> int:
     closed = np.vstack([surf_t, surf_t[:1]])  # the loop from the upper TE vertex back to it
     tmpl_fractions = side_fractions_of(closed, closed)[:-1]
     _, test = paper_split(seed=0)
-    families = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]]}
+    families = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]],
+                "bumps": [bump_spec(c, h) for c, h in BUMPS]}  # fmt: skip
+    unknown = sorted(set(args.families.split(",")) - set(families))
+    if unknown:
+        ap.error(f"--families: unknown {unknown}; choose from {', '.join(families)}")
     rows, per_airfoil = [], []
     wanted = args.families.split(",")
     for fam, specs in families.items():
@@ -99,7 +122,7 @@ def main() -> int:
         for n_pts in map(int, args.points.split(",")):
             stats = {k: [] for k in ("mesh_ok", "cd", "floor", "floor_t", "cst", "max_err", "mean_err", "cst_max_err", "seconds")}
             for spec in tqdm(specs, desc=f"{fam} {n_pts} pts"):
-                foil = naca(spec[5:], 801) if spec.startswith("naca:") else load_airfoil(spec)
+                foil = airfoil_of(spec)
                 ref = resample(foil, 601).coords[:-1]
                 dense = resample(foil, 4001).coords[:-1]
                 ordered = resample(foil, n_pts + 1).coords

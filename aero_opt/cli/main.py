@@ -192,13 +192,17 @@ def _cmd_cfd_batch(args: argparse.Namespace) -> int:
 def _cmd_train(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
-    from aero_opt.representation.training import TrainConfig, train
+    from aero_opt.representation.training import TrainConfig, snapshot, train
 
     cfg = TrainConfig.from_yaml(args.config)
     if args.device:
         cfg = replace(cfg, device=args.device)
     if args.epochs:
         cfg = replace(cfg, epochs=args.epochs)
+    if args.snapshot:
+        path, epoch = snapshot(cfg, args.out, args.snapshot)
+        print(f"wrote {path} (the model after epoch {epoch} of {cfg.epochs})")
+        return 0
     model = train(cfg, args.out)
     print(f"wrote {model}")
     return 0
@@ -352,6 +356,9 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--out", required=True, help="output folder (checkpoints, history, model.pt)")
     tr.add_argument("--device", choices=("auto", "cpu", "cuda"), default=None)
     tr.add_argument("--epochs", type=int, default=None, help="override the config's epochs")
+    tr.add_argument("--snapshot", metavar="FILE", default=None,
+                    help="write the model of OUT/latest.pt (the last finished epoch) to FILE and exit: "
+                         "measure a training in progress without stopping it")  # fmt: skip
     tr.set_defaults(func=_cmd_train)
 
     en = sub.add_parser("encode", help="encode an airfoil or point cloud into a latent code and a full mesh")

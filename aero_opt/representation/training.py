@@ -99,12 +99,7 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
     device = resolve_device(cfg.device)
     torch.manual_seed(cfg.seed)
     template = build_template(cfg.template)
-    names, _ = paper_split(cfg.seed, cfg.n_train, cfg.n_test)
-    if cfg.uiuc or cfg.perturbed:
-        shapes = broad_set(names, cfg.uiuc, cfg.perturbed, cfg.n_points, seed=cfg.seed, progress=progress)
-        names = list(shapes.names)
-    else:
-        shapes = naca_set(names, cfg.n_points, progress=progress)
+    names, shapes = _training_shapes(cfg, progress)
     targets = torch.as_tensor(shapes.points, dtype=torch.float32, device=device)
     net = AutoDecoderNet(cfg.latent_dim, cfg.hidden, cfg.layers).to(device)
     codes = torch.nn.Embedding(len(names), cfg.latent_dim).to(device)
@@ -160,10 +155,42 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
             fh.write(json.dumps(record) + "\n")
         _save(latest, {"config": dataclasses.asdict(cfg), "net": net.state_dict(), "codes": codes.state_dict(),
                        "optim": opt.state_dict(), "epoch": epoch + 1, "torch_rng": torch.get_rng_state()})  # fmt: skip
-    model = out / "model.pt"
-    _save(model, {"format": CHECKPOINT_FORMAT, "arch": {"latent_dim": cfg.latent_dim, "hidden": cfg.hidden,
-                  "layers": cfg.layers}, "net": net.state_dict(), "codes": codes.weight.detach().cpu(),
-                  "template": cfg.template, "config": dataclasses.asdict(cfg), "train_names": list(names)})  # fmt: skip
-    attach_code_surfaces(model)
+    model = _write_model(out / "model.pt", cfg, net.state_dict(), codes.weight.detach().cpu(), names)
     (out / "config.yaml").write_text(yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False))
     return model
+
+
+def _training_shapes(cfg: TrainConfig, progress: bool):
+    """The training shapes' names and target points (the NACA split, or the broad set)."""
+    names, _ = paper_split(cfg.seed, cfg.n_train, cfg.n_test)
+    if cfg.uiuc or cfg.perturbed:
+        shapes = broad_set(names, cfg.uiuc, cfg.perturbed, cfg.n_points, seed=cfg.seed, progress=progress)
+        return list(shapes.names), shapes
+    return names, naca_set(names, cfg.n_points, progress=progress)
+
+
+def _write_model(path: Path, cfg: TrainConfig, net_state: dict, codes: torch.Tensor, names: list[str]) -> Path:
+    """A loadable model checkpoint (``format``, ``arch``, weights ``net``, training codes ``(N, latent_dim)``)."""
+    _save(path, {"format": CHECKPOINT_FORMAT, "arch": {"latent_dim": cfg.latent_dim, "hidden": cfg.hidden,
+                 "layers": cfg.layers}, "net": net_state, "codes": codes, "template": cfg.template,
+                 "config": dataclasses.asdict(cfg), "train_names": list(names)})  # fmt: skip
+    attach_code_surfaces(path)
+    return path
+
+
+def snapshot(cfg: TrainConfig, out: str | Path, path: str | Path, progress: bool = True) -> tuple[Path, int]:
+    """Write the model of ``out/latest.pt`` (the last finished epoch of a training in progress) to ``path``,
+    loadable like a finished ``model.pt``; returns the path and that epoch. The training is not touched."""
+    latest = Path(out) / "latest.pt"
+    if not latest.is_file():
+        raise ConfigError(f"{latest}: no training checkpoint (train first: aero-opt train CONFIG --out {out})")
+    ck = load_checkpoint(latest, map_location="cpu")
+    if _resume_key(ck.get("config", {})) != _resume_key(dataclasses.asdict(cfg)):
+        raise ConfigError(f"{latest}: was written with another config than the one given")
+    names, _ = _training_shapes(cfg, progress)
+    codes = ck["codes"]["weight"]
+    if codes.shape[0] != len(names):
+        raise ConfigError(f"{latest}: holds {codes.shape[0]} training codes, the config gives {len(names)} shapes")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return _write_model(path, cfg, ck["net"], codes, names), int(ck["epoch"])

@@ -72,3 +72,11 @@ def test_check_mesh_openfoam(openfoam, tmp_path, capsys):
     assert main(["check-mesh", str(out), "--openfoam", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["checkMesh"]["mesh_ok"] and res["checkMesh"]["Q4"] == res["aero_opt"]["Q4"]
+
+
+def test_train_snapshot_without_a_checkpoint_exits_2(tmp_path, capsys):
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text("template: tri-coarse\nlatent_dim: 8\nhidden: 8\nn_train: 10\nn_test: 2\nn_points: 100\nepochs: 1\n")
+    assert main(["train", str(cfg), "--out", str(tmp_path / "run"), "--snapshot", str(tmp_path / "s.pt")]) == 2
+    assert "no training checkpoint" in capsys.readouterr().err
+    assert not (tmp_path / "s.pt").exists()

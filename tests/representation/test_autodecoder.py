@@ -29,6 +29,24 @@ def test_training_writes_checkpoints_and_resumes(trained):
         train(TrainConfig(**{**TINY, "hidden": 16}), out, progress=False)
 
 
+def test_snapshot_of_a_training_in_progress_is_the_finished_model(trained, tmp_path):
+    from aero_opt.representation.training import snapshot
+
+    out, model = trained
+    path, epoch = snapshot(TrainConfig(**TINY), out, tmp_path / "snap.pt")
+    assert epoch == 1
+    done, snap = AutoDecoder.load(model, device="cpu"), AutoDecoder.load(path, device="cpu")
+    z = torch.zeros(1, TINY["latent_dim"])
+    with torch.no_grad():
+        assert torch.equal(done.decode(z, post="none"), snap.decode(z, post="none"))
+    assert load_checkpoint(path)["train_names"] == load_checkpoint(model)["train_names"]
+    with pytest.raises(ConfigError, match="another config than the one given"):
+        snapshot(TrainConfig(**{**TINY, "hidden": 16}), out, tmp_path / "x.pt")
+    with pytest.raises(ConfigError, match="no training checkpoint"):
+        snapshot(TrainConfig(**TINY), tmp_path / "empty", tmp_path / "x.pt")
+    assert not (tmp_path / "x.pt").exists()
+
+
 def test_resume_continues_epochs(tmp_path):
     cfg = TrainConfig(**TINY)
     train(cfg, tmp_path, progress=False)
