@@ -208,10 +208,11 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
-def default_model_path() -> Path:
-    from aero_opt.representation import DEFAULT_MODEL
+def model_path_of(args: argparse.Namespace) -> Path:
+    """``--model``: a shipped model's name or a model.pt path (default: the shipped default model)."""
+    from aero_opt.representation.registry import resolve_model
 
-    return DEFAULT_MODEL
+    return resolve_model(args.model, "--model")
 
 
 def _cmd_encode(args: argparse.Namespace) -> int:
@@ -227,10 +228,7 @@ def _cmd_encode(args: argparse.Namespace) -> int:
     from aero_opt.representation import EncodeSettings, load_representation
 
     torch.set_num_threads(1)  # the encoding's graphs are small: one thread is fastest, and robust next to CFD
-    model_path = Path(args.model) if args.model else default_model_path()
-    if not model_path.exists():
-        raise ConfigError(f"{model_path}: no trained model; train one with 'aero-opt train CONFIG.yaml --out DIR'")
-    model = load_representation(model_path, template=args.template, device=args.device)
+    model = load_representation(model_path_of(args), template=args.template, device=args.device)
     cloud = Path(args.spec).suffix.lower() in POINT_CLOUD_SUFFIXES
     if cloud:
         all_pts = pts = load_points(args.spec)
@@ -283,8 +281,7 @@ def _cmd_explore(args: argparse.Namespace) -> int:
     from aero_opt.representation import load_representation
     from aero_opt.representation.explore import plot_exploration
 
-    model_path = Path(args.model) if args.model else default_model_path()
-    model = load_representation(model_path, device="cpu")
+    model = load_representation(model_path_of(args), device="cpu")
     n = 0 if model.codes is None else len(model.codes)
     for k in (args.first, args.second):
         if not 0 <= k < n:
@@ -365,7 +362,7 @@ def build_parser() -> argparse.ArgumentParser:
     en.add_argument("spec", help="naca:XXXX, uiuc:NAME, a .dat file or an unordered .xyz/.csv point cloud")
     en.add_argument("--points", type=int, default=None, help="target points (default 100; clouds: all)")
     en.add_argument("--template", default=None, help="decode on another template (default: the model's)")
-    en.add_argument("--model", default=None, help="model.pt (default: the shipped model)")
+    en.add_argument("--model", default=None, help="a shipped model's name (default, no-reg, ...) or a model.pt (default: default)")
     en.add_argument("--steps", type=int, default=800, help="Adam steps on z (paper: 800)")
     en.add_argument("--lr", type=float, default=3e-2, help="Adam learning rate on z (paper: 5e-4; see EncodeSettings)")
     en.add_argument("--init", choices=("noise", "mean", "nearest"), default="nearest")
@@ -377,7 +374,7 @@ def build_parser() -> argparse.ArgumentParser:
     en.set_defaults(func=_cmd_encode)
 
     ex = sub.add_parser("explore", help="plot latent interpolation and the top-3 principal directions")
-    ex.add_argument("--model", default=None, help="model.pt (default: the shipped model)")
+    ex.add_argument("--model", default=None, help="a shipped model's name (default, no-reg, ...) or a model.pt (default: default)")
     ex.add_argument("--first", type=int, default=0, help="training code to interpolate from")
     ex.add_argument("--second", type=int, default=1, help="training code to interpolate to")
     ex.add_argument("--out", required=True)

@@ -61,7 +61,8 @@ def _cmd_predict(args: argparse.Namespace) -> int:
     from aero_opt.airfoils.sampling import random_points
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.io_utils import atomic_write_text
-    from aero_opt.representation import DEFAULT_MODEL, EncodeSettings, load_representation
+    from aero_opt.representation import EncodeSettings, load_representation
+    from aero_opt.representation.registry import resolve_model
     from aero_opt.samples.openfoam import OpenFOAMEvaluator
     from aero_opt.surrogate import FlowConditions, build_surrogate
     from aero_opt.surrogate.plot import plot_cp_curves
@@ -83,7 +84,7 @@ def _cmd_predict(args: argparse.Namespace) -> int:
         mesh = SurfaceMesher(tpl).mesh(surface) if isinstance(surrogate, OpenFOAMEvaluator) else None
         encode_seconds = 0.0
     else:
-        model = load_representation(Path(args.model) if args.model else DEFAULT_MODEL, template=template, device=args.device)
+        model = load_representation(resolve_model(args.model, "--model"), template=template, device=args.device)
         enc = model.encode(random_points(foil, args.points, seed=0), EncodeSettings(init="nearest"))
         mesh, surface, encode_seconds = enc.mesh, enc.mesh.vertices[enc.mesh.surface], enc.seconds
     t0 = time.perf_counter()
@@ -138,7 +139,7 @@ def add_parsers(sub) -> None:
     p.add_argument("--alpha", type=float, default=0.0)
     p.add_argument("--reynolds", type=float, default=None, help="neuralfoil/rans: Reynolds number")
     p.add_argument("--template", default=None, help="template to decode on (default: the surrogate's)")
-    p.add_argument("--model", default=None, help="auto-decoder model.pt (default: the shipped one)")
+    p.add_argument("--model", default=None, help="auto-decoder: a shipped model's name or a model.pt (default: default)")
     p.add_argument("--post", choices=("outline", "latent"), default="outline",
                    help="outline (default): the template's surface on the airfoil's outline; latent: the decoded "
                         "surface of its encoding (the paper's)")  # fmt: skip

@@ -15,7 +15,29 @@ from aero_opt.registry import Registry, subclass_check
 from aero_opt.representation.interface import MeshRepresentation
 
 ENTRY_POINT_GROUP = "aero_opt.representations"
-DEFAULT_MODEL = Path(__file__).resolve().parent / "weights" / "default.pt"  # shipped, trained on `default`
+WEIGHTS = Path(__file__).resolve().parent / "weights"
+DEFAULT_MODEL = WEIGHTS / "default.pt"  # shipped, trained on `default`
+
+
+def shipped_models() -> list[str]:
+    """Names of the shipped models (``weights/NAME.pt``), e.g. ``default`` (NACA only, the paper's setting)."""
+    return sorted(p.stem for p in WEIGHTS.glob("*.pt"))
+
+
+def resolve_model(model: str | Path | None, where: str = "model") -> Path:
+    """The checkpoint file of a shipped model's name or of a path (``None``: the default model).
+
+    Raises:
+        ConfigError: naming ``where`` when it is neither a shipped name nor an existing file.
+    """
+    if model is None:
+        return DEFAULT_MODEL
+    if isinstance(model, str) and model in shipped_models():
+        return WEIGHTS / f"{model}.pt"
+    path = Path(model)
+    if not path.is_file():
+        raise ConfigError(f"{where}: {model}: neither a shipped model ({', '.join(shipped_models())}) nor a file")
+    return path
 
 
 REPRESENTATIONS: Registry[type[MeshRepresentation]] = Registry(
@@ -32,7 +54,7 @@ def load_representation(path: str | Path | None = None, template: str | Mesh | N
                         device: str = "auto") -> MeshRepresentation:  # fmt: skip
     """The representation a checkpoint holds (default: the shipped auto-decoder), decoding on ``template``
     (default: the one it was trained on)."""
-    path = Path(path) if path is not None else DEFAULT_MODEL
+    path = resolve_model(path)
     ck = load_checkpoint(path, map_location="cpu")
     fmt = ck.get("format") if isinstance(ck, dict) else None
     if fmt not in REPRESENTATIONS:

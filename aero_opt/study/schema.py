@@ -87,9 +87,9 @@ class StudyConfig:
 
     # ------------------------------------------------------------------ build
     def model_path(self) -> Path:
-        from aero_opt.representation import DEFAULT_MODEL
+        from aero_opt.representation.registry import resolve_model
 
-        return DEFAULT_MODEL if self.model == DEFAULT else Path(self.model)
+        return resolve_model(self.model)
 
     def build_surrogate(self):
         from aero_opt.surrogate import build_surrogate
@@ -149,12 +149,12 @@ def _parse_initial(raw: dict, w: str) -> tuple[str, tuple[str, ...], str, int]:
 def _parse_representation(raw: dict, w: str) -> tuple[str, str, str]:
     from aero_opt.mesh.templates import template_names
     from aero_opt.representation.outline import BASELINES
+    from aero_opt.representation.registry import resolve_model
 
     rep = _mapping(raw, "representation", w, {"model", "template", "baseline"})
     model = rep.get("model", DEFAULT)
-    _expect(isinstance(model, str), f"{w}representation.model", "'default' or a model.pt path", model)
-    if model != DEFAULT and not Path(model).is_file():
-        raise ConfigError(f"{w}representation.model: {model}: no such file")
+    _expect(isinstance(model, str), f"{w}representation.model", "a shipped model's name or a model.pt path", model)
+    resolve_model(model, f"{w}representation.model")
     template = rep.get("template", "coarse")
     _expect(template in template_names(), f"{w}representation.template", f"one of {template_names()}", template)
     baseline = rep.get("baseline", "outline")

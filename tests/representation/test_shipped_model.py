@@ -6,15 +6,16 @@ import numpy as np
 import pytest
 
 from aero_opt.checkpoint import load_checkpoint
-from aero_opt.cli.main import default_model_path, main
+from aero_opt.cli.main import main
+from aero_opt.representation.registry import DEFAULT_MODEL
 from aero_opt.mesh.checkmesh import run_checkmesh
 
-pytestmark = pytest.mark.skipif(not default_model_path().exists(), reason="no shipped weights in this checkout")
+pytestmark = pytest.mark.skipif(not DEFAULT_MODEL.exists(), reason="no shipped weights in this checkout")
 
 
 def test_shipped_weights_come_with_their_config():
 
-    ck = load_checkpoint(default_model_path(), map_location="cpu")
+    ck = load_checkpoint(DEFAULT_MODEL, map_location="cpu")
     assert ck["template"] == "default" and ck["config"]["epochs"] == 20
     assert ck["codes"].shape == (1000, 256) and ck["code_surfaces"].shape[0] == 1000
     # The weights were trained from the shipped config (aero-opt train CONFIG reproduces them).
@@ -83,3 +84,17 @@ def test_the_farfield_does_not_change_a_decoded_vertex():
             assert torch.equal(a[:n], b)
             assert torch.equal(a[n:], torch.tensor(far.template.vertices[n:], dtype=a.dtype))
         assert torch.equal(far.surface(z), near.surface(z))
+
+
+def test_shipped_models_resolve_by_name_and_other_names_are_one_clear_error(tmp_path):
+    from aero_opt.errors import ConfigError
+    from aero_opt.representation.registry import DEFAULT_MODEL, WEIGHTS, resolve_model, shipped_models
+
+    assert "default" in shipped_models()
+    assert resolve_model(None) == resolve_model("default") == DEFAULT_MODEL
+    assert all(resolve_model(name) == WEIGHTS / f"{name}.pt" for name in shipped_models())
+    own = tmp_path / "mine.pt"
+    own.write_bytes(b"")
+    assert resolve_model(str(own)) == own
+    with pytest.raises(ConfigError, match=r"--model: wide: neither a shipped model \(default"):
+        resolve_model("wide", "--model")
