@@ -33,7 +33,7 @@ class DatasetConfig(YamlConfig):
         naca_train: How many of the auto-decoder's NACA training profiles (paper split, seed 0).
         uiuc: How many UIUC airfoils, a seeded draw that leaves out the 50 UIUC test airfoils.
         specs: Extra airfoil specs (``naca:XXXX``, ``uiuc:NAME``, a ``.dat`` path).
-        model: Auto-decoder checkpoint ("" = the shipped one). template: Template to decode on.
+        model: Auto-decoder: a shipped model's name or a checkpoint path ("" = the default). template: Template to decode on.
         points: Surface points per airfoil for the encoding.
         case / conditions / controls: The OpenFOAM case, its conditions and solver-control overrides.
         warm_start: Start each Euler run from the converged fields of the stored sample with the nearest
@@ -88,9 +88,10 @@ class DatasetConfig(YamlConfig):
         return SolverControls(**{**base, **self.controls})
 
     def model_path(self) -> Path:
-        from aero_opt.representation import DEFAULT_MODEL
+        """The auto-decoder: a shipped model's name or a path ("": the default model)."""
+        from aero_opt.representation.registry import resolve_model
 
-        return Path(self.model) if self.model else DEFAULT_MODEL
+        return resolve_model(self.model or None, "model")
 
     def airfoils(self) -> list[tuple[str, str]]:
         """``(source, spec)`` of every airfoil, in a fixed order."""
@@ -273,8 +274,7 @@ def build_dataset(cfg: DatasetConfig, db: str | Path | None = None, workers: int
         items = items[:limit]
     if not items:
         raise ConfigError("the dataset config selects no airfoils (set naca_train, uiuc or specs)")
-    if not cfg.model_path().is_file():
-        raise ConfigError(f"{cfg.model_path()}: no such auto-decoder checkpoint (model)")
+    cfg.model_path()  # a missing checkpoint is an error before any run
     with SampleStore(db) as store:
         warm = warm_start_fields(cfg, db.with_suffix(".warmstart.npz"), progress=progress)
         return run_samples(store, payloads(cfg, items, warm, db), workers=workers or cfg.workers, scheduler=scheduler,
