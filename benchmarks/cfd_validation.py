@@ -1,8 +1,9 @@
 """OpenFOAM validation: Euler (ADODG case 1) with mesh refinement, RANS vs NeuralFoil, parallel throughput.
 
 Run: .venv/bin/python benchmarks/cfd_validation.py [--only euler|sequenced|decoded|rans|parallel] [--skip-tm-a]
-Finished runs are cached in runs/bench-cfd.sqlite (their final fields in runs/bench-cfd-fields/), so an
-interrupted run resumes.
+Each finished run's result is kept in benchmarks/results/cfd_validation/KEY.json (the key names the mesh and
+its cell count), so an interrupted or partial run resumes, also from a fresh clone; the final fields that the
+grid sequencing maps onto the next mesh are kept in runs/bench-cfd-fields/ (a missing one reruns that mesh).
 
 The refinement study runs twice: every mesh from uniform flow, and grid-sequenced (each mesh starts from
 the previous, coarser mesh's converged solution mapped by aero_opt.cfd.mapping), which is how the
@@ -29,14 +30,33 @@ from aero_opt.cfd.mapping import map_cell_fields
 from aero_opt.cfd.references import neuralfoil_polar
 from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.cfd.runner import run_cfd
-from aero_opt.cfd.store import SampleStore
+from aero_opt.io_utils import atomic_write_text
 from aero_opt.mesh.templates import build_template
 
 ROOT = Path(__file__).resolve().parents[1]
 CD_REF_EULER = 0.047  # ADODG case 1, fine-mesh inviscid reference quoted in the project notes
 
 
-def cached(store: SampleStore, key: str, fn) -> CFDResult:
+CACHE = ROOT / "benchmarks" / "results" / "cfd_validation"
+
+
+class RunCache:
+    """Finished runs by key: ``CACHE/KEY.json`` (the result without its histories)."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+        folder.mkdir(parents=True, exist_ok=True)
+
+    def result(self, key: str) -> CFDResult | None:
+        path = self.folder / f"{key}.json"
+        return CFDResult.from_json(path.read_text()) if path.is_file() else None
+
+    def put_result(self, key: str, r: CFDResult) -> None:
+        r.case_dir = None
+        atomic_write_text(self.folder / f"{key}.json", r.to_json() + "\n")
+
+
+def cached(store: RunCache, key: str, fn) -> CFDResult:
     r = store.result(key)
     if r is None:
         print(f"running {key} ...", flush=True)
@@ -46,7 +66,7 @@ def cached(store: SampleStore, key: str, fn) -> CFDResult:
     return r
 
 
-def euler_rows(store: SampleStore, skip_tm_a: bool) -> list[dict]:
+def euler_rows(store: RunCache, skip_tm_a: bool) -> list[dict]:
     rows = []
     for name, n_proc in (("coarse", 1), ("default", 1), ("tm-a", 2)):
         if name == "tm-a" and skip_tm_a:
@@ -54,7 +74,11 @@ def euler_rows(store: SampleStore, skip_tm_a: bool) -> list[dict]:
         mesh = build_template(name)
         ctl = SolverControls(**{**EulerConditions.default_controls().__dict__, "n_proc": n_proc, "wall_time": 5400.0})
         # The key carries the cell count: a template rebuilt differently (its farfield moved) is another run.
-        r = cached(store, f"euler-{name}-{mesh.n_cells}", lambda: run_cfd(mesh, EulerConditions(), ctl, keep_case="never"))
+        # coarse from uniform flow is also the sequenced table's first run: one run serves both.
+        key = f"euler-{name}-{mesh.n_cells}"
+        if store.result(seq := f"seq-euler-{name}-{mesh.n_cells}") is not None:
+            key = seq
+        r = cached(store, key, lambda: run_cfd(mesh, EulerConditions(), ctl, keep_case="never"))
         rows.append({"mesh": name, "cells": mesh.n_cells, "n_proc": n_proc, "status": r.status.value,
                      "iterations": r.iterations, "wall_s": round(r.wall_time, 1), "Cd": r.cd, "Cl": r.cl,
                      "Cd_ref": CD_REF_EULER, "Cd_err_%": 100 * (r.cd - CD_REF_EULER) / CD_REF_EULER})  # fmt: skip
@@ -126,7 +150,7 @@ def segmented_run(mesh, ctl: SolverControls, key: str, init: dict | None) -> CFD
     return r
 
 
-def unfinished_runs(store: SampleStore) -> str:
+def unfinished_runs(store: RunCache) -> str:
     """A line per segmented run that has started but has no result yet (it resumes when the command reruns)."""
     lines = []
     for root in sorted((ROOT / "runs" / "bench-cfd-cases").glob("*")):
@@ -142,7 +166,7 @@ def unfinished_runs(store: SampleStore) -> str:
     return ("\nIn progress:\n\n" + "\n".join(lines) + "\n") if lines else ""
 
 
-def sequenced_rows(store: SampleStore, skip_tm_a: bool) -> list[dict]:
+def sequenced_rows(store: RunCache, skip_tm_a: bool) -> list[dict]:
     """coarse from uniform flow, then default and tm-a each from the previous mesh's mapped solution."""
     fields_dir = ROOT / "runs" / "bench-cfd-fields"
     fields_dir.mkdir(parents=True, exist_ok=True)
@@ -185,34 +209,45 @@ def sequenced_rows(store: SampleStore, skip_tm_a: bool) -> list[dict]:
 DECODED = ("naca:0012", "uiuc:clarky", "uiuc:rae2822", "naca:4412")
 
 
-def decoded_rows(store: SampleStore) -> list[dict]:
-    """Euler from uniform flow on meshes decoded by the shipped auto-decoder on ``coarse`` (200 random
-    surface points encoded, AM layer), next to the ``coarse`` template itself: same controls, same stop rule."""
+def decoded_rows(store: RunCache) -> list[dict]:
+    """Euler from uniform flow on ``coarse`` meshes of airfoils as studies build them: the template's surface
+    on the airfoil's own outline, interior by the exact energy solve (``outline``, the default); and, for
+    NACA 0012, the paper's latent-only mesh (the shipped auto-decoder encodes 200 random surface points,
+    AM layer). Same controls and stop rule as the template row (the sequenced table's coarse run)."""
     import torch
 
     from aero_opt.airfoils import load_airfoil
     from aero_opt.airfoils.sampling import random_points
     from aero_opt.representation import EncodeSettings, load_representation
+    from aero_opt.representation.outline import SurfaceMesher, surface_on_outline
 
     torch.set_num_threads(1)
     model = load_representation(ROOT / "aero_opt/representation/weights/default.pt", template="coarse", device="cpu")
     ctl = EulerConditions.default_controls()
+    template = model.template
     rows = []
-    for spec in ("template", *DECODED):
+    variants = [("template", None), *((spec, "outline") for spec in DECODED), ("naca:0012", "latent")]
+    for spec, how in variants:
         if spec == "template":
-            mesh = model.template
+            mesh, key = template, f"seq-euler-coarse-{template.n_cells}"
+            label = "coarse template (NACA 0012)"
+        elif how == "outline":
+            mesh = SurfaceMesher(template).mesh(surface_on_outline(load_airfoil(spec), template), name=spec)
+            key, label = f"outline-euler-{spec}-{template.n_cells}", f"{spec}, on its outline"
         else:
             enc = model.encode(random_points(load_airfoil(spec), 200, seed=0), EncodeSettings(init="nearest"))
             mesh = enc.mesh
+            key, label = f"latent-euler-{spec}-{template.n_cells}", f"{spec}, latent-only (AM layer)"
+        if spec == "template" and store.result(key) is None:
+            key = f"decoded-euler-template-{template.n_cells}"
         run = lambda: with_window_stats(run_cfd(mesh, EulerConditions(), ctl, keep_case="never"), ctl.window)  # noqa: E731
-        r = cached(store, f"decoded-euler-{spec}", run)
-        rows.append({"mesh": "coarse template (NACA 0012)" if spec == "template" else f"{spec}, decoded",
-                     "status": r.status.value, "iterations": r.iterations, "wall_s": round(r.wall_time, 1),
+        r = cached(store, key, run)
+        rows.append({"mesh": label, "status": r.status.value, "iterations": r.iterations, "wall_s": round(r.wall_time, 1),
                      "Cd": r.cd, "Cl": r.cl, "stop": r.reason})  # fmt: skip
     return rows
 
 
-def rans_rows(store: SampleStore) -> list[dict]:
+def rans_rows(store: RunCache) -> list[dict]:
     mesh = build_template("default")
     ref = neuralfoil_polar(naca("0012", 201).coords, 1e5, [0.0, 4.0, 8.0])
     rows = []
@@ -260,16 +295,17 @@ def main() -> int:
     out.mkdir(parents=True, exist_ok=True)
     previous = json.loads((out / "cfd_validation.json").read_text()) if (out / "cfd_validation.json").exists() else {}
     data = {k: previous.get(k, []) for k in ("euler", "sequenced", "decoded", "rans", "parallel")}
-    with SampleStore(ROOT / "runs" / "bench-cfd.sqlite") as store:
-        if args.only in (None, "euler"):
-            data["euler"] = euler_rows(store, args.skip_tm_a)
-        if args.only in (None, "sequenced"):
-            data["sequenced"] = sequenced_rows(store, args.skip_tm_a)
-        in_progress = unfinished_runs(store)
-        if args.only in (None, "decoded"):
-            data["decoded"] = decoded_rows(store)
-        if args.only in (None, "rans"):
-            data["rans"] = rans_rows(store)
+    store = RunCache(CACHE)
+    # sequenced first: its coarse run from uniform flow is also the uniform table's and the decoded table's template row
+    if args.only in (None, "sequenced"):
+        data["sequenced"] = sequenced_rows(store, args.skip_tm_a)
+    if args.only in (None, "decoded"):
+        data["decoded"] = decoded_rows(store)
+    if args.only in (None, "rans"):
+        data["rans"] = rans_rows(store)
+    if args.only in (None, "euler"):
+        data["euler"] = euler_rows(store, args.skip_tm_a)
+    in_progress = unfinished_runs(store)
     if args.only in (None, "parallel"):
         data["parallel"] = parallel_rows()
     machine = f"{platform.machine()}, 2 cores, OpenFOAM v1912 (Debian), Python {platform.python_version()}"
@@ -283,9 +319,11 @@ def main() -> int:
           + table(data["sequenced"])
           + "\nA run that did not settle gives, under `stop`, the mean and range of Cd over its last 9,000 "
           "iterations: its last-iteration Cd is one sample of that band.\n" + in_progress
-          + "\n### Decoded meshes: the same Euler case from uniform flow on meshes decoded by the latent representation\n\n"
-          "The shipped auto-decoder (trained on `default`) encodes 200 random surface points of each airfoil and decodes "
-          "on `coarse` (Eq. 19, AM layer), as the CFD dataset does. Same controls and stop rule as the template row.\n\n"
+          + "\n### Airfoil meshes: the same Euler case from uniform flow on `coarse` meshes of other airfoils\n\n"
+          "`on its outline`: the template's surface placed on the airfoil's outline and the interior by the exact energy "
+          "solve, as studies and the CFD dataset build meshes. `latent-only`: the paper's reconstruction (the shipped "
+          "auto-decoder, trained on `default`, encodes 200 random surface points and decodes on `coarse`, AM layer). "
+          "Same controls and stop rule as the template row.\n\n"
           + table(data["decoded"])
           + "\n## RANS k-omega SST, NACA 0012, Re 1e5, simpleFoam on `default`, vs NeuralFoil (xxxlarge)\n\n"
           "OpenFOAM is fully turbulent; NeuralFoil is trained on XFoil (free transition, Ncrit 9), so laminar runs "
