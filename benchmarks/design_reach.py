@@ -32,16 +32,10 @@ ROOT = Path(__file__).resolve().parents[1]
 BUMPS = [(c, h) for c in (0.5, 0.65, 0.8, 0.95) for h in (0.01, 0.02, 0.03)]
 
 
-def outline_distance(points: np.ndarray, outline: np.ndarray) -> np.ndarray:
-    """Distance of each point ``(k, 2)`` to a closed dense polyline ``(m, 2)``."""
-    from aero_opt.mesh.loops import distance_to_loop
-
-    return distance_to_loop(points, outline)
-
-
 def reach(model, design, z0: torch.Tensor, foil, steps: int) -> dict:
     """The code whose design is nearest ``foil`` (Adam, cosine-decayed lr 1e-2 -> 1e-4) and its distance to it."""
     from aero_opt.airfoils import resample
+    from aero_opt.mesh.loops import distance_to_loop
     from aero_opt.representation.losses import chamfer_distance
 
     target = torch.as_tensor(resample(foil, 401).coords[:-1], dtype=torch.float32)
@@ -58,7 +52,7 @@ def reach(model, design, z0: torch.Tensor, foil, steps: int) -> dict:
         opt.step()
     with torch.no_grad():
         s = design(z).reshape(-1, 2).double().numpy()
-    err = outline_distance(s, dense)
+    err = distance_to_loop(s, dense)
     return {"max_dev": float(err.max()), "mean_dev": float(err.mean()), "dz": float((z.detach() - z0.reshape(1, -1)).norm()),
             "seconds": time.perf_counter() - t0}  # fmt: skip
 
@@ -68,6 +62,7 @@ def main() -> int:
     from aero_opt.airfoils.perturb import thickened
     from aero_opt.airfoils.sampling import random_points
     from aero_opt.io_utils import atomic_write_text
+    from aero_opt.mesh.loops import distance_to_loop
     from aero_opt.representation import EncodeSettings, load_representation
     from aero_opt.representation.outline import DesignSurface, surface_on_outline
 
@@ -89,7 +84,7 @@ def main() -> int:
             latent = model.surface(z0.reshape(1, -1)).reshape(-1, 2).double().numpy()
         dense0 = resample(n0, 4001).coords[:-1]
         name = Path(path).name
-        print(f"{name}: NACA 0012 latent-only max deviation {outline_distance(latent, dense0).max():.2e} c", flush=True)
+        print(f"{name}: NACA 0012 latent-only max deviation {distance_to_loop(latent, dense0).max():.2e} c", flush=True)
         for c, h in BUMPS:
             r = reach(model, design, z0, thickened(n0, [(c, h)]), args.steps)
             rows.append({"model": name, "centre": c, "height": h, **r})
