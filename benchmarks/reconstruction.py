@@ -1,6 +1,7 @@
 """Reconstruction accuracy (paper IV.A, Fig. 7) of the shipped auto-decoder, with a floor and a CST baseline.
 
-Run: .venv/bin/python benchmarks/reconstruction.py [--n 50] [--model PATH] [--checkmesh] [--families NACA,non-NACA,bumps]
+Run: .venv/bin/python benchmarks/reconstruction.py [--n 50] [--models default broad ...] [--checkmesh] [--families NACA,non-NACA,bumps]
+(--models takes shipped model names or model.pt paths: every model runs on the same shapes and point clouds, one row each.)
 (--checkmesh also applies the AM layer to every decoded mesh and runs the real OpenFOAM checkMesh on it.)
 Families: ``NACA`` (the paper's NACA test split), ``non-NACA`` (the fixed UIUC test list, never trained on) and
 ``bumps``: NACA 0012 thickened by one symmetric Hicks-Henne bump of 0.01/0.02/0.03 c centred at x/c 0.5, 0.65,
@@ -76,6 +77,7 @@ def cst_surface(ordered: np.ndarray, x_upper: np.ndarray, x_lower: np.ndarray) -
 
 
 BUMPS = [(c, h) for c in (0.5, 0.65, 0.8, 0.95) for h in (0.01, 0.02, 0.03)]
+FAMILIES = ("NACA", "non-NACA", "bumps")
 
 
 def bump_spec(centre: float, height: float) -> str:
@@ -93,15 +95,28 @@ def airfoil_of(spec: str):
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=50, help="airfoils per family")
-    ap.add_argument("--model", default=str(ROOT / "aero_opt/representation/weights/default.pt"))
+    ap.add_argument("--models", "--model", nargs="+", default=["default"], help="shipped model names or model.pt paths")
     ap.add_argument("--steps", type=int, default=800)
     ap.add_argument("--name", default="reconstruction", help="results file stem under benchmarks/results/")
     ap.add_argument("--checkmesh", action="store_true", help="AM layer + real checkMesh on every decoded mesh")
     ap.add_argument("--families", default="NACA,non-NACA", help="comma-separated subset of NACA,non-NACA,bumps")
     ap.add_argument("--points", default="100,50", help="comma-separated target point counts")
     args = ap.parse_args()
+    unknown = sorted(set(args.families.split(",")) - set(FAMILIES))
+    if unknown:
+        ap.error(f"--families: unknown {unknown}; choose from {', '.join(FAMILIES)}")
     torch.set_num_threads(1)
-    model = load_representation(args.model, device="cpu")
+    rows, per_airfoil = [], []
+    for model_arg in args.models:
+        _measure_model(args, model_arg, rows, per_airfoil)
+    _write(args, rows, per_airfoil)
+    return 0
+
+
+def _measure_model(args, model_arg: str, rows: list, per_airfoil: list) -> None:
+    """Append one row per family and point count of one model to ``rows`` (and its airfoils to ``per_airfoil``)."""
+    model_name = Path(model_arg).stem if model_arg.endswith(".pt") else model_arg
+    model = load_representation(model_arg, device="cpu")
     n_surf = len(model.template.surface)
     surf_t = model.template.surface_points()
     x_up = surf_t[: int(np.argmin(surf_t[:, 0])) + 1, 0]
@@ -111,10 +126,6 @@ def main() -> int:
     _, test = paper_split(seed=0)
     families = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]],
                 "bumps": [bump_spec(c, h) for c, h in BUMPS]}  # fmt: skip
-    unknown = sorted(set(args.families.split(",")) - set(families))
-    if unknown:
-        ap.error(f"--families: unknown {unknown}; choose from {', '.join(families)}")
-    rows, per_airfoil = [], []
     wanted = args.families.split(",")
     for fam, specs in families.items():
         if fam not in wanted:
@@ -147,10 +158,10 @@ def main() -> int:
                 stats["mean_err"].append(float(err.mean()))
                 stats["cst_max_err"].append(float(outline_distance(cst, dense).max()))
                 stats["seconds"].append(enc.seconds)
-                per_airfoil.append({"family": fam, "points": n_pts, "spec": spec, "chamfer": stats["cd"][-1],
+                per_airfoil.append({"model": model_name, "family": fam, "points": n_pts, "spec": spec, "chamfer": stats["cd"][-1],
                                     "max_err": stats["max_err"][-1], "seconds": enc.seconds,
                                     "mesh_ok": stats["mesh_ok"][-1] if args.checkmesh else None})  # fmt: skip
-            rows.append({"airfoils": fam, "target points": n_pts, "n": len(specs),
+            rows.append({"model": model_name, "airfoils": fam, "target points": n_pts, "n": len(specs),
                          "mean CD": np.mean(stats["cd"]), "max CD": np.max(stats["cd"]),
                          "floor CD (exact shape at template count)": np.mean(stats["floor"]),
                          "mean CD / floor": np.mean(stats["cd"]) / np.mean(stats["floor"]),
@@ -161,6 +172,9 @@ def main() -> int:
                          "CST mean of max dist (c)": np.mean(stats["cst_max_err"]),
                          "median encode s": statistics.median(stats["seconds"]),
                          "checkMesh OK (AM layer)": f"{sum(stats['mesh_ok'])}/{len(stats['mesh_ok'])}" if args.checkmesh else "not run"})  # fmt: skip
+
+
+def _write(args, rows: list, per_airfoil: list) -> None:
     cols = list(rows[0])
     fmt = lambda v: f"{v:.3g}" if isinstance(v, float) else str(v)  # noqa: E731
     table = "\n".join(["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
@@ -169,14 +183,13 @@ def main() -> int:
     machine = (f"{platform.machine()}, 2 cores (1 torch thread), Python {platform.python_version()}, load average "
                f"{load:.1f} at the end (encode times are wall times: above 1, other jobs shared the cores)")
     md = (f"# Reconstruction (paper IV.A)\n\nCommand: `.venv/bin/python benchmarks/reconstruction.py {' '.join(sys.argv[1:])}`; "
-          f"model {Path(args.model).name}; {args.steps} Adam steps (lr {EncodeSettings().lr:g}) from the nearest training code; machine: {machine}.\n\n"
+          f"models {', '.join(args.models)}; {args.steps} Adam steps (lr {EncodeSettings().lr:g}) from the nearest training code; machine: {machine}.\n\n"
           "Paper (TM-A, V100): mean CD 8.9e-6 / 9.3e-6 (NACA, 100/50 pts), 8.3e-6 / 8.7e-6 (non-NACA); 30.1 s per airfoil.\n\n"
           + table + "\n")  # fmt: skip
     out = ROOT / "benchmarks" / "results"
     (out / f"{args.name}.md").write_text(md)
     (out / f"{args.name}.json").write_text(json.dumps({"machine": machine, "rows": rows, "airfoils": per_airfoil}, indent=2) + "\n")
     print(md)
-    return 0
 
 
 if __name__ == "__main__":

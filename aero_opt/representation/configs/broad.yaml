@@ -3,8 +3,10 @@
 # test airfoils (aero_opt.airfoils.dataset.UIUC_TEST_AIRFOILS, never trained on), and 2,000 smooth variants
 # (Hicks-Henne bumps, thickness x 0.8-1.3, aft loading; a quarter of them of NACA 0012) so that thicker-aft,
 # flatter-topped designs near NACA 0012 lie in the latent space. Otherwise the shipped config's settings.
-# Train (resumable; about 5,100 shapes, several sessions on 2 cores):
-#   aero-opt train aero_opt/representation/configs/broad.yaml --out data/train-broad   (its checkpoint is committed there)
+# Train (resumable from OUT/latest.pt; about 5,100 shapes, 20 epochs of 10-25 min on this 2-core machine):
+#   aero-opt train aero_opt/representation/configs/broad.yaml --out runs/train-broad
+# The shipped aero_opt/representation/weights/broad.pt (`representation: {model: broad}`) is that command's
+# model.pt; its record (history.jsonl, config.yaml) is in data/train-broad/.
 template: default
 latent_dim: 256
 hidden: 64
