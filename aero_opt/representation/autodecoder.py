@@ -28,6 +28,7 @@ CHECKPOINT_FORMAT = "aero-opt-autodecoder"
 
 NEAREST_POINTS = 512  # target points used to pick the nearest training code
 NEAREST_BUDGET = 2e7  # surface vertices x target points per chunk when ranking training codes (~160 MB a tensor)
+NEAREST_SHORTLIST = 32  # codes ranked by the exact distance loss after the cheap vertex-only screen
 
 
 @dataclass
@@ -149,11 +150,25 @@ class AutoDecoder(MeshRepresentation):
             surfaces = self.code_surfaces()
             if targets.shape[1] > NEAREST_POINTS:  # ranking the codes needs no more points than this
                 targets = targets[:, torch.linspace(0, targets.shape[1] - 1, NEAREST_POINTS).long()]
-            chunk = max(1, int(NEAREST_BUDGET // (surfaces.shape[1] * targets.shape[1])))  # bounded memory
-            with torch.no_grad():
-                loss = torch.cat([distance_loss(c, targets.expand(len(c), -1, -1)) for c in torch.split(surfaces, chunk)])
-            return self.codes[int(torch.argmin(loss))].clone()
+            return self.codes[self.nearest_code_index(surfaces, targets)].clone()
         raise ConfigError(f"unknown encode init '{settings.init}'; choose one of: noise, mean, nearest")
+
+    @staticmethod
+    def nearest_code_index(surfaces: torch.Tensor, targets: torch.Tensor) -> int:
+        """Index of the surface ``(T, S, 2)`` with the least distance loss (Eq. 5) to ``targets`` ``(1, P, 2)``.
+
+        The point-to-edge term is the costly part; a screen with both terms measured to the vertices (two
+        ``cdist`` reductions) keeps the :data:`NEAREST_SHORTLIST` best codes, and the exact loss ranks those.
+        """
+        chunk = max(1, int(NEAREST_BUDGET // (surfaces.shape[1] * targets.shape[1])))  # bounded memory
+        with torch.no_grad():
+            screen = []
+            for c in torch.split(surfaces, chunk):
+                d = torch.cdist(c, targets.expand(len(c), -1, -1)) ** 2  # (t, S, P)
+                screen.append(d.min(-1).values.mean(-1) + d.min(-2).values.mean(-1))
+            short = torch.topk(torch.cat(screen), min(NEAREST_SHORTLIST, len(surfaces)), largest=False).indices
+            exact = distance_loss(surfaces[short], targets.expand(len(short), -1, -1))
+        return int(short[int(torch.argmin(exact))])
 
     def encode(self, points: np.ndarray, settings: EncodeSettings | None = None, progress=None) -> Encoding:
         """Eq. 3 with the decoder frozen: Adam on z for the surface distance, then the AM layer."""

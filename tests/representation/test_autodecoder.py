@@ -229,3 +229,24 @@ def test_random_variants_are_smooth_valid_outlines():
         assert np.max(np.abs(v.coords[:, 1] - f.coords[:, 1])) < 0.05
     t = scaled_thickness(f, 1.25)
     assert np.max(t.coords[:, 1]) == pytest.approx(1.25 * np.max(f.coords[:, 1]), rel=1e-3)
+
+
+def test_nearest_code_screen_picks_the_exhaustive_argmin():
+    """The vertex-only screen keeps the code that the exact distance loss (Eq. 5) ranks first."""
+    from aero_opt.representation.autodecoder import NEAREST_SHORTLIST
+    from aero_opt.representation.losses import distance_loss
+
+    gen = torch.Generator().manual_seed(0)
+    base = torch.as_tensor(resample(naca("0012", 201), 121).coords[:-1], dtype=torch.float32)  # (120, 2)
+    # 400 "training surfaces": NACA 0012 thickened/cambered by random smooth modes
+    x = base[:, 0]
+    modes = torch.stack([torch.sin(torch.pi * k * x) * x * (1 - x) for k in (1, 2, 3)], -1)  # (120, 3)
+    amp = 0.1 * torch.randn(400, 3, generator=gen)
+    surfaces = base.expand(400, -1, -1).clone()
+    surfaces[..., 1] += amp @ modes.T
+    assert len(surfaces) > NEAREST_SHORTLIST
+    for k in range(5):
+        targets = surfaces[37 * k + 3][torch.randperm(120, generator=gen)[:90]] + 1e-3 * torch.randn(90, 2, generator=gen)
+        targets = targets[None]
+        exact = distance_loss(surfaces, targets.expand(400, -1, -1))
+        assert AutoDecoder.nearest_code_index(surfaces, targets) == int(torch.argmin(exact))
