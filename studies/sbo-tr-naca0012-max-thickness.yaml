@@ -1,6 +1,7 @@
 # Trust-region SBO for one of the paper's constraint studies: NACA 0012 drag at Mach 0.85, alpha 0, with
 # the maximum thickness held at NACA 0012's (Eq. 24):
-# studies/naca0012-max-thickness.yaml run through the loop of sbo-tr-naca0012-bounding.yaml (same region, design of experiments and stop rule), so its optimum is verified by OpenFOAM round by round.
+# studies/naca0012-max-thickness.yaml run through the loop of sbo-tr-naca0012-bounding.yaml (same region, design
+# of experiments and stop rule), so its optimum is verified by OpenFOAM round by round.
 #   aero-opt sbo studies/sbo-tr-naca0012-max-thickness.yaml   (resumable; runs/sbo-tr-naca0012-max-thickness/rounds.md, rounds.png)
 name: sbo-tr-naca0012-max-thickness
 study: studies/naca0012-max-thickness.yaml
