@@ -74,9 +74,10 @@ def euler_rows(store: RunCache, skip_tm_a: bool) -> list[dict]:
         mesh = build_template(name)
         ctl = SolverControls(**{**EulerConditions.default_controls().__dict__, "n_proc": n_proc, "wall_time": 5400.0})
         # The key carries the cell count: a template rebuilt differently (its farfield moved) is another run.
-        # coarse from uniform flow is also the sequenced table's first run: one run serves both.
+        # coarse from uniform flow is also the sequenced table's first run: one run serves both (the finer
+        # sequenced runs start from mapped fields, so they are not this table's uniform-flow runs).
         key = f"euler-{name}-{mesh.n_cells}"
-        if store.result(seq := f"seq-euler-{name}-{mesh.n_cells}") is not None:
+        if name == "coarse" and store.result(seq := f"seq-euler-{name}-{mesh.n_cells}") is not None:
             key = seq
         r = cached(store, key, lambda: run_cfd(mesh, EulerConditions(), ctl, keep_case="never"))
         rows.append({"mesh": name, "cells": mesh.n_cells, "n_proc": n_proc, "status": r.status.value,
@@ -262,18 +263,26 @@ def rans_rows(store: RunCache) -> list[dict]:
 
 
 def parallel_rows() -> list[dict]:
+    """Wall time of one run on 2 processes against two serial runs side by side, with the 1-minute load
+    average before each (above about 0.5, other jobs shared the cores and the comparison is not clean)."""
+    import os
+
     mesh = build_template("coarse")
     iters = 4000
     base = dict(max_iter=iters, min_iter=iters, window=10, cd_tol=1e-12)
+    load_par = os.getloadavg()[0]
     t0 = time.perf_counter()
     run_cfd(mesh, EulerConditions(), SolverControls(**base, n_proc=2), keep_case="never")
     t_par = time.perf_counter() - t0
+    load_side = os.getloadavg()[0]
     t0 = time.perf_counter()
     with ThreadPoolExecutor(2) as pool:
         list(pool.map(lambda _: run_cfd(mesh, EulerConditions(), SolverControls(**base), keep_case="never"), range(2)))
     t_side = time.perf_counter() - t0
-    return [{"mode": "1 run, mpirun -np 2", "runs": 1, "wall_s": round(t_par, 1), "s_per_run": round(t_par, 1)},
-            {"mode": "2 serial runs side by side", "runs": 2, "wall_s": round(t_side, 1), "s_per_run": round(t_side / 2, 1)}]
+    return [{"mode": "1 run, mpirun -np 2", "runs": 1, "wall_s": round(t_par, 1), "s_per_run": round(t_par, 1),
+             "load_before": round(load_par, 2)},
+            {"mode": "2 serial runs side by side", "runs": 2, "wall_s": round(t_side, 1), "s_per_run": round(t_side / 2, 1),
+             "load_before": round(load_side, 2)}]  # fmt: skip
 
 
 def table(rows: list[dict]) -> str:
@@ -310,7 +319,9 @@ def main() -> int:
         data["parallel"] = parallel_rows()
     machine = f"{platform.machine()}, 2 cores, OpenFOAM v1912 (Debian), Python {platform.python_version()}"
     data["machine"] = machine
-    md = (f"# OpenFOAM validation\n\nCommand: `.venv/bin/python benchmarks/cfd_validation.py`; machine: {machine}.\n\n"
+    tm_a = " (`tm-a` left out: `--skip-tm-a`)" if args.skip_tm_a else ""
+    md = (f"# OpenFOAM validation\n\nCommand: `.venv/bin/python benchmarks/cfd_validation.py {' '.join(sys.argv[1:])}`"
+          f"{tm_a}; machine: {machine}.\n\n"
           "## Euler, NACA 0012, Mach 0.85, alpha 0 (ADODG case 1), rhoCentralFoam with local time stepping\n\n"
           "Stop rule: Cd range over the last 9,000 iterations below 1 % of its mean. Reference Cd 0.047 (fine meshes).\n\n"
           + table(data["euler"])
