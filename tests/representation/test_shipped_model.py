@@ -96,5 +96,5 @@ def test_shipped_models_resolve_by_name_and_other_names_are_one_clear_error(tmp_
     own = tmp_path / "mine.pt"
     own.write_bytes(b"")
     assert resolve_model(str(own)) == own
-    with pytest.raises(ConfigError, match=r"--model: wide: neither a shipped model \(default"):
+    with pytest.raises(ConfigError, match=r"--model: wide: neither a shipped model \(broad, default, no-reg\) nor a file"):
         resolve_model("wide", "--model")

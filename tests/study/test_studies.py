@@ -63,7 +63,7 @@ def _study(tmp_path, ck, **changes) -> dict:
     ({"optimizer": {"max_iter": -3}}, "expected a positive integer for optimizer.max_iter (got -3)"),
     ({"surrogate": {"name": "gcnn", "options": {"checkpoint": "missing.pt"}}}, "missing.pt: no such file"),
     ({"initial": "nothere.dat"}, "nothere.dat"),
-    ({"representation": {"model": "wide"}}, "representation.model: wide: neither a shipped model (default"),
+    ({"representation": {"model": "wide"}}, "representation.model: wide: neither a shipped model (broad, default, no-reg) nor a file"),
     ({"surrogate": "openfoam"}, "not differentiable"),
     ({"constraints": [{"name": "area", "weight": "heavy"}]}, "constraints[0].weight: expected a non-negative number"),
 ])  # fmt: skip
