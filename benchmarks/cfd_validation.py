@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import sys
 import time
@@ -265,8 +266,6 @@ def rans_rows(store: RunCache) -> list[dict]:
 def parallel_rows() -> list[dict]:
     """Wall time of one run on 2 processes against two serial runs side by side, with the 1-minute load
     average before each (above about 0.5, other jobs shared the cores and the comparison is not clean)."""
-    import os
-
     mesh = build_template("coarse")
     iters = 4000
     base = dict(max_iter=iters, min_iter=iters, window=10, cd_tol=1e-12)

@@ -28,20 +28,11 @@ from aero_opt.airfoils.cst import cst_eval, cst_fit
 from aero_opt.airfoils.perturb import thickened
 from aero_opt.airfoils.spline import OutlineSpline
 from aero_opt.mesh.checkmesh import run_checkmesh
+from aero_opt.mesh.loops import distance_to_loop
 from aero_opt.representation import EncodeSettings, load_representation
 from aero_opt.representation.losses import chamfer_distance
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def outline_distance(points: np.ndarray, outline: np.ndarray) -> np.ndarray:
-    """Distance of each point ``(k, 2)`` to a closed dense polyline ``(m, 2)``."""
-    a, b = outline, np.roll(outline, -1, axis=0)
-    ab = b - a
-    ap = points[:, None, :] - a[None]
-    t = np.clip((ap * ab[None]).sum(-1) / np.maximum((ab**2).sum(-1), 1e-30)[None], 0, 1)
-    closest = a[None] + t[..., None] * ab[None]
-    return np.sqrt(((points[:, None] - closest) ** 2).sum(-1)).min(1)
 
 
 def side_fractions_of(outline: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -77,7 +68,6 @@ def cst_surface(ordered: np.ndarray, x_upper: np.ndarray, x_lower: np.ndarray) -
 
 
 BUMPS = [(c, h) for c in (0.5, 0.65, 0.8, 0.95) for h in (0.01, 0.02, 0.03)]
-FAMILIES = ("NACA", "non-NACA", "bumps")
 
 
 def bump_spec(centre: float, height: float) -> str:
@@ -102,18 +92,23 @@ def main() -> int:
     ap.add_argument("--families", default="NACA,non-NACA", help="comma-separated subset of NACA,non-NACA,bumps")
     ap.add_argument("--points", default="100,50", help="comma-separated target point counts")
     args = ap.parse_args()
-    unknown = sorted(set(args.families.split(",")) - set(FAMILIES))
+    _, test = paper_split(seed=0)
+    families = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]],
+                "bumps": [bump_spec(c, h) for c, h in BUMPS]}  # fmt: skip
+    wanted = args.families.split(",")
+    unknown = sorted(set(wanted) - set(families))
     if unknown:
-        ap.error(f"--families: unknown {unknown}; choose from {', '.join(FAMILIES)}")
+        ap.error(f"--families: unknown {unknown}; choose from {', '.join(families)}")
+    families = {fam: specs for fam, specs in families.items() if fam in wanted}
     torch.set_num_threads(1)
     rows, per_airfoil = [], []
     for model_arg in args.models:
-        _measure_model(args, model_arg, rows, per_airfoil)
+        _measure_model(args, model_arg, families, rows, per_airfoil)
     _write(args, rows, per_airfoil)
     return 0
 
 
-def _measure_model(args, model_arg: str, rows: list, per_airfoil: list) -> None:
+def _measure_model(args, model_arg: str, families: dict[str, list[str]], rows: list, per_airfoil: list) -> None:
     """Append one row per family and point count of one model to ``rows`` (and its airfoils to ``per_airfoil``)."""
     model_name = Path(model_arg).stem if model_arg.endswith(".pt") else model_arg
     model = load_representation(model_arg, device="cpu")
@@ -123,13 +118,7 @@ def _measure_model(args, model_arg: str, rows: list, per_airfoil: list) -> None:
     x_lo = surf_t[int(np.argmin(surf_t[:, 0])) :, 0]
     closed = np.vstack([surf_t, surf_t[:1]])  # the loop from the upper TE vertex back to it
     tmpl_fractions = side_fractions_of(closed, closed)[:-1]
-    _, test = paper_split(seed=0)
-    families = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]],
-                "bumps": [bump_spec(c, h) for c, h in BUMPS]}  # fmt: skip
-    wanted = args.families.split(",")
     for fam, specs in families.items():
-        if fam not in wanted:
-            continue
         for n_pts in map(int, args.points.split(",")):
             stats = {k: [] for k in ("mesh_ok", "cd", "floor", "floor_t", "cst", "max_err", "mean_err", "cst_max_err", "seconds")}
             for spec in tqdm(specs, desc=f"{fam} {n_pts} pts"):
@@ -149,14 +138,14 @@ def _measure_model(args, model_arg: str, rows: list, per_airfoil: list) -> None:
                         print(f"{spec} ({n_pts} points): checkMesh fails ({report.failed_checks} checks)", flush=True)
                 floor = resample(foil, n_surf + 1).coords[:-1]
                 cst = cst_surface(ordered, x_up, x_lo)
-                err = outline_distance(vs, dense)
+                err = distance_to_loop(vs, dense)
                 stats["cd"].append(chamfer(vs, ref))
                 stats["floor"].append(chamfer(floor, ref))
                 stats["floor_t"].append(chamfer(at_template_spacing(foil, tmpl_fractions), ref))
                 stats["cst"].append(chamfer(cst, ref))
                 stats["max_err"].append(float(err.max()))
                 stats["mean_err"].append(float(err.mean()))
-                stats["cst_max_err"].append(float(outline_distance(cst, dense).max()))
+                stats["cst_max_err"].append(float(distance_to_loop(cst, dense).max()))
                 stats["seconds"].append(enc.seconds)
                 per_airfoil.append({"model": model_name, "family": fam, "points": n_pts, "spec": spec, "chamfer": stats["cd"][-1],
                                     "max_err": stats["max_err"][-1], "seconds": enc.seconds,
