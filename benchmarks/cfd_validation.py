@@ -173,9 +173,8 @@ def sequenced_rows(store: RunCache, skip_tm_a: bool) -> list[dict]:
     fields_dir = ROOT / "runs" / "bench-cfd-fields"
     fields_dir.mkdir(parents=True, exist_ok=True)
     rows, prev_mesh, prev_fields, prev_name = [], None, None, None
-    for name in ("coarse", "default", "tm-a"):
-        if name == "tm-a" and skip_tm_a:
-            break
+    names = ("coarse", "default") if skip_tm_a else ("coarse", "default", "tm-a")
+    for i, name in enumerate(names):
         mesh = build_template(name)
         key = f"seq-euler-{name}-{mesh.n_cells}"
         npz = fields_dir / f"{key}.npz"
@@ -194,17 +193,22 @@ def sequenced_rows(store: RunCache, skip_tm_a: bool) -> list[dict]:
             return r
 
         prior = store.result(key)
-        if not npz.exists() and prior is not None and prior.ok:
+        following = names[i + 1] if i + 1 < len(names) else None
+        needs_fields = following is not None and store.result(f"seq-euler-{following}-{build_template(following).n_cells}") is None
+        if needs_fields and not npz.exists() and prior is not None and prior.ok:
             store.put_result(key, run())  # a cached result without its saved fields: the next mesh needs them
         r = cached(store, key, run)
         rows.append({"mesh": name, "cells": mesh.n_cells, "start": f"mapped from {prev_name}" if prev_name else "uniform",
                      "status": r.status.value, "iterations": r.iterations, "wall_s": round(r.wall_time, 1),
                      "Cd": r.cd, "Cl": r.cl, "Cd_ref": CD_REF_EULER,
                      "Cd_err_%": 100 * (r.cd - CD_REF_EULER) / CD_REF_EULER, "stop": r.reason})  # fmt: skip
-        if not npz.exists():
-            break
         prev_mesh, prev_name = mesh, name
-        prev_fields = dict(np.load(npz))
+        if npz.exists():
+            prev_fields = dict(np.load(npz))
+        elif needs_fields:
+            break  # the run failed: nothing to map onto the next mesh
+        else:
+            prev_fields = None  # the next mesh's result is cached: it needs no start
     return rows
 
 

@@ -18,6 +18,14 @@ def _cmd_cfd_dataset(args: argparse.Namespace) -> int:
 
     cfg = DatasetConfig.from_yaml(args.config)
     db = Path(args.db or cfg.db)
+    if args.warm_start_only:
+        from aero_opt.samples.build import warm_start_fields
+
+        if not cfg.warm_start or cfg.case != "euler":
+            raise ConfigError(f"{args.config}: --warm-start-only needs an Euler config with warm_start: true")
+        path = warm_start_fields(cfg, db.with_suffix(".warmstart.npz"))
+        print(f"{path}: the converged solution on template '{cfg.template}' (the start of every run on it)")
+        return 0
     counts = build_dataset(cfg, db=db, workers=args.workers, scheduler=args.scheduler, limit=args.limit,
                            retry_failed=args.retry_failed)  # fmt: skip
     with SampleStore(db, readonly=True) as store:
@@ -122,6 +130,8 @@ def add_parsers(sub) -> None:
     d.add_argument("--limit", type=int, default=None, help="only the first N airfoils of the config")
     d.add_argument("--retry-failed", action="store_true",
                    help="run again the samples whose solver crashed or ran out of wall time (not checkMesh failures or iteration caps)")
+    d.add_argument("--warm-start-only", action="store_true",
+                   help="only compute the template's converged solution (DB.warmstart.npz; also the verify stage's start)")
     d.set_defaults(func=_cmd_cfd_dataset)
 
     m = sub.add_parser("merge-samples", help="copy CFD samples (an SBO loop's, or a verified study's runs) into a dataset; "

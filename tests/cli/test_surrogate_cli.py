@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from aero_opt.cli.main import main
+from tests.paths import ROOT
 from tests.surrogates.helpers import synthetic_store
 
 
@@ -70,3 +71,14 @@ def test_errors_exit_2_in_one_line(argv, message, capsys, tmp_path, monkeypatch)
     assert code == 2
     err = capsys.readouterr().err.strip()
     assert message in err and len(err.splitlines()) == 1, err
+
+
+def test_warm_start_only_needs_an_euler_config_with_warm_start(tmp_path, capsys):
+    cfg = yaml.safe_load((ROOT / "aero_opt/samples/configs/default.yaml").read_text())
+    cfg.update(warm_start=False, db=str(tmp_path / "d.sqlite"))
+    path = tmp_path / "no-warm.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    assert main(["cfd-dataset", str(path), "--warm-start-only"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--warm-start-only needs an Euler config with warm_start: true" in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "d.warmstart.npz").exists() and not (tmp_path / "d.sqlite").exists()
