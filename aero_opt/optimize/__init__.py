@@ -13,6 +13,8 @@ from aero_opt.optimize.settings import OptimizerSettings
 def minimize(problem: DesignProblem, settings: OptimizerSettings, start: torch.Tensor | None = None,
              callback: Callback | None = None, resume: dict | None = None) -> OptimizationResult:  # fmt: skip
     """Run the registered optimizer ``settings.algorithm`` on ``problem`` (see :meth:`Optimizer.minimize`)."""
+    if start is not None:
+        start = problem.start_vector(torch.as_tensor(start))
     return get_optimizer(settings.algorithm).minimize(problem, settings, start, callback, resume)
 
 

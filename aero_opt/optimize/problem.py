@@ -48,7 +48,9 @@ class DesignProblem:
     """Minimise ``objective(surrogate(surface(z)))`` + sum of w_k L_cons,k (Eq. 22) over the latent code.
 
     Args:
-        surface_fn: ``z (d,) -> (S, 2)`` surface, differentiable (e.g. ``AutoDecoder.surface``).
+        surface_fn: ``z (d,) -> (S, 2)`` surface, differentiable (e.g. ``AutoDecoder.surface``, or a study's
+            :class:`~aero_opt.representation.outline.DesignSurface`, whose design vector may carry surface
+            modes after the latent code: ``z0`` and every start are then padded by its ``start``).
         surrogate: A differentiable :class:`~aero_opt.surrogate.base.Surrogate`.
         conditions: Flow conditions for the surrogate.
         z0: ``(d,)`` initial latent code (the encoded initial airfoil, Eq. 20).
@@ -64,7 +66,7 @@ class DesignProblem:
         if not getattr(surrogate, "differentiable", False):
             raise ConfigError(f"the '{surrogate.name}' surrogate is not differentiable; optimise with gcnn or neuralfoil")
         self.surface_fn, self.surrogate, self.conditions = surface_fn, surrogate, conditions
-        self.z0 = z0.detach().clone()
+        self.z0 = self.start_vector(z0).detach().clone()
         self.objective_name = objective
         self.terms = list(terms or [])
         names = [t.constraint.name for t in self.terms]
@@ -73,6 +75,13 @@ class DesignProblem:
         self.latent_weight = latent_weight
         with torch.no_grad():
             self.initial_surface = self.surface(self.z0).detach()
+
+    def start_vector(self, z: torch.Tensor) -> torch.Tensor:
+        """``z`` as this problem's design vector: a design surface with surface modes
+        (:meth:`~aero_opt.representation.outline.DesignSurface.start`) pads a latent code ``(d,)`` with zero
+        mode coefficients; any other ``z`` is returned as it is."""
+        start = getattr(self.surface_fn, "start", None)
+        return start(z) if start is not None else z
 
     def surface(self, z: torch.Tensor) -> torch.Tensor:
         s = self.surface_fn(z)

@@ -153,26 +153,65 @@ def remesh(surface: np.ndarray, template: Mesh, name: str | None = None) -> Mesh
 
 
 class DesignSurface:
-    """The design surface of a latent code: the decoded surface plus a fixed residual.
+    """The design surface of a design vector: the decoded surface of its latent code plus a fixed residual,
+    plus (optionally) linear surface modes (:mod:`aero_opt.representation.surface_modes`).
+
+    The design vector is ``x = [z, b]``: the latent code ``z`` ``(d,)`` and ``K`` mode coefficients ``b``
+    (none without modes). A latent code alone is accepted too (its coefficients are 0), so codes from an
+    encoder or a design of experiments need no padding; :meth:`start` pads one into a design vector.
 
     Args:
         surface_fn: The representation's ``surface`` (latent ``(B, d)`` -> ``(B, S, 2)``).
         residual: ``(S, 2)`` added to every decoded surface (``None``: the latent-only design).
+        basis: ``(K, S, 2)`` surface modes (``None``: no modes).
+        latent_dim: ``d`` (needed with ``basis``).
     """
 
-    def __init__(self, surface_fn, residual: torch.Tensor | None = None) -> None:
+    def __init__(self, surface_fn, residual: torch.Tensor | None = None, basis: torch.Tensor | None = None,
+                 latent_dim: int | None = None) -> None:  # fmt: skip
+        if basis is not None and latent_dim is None:
+            raise ValueError("surface modes need the latent dimension")
         self.surface_fn = surface_fn
         self.residual = residual
+        self.basis = None if basis is None else torch.as_tensor(basis, dtype=torch.float64)
+        self.latent_dim = latent_dim
+
+    @property
+    def n_modes(self) -> int:
+        """``K``, the number of surface-mode coefficients after the latent code."""
+        return 0 if self.basis is None else len(self.basis)
+
+    def start(self, z: torch.Tensor) -> torch.Tensor:
+        """``z`` as a design vector ``(d + K,)``: a latent code ``(d,)`` gets zero mode coefficients."""
+        z = torch.as_tensor(z)
+        if self.basis is None or z.shape[-1] == self.latent_dim + self.n_modes:
+            return z
+        if z.shape[-1] != self.latent_dim:
+            raise ValueError(f"expected a latent code of {self.latent_dim} or a design vector of "
+                             f"{self.latent_dim + self.n_modes} numbers (got {z.shape[-1]})")  # fmt: skip
+        return torch.cat([z, z.new_zeros(z.shape[:-1] + (self.n_modes,))], dim=-1)
 
     def __call__(self, z: torch.Tensor) -> torch.Tensor:
+        b = None
+        if self.basis is not None and z.shape[-1] != self.latent_dim:
+            z, b = z[..., : self.latent_dim], z[..., self.latent_dim :]
         s = self.surface_fn(z)
-        if self.residual is None:
-            return s
-        return s + self.residual.to(device=s.device, dtype=s.dtype)
+        if self.residual is not None:
+            s = s + self.residual.to(device=s.device, dtype=s.dtype)
+        if b is not None:
+            s = s + torch.einsum("...k,ksc->...sc", b.to(s.dtype), self.basis.to(device=s.device, dtype=s.dtype))
+        return s
 
     @classmethod
-    def on_outline(cls, model, z0: torch.Tensor, outline: np.ndarray) -> "DesignSurface":
-        """The design space through the exact outline ``(S, 2)`` at ``z0``."""
+    def on_outline(cls, model, z0: torch.Tensor, outline: np.ndarray, modes=None) -> "DesignSurface":
+        """The design space through the exact outline ``(S, 2)`` at ``z0``, with the surface modes of
+        ``modes`` (a :class:`~aero_opt.representation.surface_modes.BumpModes`) when given."""
         with torch.no_grad():
             s0 = model.surface(z0.reshape(1, -1)).reshape(-1, 2).double().cpu()
-        return cls(model.surface, torch.as_tensor(outline, dtype=torch.float64) - s0)
+        basis = None
+        if modes is not None:
+            from aero_opt.representation.surface_modes import bump_basis
+
+            basis = torch.as_tensor(bump_basis(outline, template_leading_edge(model.template), modes))
+        return cls(model.surface, torch.as_tensor(outline, dtype=torch.float64) - s0, basis=basis,
+                   latent_dim=int(z0.numel()) if modes is not None else None)  # fmt: skip

@@ -131,7 +131,7 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         if radius < spec_tr.min_radius:
             break
         inc = tr["incumbent"]
-        z_inc = torch.tensor(inc["z"], dtype=torch.float32)
+        z_inc = design.start(torch.tensor(inc["z"], dtype=torch.float32))  # a DOE code gets zero surface modes
         if not state.done(f"train-{k}"):
             options = {"init": str(prev_model)} if prev_model is not None else {}
             trainer.train(cfg.surrogate_config, rdir / "surrogate", data=db, epochs=cfg.epochs, progress=progress,

@@ -108,6 +108,7 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
                     title=f"{cfg.name}: {spec}\noptimised {cfg.objective} per start (red: best feasible; hatched: infeasible)")  # fmt: skip
     row["outline_protrusion"] = _outline_protrusion(spec, s1)
     row["surrogate_checkpoint"] = ctx.surrogate.checkpoint_id()
+    row["bump_modes"] = cfg.bumps.record() if cfg.bumps is not None else None
     row["warnings"] = []
     if result.cd <= 0:
         row["warnings"].append(f"the surrogate predicts Cd = {result.cd:.5f} <= 0 at the optimum: it extrapolates beyond its "

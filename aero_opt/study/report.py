@@ -47,6 +47,15 @@ def _pct(a, b) -> str:
     return f"{100 * (b - a) / a:+.1f} %" if (a and b is not None) else "n/a"
 
 
+def _design_space(cfg: StudyConfig) -> str:
+    base = f"representation `{cfg.model}` on `{cfg.template}` ({cfg.baseline} baseline)"
+    if cfg.bumps is None:
+        return base
+    b = cfg.bumps
+    return (f"{base} plus {b.n_modes} Hicks-Henne bump modes ({b.count} per side, centres {b.centres[0]:g}-{b.centres[1]:g} "
+            f"x/c, {b.scale:g} c per unit)")  # fmt: skip
+
+
 def _command(cfg: StudyConfig) -> str:
     return f"Command: `aero-opt run {cfg.source}`."
 
@@ -55,7 +64,7 @@ def airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
     lines = [f"# {cfg.name}: {row['spec']}", "", _command(cfg), "",
              f"Optimiser {row['algorithm']}: {row['status']} after {row['iterations']} iterations in {row['seconds']:.2f} s "
              f"({row['message']}). Surrogate `{cfg.surrogate}` ({row.get('surrogate_checkpoint') or 'no checkpoint'}), "
-             f"conditions {conditions_record(cfg.conditions)}, objective `{cfg.objective}`.", "",
+             f"conditions {conditions_record(cfg.conditions)}, objective `{cfg.objective}`. Design space: {_design_space(cfg)}.", "",
              "| | initial | optimised | change |", "|---|---|---|---|",
              f"| Cd (surrogate) | {row['cd_initial']:.5f} | {row['cd_optimized']:.5f} | {_pct(row['cd_initial'], row['cd_optimized'])} |",
              f"| Cl (surrogate) | {row['cl_initial']:.4f} | {row['cl_optimized']:.4f} | |"]  # fmt: skip

@@ -71,6 +71,7 @@ class StudyConfig:
     model: str = DEFAULT
     template: str = "coarse"
     baseline: str = "outline"
+    bumps: object = None  # aero_opt.representation.surface_modes.BumpModes, or None: the latent code alone
     surrogate: str = "gcnn"
     surrogate_options: dict = field(default_factory=dict)
     conditions: FlowConditions = FlowConditions()
@@ -146,12 +147,13 @@ def _parse_initial(raw: dict, w: str) -> tuple[str, tuple[str, ...], str, int]:
     return name, tuple(initial), raw["out"], points
 
 
-def _parse_representation(raw: dict, w: str) -> tuple[str, str, str]:
+def _parse_representation(raw: dict, w: str) -> tuple[str, str, str, object]:
     from aero_opt.mesh.templates import template_names
     from aero_opt.representation.outline import BASELINES
     from aero_opt.representation.registry import resolve_model
+    from aero_opt.representation.surface_modes import BumpModes
 
-    rep = _mapping(raw, "representation", w, {"model", "template", "baseline"})
+    rep = _mapping(raw, "representation", w, {"model", "template", "baseline", "bumps"})
     model = rep.get("model", DEFAULT)
     _expect(isinstance(model, str), f"{w}representation.model", "a shipped model's name or a model.pt path", model)
     resolve_model(model, f"{w}representation.model")
@@ -159,7 +161,12 @@ def _parse_representation(raw: dict, w: str) -> tuple[str, str, str]:
     _expect(template in template_names(), f"{w}representation.template", f"one of {template_names()}", template)
     baseline = rep.get("baseline", "outline")
     _expect(baseline in BASELINES, f"{w}representation.baseline", f"one of {BASELINES}", baseline)
-    return model, template, baseline
+    bumps = rep.get("bumps")
+    if bumps is not None:
+        bumps = BumpModes.from_mapping(bumps, f"{w}representation.bumps")
+        _expect(baseline == "outline", f"{w}representation.baseline",
+                "outline with representation.bumps (the bumps move the outline mesh's surface)", baseline)  # fmt: skip
+    return model, template, baseline, bumps
 
 
 def _parse_surrogate(raw: dict, w: str) -> tuple[str, dict]:
@@ -316,7 +323,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
         if key not in raw:
             raise ConfigError(f"{w}missing required key '{key}'")
     name, initial, out, points = _parse_initial(raw, w)
-    model, template, baseline = _parse_representation(raw, w)
+    model, template, baseline, bumps = _parse_representation(raw, w)
     surrogate, surrogate_options = _parse_surrogate(raw, w)
     conditions = _parse_conditions(raw, w)
     objective = raw.get("objective", "cd")
@@ -329,7 +336,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     _check_verify_templates(verify.templates, template, len(initial), w)
     device, threads, seed = _parse_run(raw, w)
     return StudyConfig(name=name, initial=initial, out=out, points=points, model=model, template=template,
-                       baseline=baseline, surrogate=surrogate, surrogate_options=surrogate_options, conditions=conditions,
+                       baseline=baseline, bumps=bumps, surrogate=surrogate, surrogate_options=surrogate_options, conditions=conditions,
                        objective=objective, constraints=constraints, optimizer=optimizer, latent_weight=float(lw),
                        starts=starts, verify=verify, device=device, threads=threads, seed=seed, source=source)  # fmt: skip
 

@@ -129,3 +129,24 @@ def test_a_resumed_run_continues_from_its_own_state(parts, algorithm):
     other = minimize(problem, settings, resume={"optimizer": "LD_SLSQP" if algorithm == "adam" else "adam",
                                                 "z": torch.zeros_like(problem.z0)})  # fmt: skip
     assert other.history[0]["cd"] == pytest.approx(whole.history[0]["cd"], rel=1e-6)
+
+
+def test_bump_modes_are_optimised_with_the_latent_code(parts, templates):
+    """A design vector with Hicks-Henne surface modes after the latent code: the optimiser moves both,
+    from a latent-only start padded with zero coefficients, and bounding holds against the outline."""
+    from aero_opt.airfoils import load_airfoil
+    from aero_opt.representation.outline import DesignSurface, surface_on_outline
+    from aero_opt.representation.surface_modes import BumpModes
+
+    model, surrogate, z0 = parts
+    outline = surface_on_outline(load_airfoil("naca:0012"), templates["coarse"])
+    design = DesignSurface.on_outline(model, z0, outline, modes=BumpModes(count=6))
+    term = ConstraintTerm(build_constraint("bounding"), weight=1e6, mode="penalty")
+    problem = DesignProblem(design, surrogate, FlowConditions(mach=0.85, alpha=0.0), z0, terms=[term])
+    assert problem.z0.shape == (len(z0) + 12,)
+    torch.testing.assert_close(problem.initial_surface.double(), torch.as_tensor(outline), atol=1e-6, rtol=0)
+    cd0 = float(problem.evaluate(problem.z0).prediction.cd)
+    r = minimize(problem, OptimizerSettings(algorithm="adam", max_iter=60, lr=1e-3), start=z0)
+    assert r.constraints["bounding"]["holds"], r.constraint_table()
+    assert r.cd < cd0 - 0.001, (r.cd, cd0)
+    assert len(r.z) == len(z0) + 12 and float(abs(torch.as_tensor(r.z[-12:])).max()) > 1e-3

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -29,6 +30,7 @@ def _setup(tmp_path: Path) -> Path:
     study = yaml.safe_load(open(ROOT / "studies/naca0012-bounding.yaml"))
     study.pop("starts")
     study.update(optimizer={"algorithm": "adam", "max_iter": 5}, out=str(tmp_path / "unused"), verify="none")
+    study["representation"]["bumps"] = {"count": 4}  # design vectors: the latent code + 8 bump coefficients
     (tmp_path / "study.yaml").write_text(yaml.safe_dump(study))
     (tmp_path / "gcnn.yaml").write_text(yaml.safe_dump({"data": "x", "hidden": 8, "blocks": 2, "layers_per_block": 2,
                                                          "epochs": 3, "batch_size": 4, "holdout": 0.0, "device": "cpu",
@@ -61,6 +63,8 @@ def test_trust_region_loop_resumes_after_sigkill(tmp_path):
     done = json.loads(state.read_text())["done"]
     assert "round-1" in done and "round-2" not in done
     first = (out / "round-1" / "candidates.npz").read_bytes()
+    with np.load(out / "round-1" / "candidates.npz") as c:
+        assert c["z"].shape == (2, 256 + 8)  # the candidates carry the surface modes
     with SampleStore(out / "dataset.sqlite", readonly=True) as s:
         round1 = {r.key for r in s.samples(status=None, source="sbo-round-1")}
     assert 1 <= len(round1) <= 2  # a candidate equal to a stored shape (e.g. the incumbent) is not run again

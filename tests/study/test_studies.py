@@ -92,6 +92,20 @@ def test_short_study_runs_and_writes_every_output(tmp_path, gcnn_checkpoint):
         run_study(cfg, progress=False)
 
 
+def test_study_with_bump_modes_optimises_code_and_bumps_from_the_true_outline(tmp_path, gcnn_checkpoint):
+    from aero_opt.study.runner import run_study
+
+    raw = _study(tmp_path, gcnn_checkpoint, starts={"doe": "bumps", "samples": 2, "height": 0.02, "centres": [0.6, 0.9]})
+    raw["representation"] = {**raw["representation"], "bumps": {"count": 5}}
+    out = run_study(parse_study(raw, "test"), progress=False)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["bump_modes"] == {"count": 5, "centres": [0.05, 0.95], "width": 3.0, "scale": 0.01}
+    assert s["constraints"]["bounding"]["holds"] and s["outline_protrusion"] < 2e-4
+    z = np.load(out / "latent_optimized.npy")
+    assert z.shape == (256 + 10,)
+    assert "plus 10 Hicks-Henne bump modes" in (out / "summary.md").read_text()
+
+
 def test_interrupted_study_resumes_to_the_same_result(tmp_path, gcnn_checkpoint, monkeypatch):
     from aero_opt.optimize.problem import DesignProblem
     from aero_opt.study.runner import run_study

@@ -1,0 +1,20 @@
+# Trust-region SBO for the flagship on the broad latent code plus 20 Hicks-Henne bump modes
+# (studies/naca0012-bounding-bumps.yaml): the region, the design of experiments and the stop rule are those
+# of sbo-tr-naca0012-bounding-broad.yaml, so the two rounds.md files compare the design spaces (latent only,
+# latent + bumps) on the same problem. The bumps draw the aft thickening the latent space does not hold.
+#   aero-opt sbo studies/sbo-tr-naca0012-bounding-bumps.yaml   (resumable; runs/sbo-tr-naca0012-bounding-bumps/rounds.md, rounds.png)
+name: sbo-tr-naca0012-bounding-bumps
+study: studies/naca0012-bounding-bumps.yaml
+dataset: data/cfd-dataset.sqlite
+surrogate_config: surrogates/gcnn/configs/finetune.yaml
+strategy: trust_region
+trust_region: {radius: 0.006, min_radius: 0.0005, max_radius: 0.03, candidates: 2, kappa: 2.0}
+initial: [naca:0012]
+doe: bumps
+doe_samples: 4
+doe_height: 0.03
+doe_centres: [0.5, 0.95]
+rounds: 12
+controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 40000}
+workers: 2
+out: runs/sbo-tr-naca0012-bounding-bumps
