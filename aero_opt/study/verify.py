@@ -36,7 +36,7 @@ def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None,
         atomic_write_text(path, result.to_json() + "\n")
         return result  # it is in the store already
     else:
-        warm = Path("data/cfd-dataset.warmstart.npz")
+        warm = Path(__file__).resolve().parents[2] / "data" / "cfd-dataset.warmstart.npz"  # the shipped template solution
         evaluator = OpenFOAMEvaluator(template=template or ctx.cfg.template, case=ctx.cfd_case,
                                       controls=ctx.cfg.verify.controls, warm_start=str(warm) if warm.is_file() else None)  # fmt: skip
         show = None
