@@ -83,7 +83,8 @@ def euler_rows(store: RunCache, skip_tm_a: bool) -> list[dict]:
         r = cached(store, key, lambda: run_cfd(mesh, EulerConditions(), ctl, keep_case="never"))
         rows.append({"mesh": name, "cells": mesh.n_cells, "n_proc": n_proc, "status": r.status.value,
                      "iterations": r.iterations, "wall_s": round(r.wall_time, 1), "Cd": r.cd, "Cl": r.cl,
-                     "Cd_ref": CD_REF_EULER, "Cd_err_%": 100 * (r.cd - CD_REF_EULER) / CD_REF_EULER})  # fmt: skip
+                     "Cd_ref": CD_REF_EULER, "Cd_err_%": 100 * (r.cd - CD_REF_EULER) / CD_REF_EULER,
+                     "stop": r.reason})  # fmt: skip
     return rows
 
 
