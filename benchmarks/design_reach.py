@@ -9,7 +9,11 @@ outline points, from ``z0``) and reports how far that design still is from it: t
 distance of its surface vertices to the outline. A representation whose design space holds a shape
 reaches it to a small fraction of the bump's height.
 
-    .venv/bin/python benchmarks/design_reach.py [--models default.pt OTHER.pt ...] [--steps 600]
+    .venv/bin/python benchmarks/design_reach.py [--models default.pt OTHER.pt ...] [--steps 600] [--bumps N]
+
+``--bumps N`` measures each model also with N Hicks-Henne surface modes per side after the latent code
+(``representation.bumps: {count: N}``, :mod:`aero_opt.representation.surface_modes`): the design vector is then
+the code plus 2N coefficients, optimised together.
 
 Encoded on ``coarse`` from 200 random points of NACA 0012 as the flagship encodes it (seed 0).
 Writes benchmarks/results/design_reach.{md,json}.
@@ -40,7 +44,7 @@ def reach(model, design, z0: torch.Tensor, foil, steps: int) -> dict:
 
     target = torch.as_tensor(resample(foil, 401).coords[:-1], dtype=torch.float32)
     dense = resample(foil, 4001).coords[:-1]
-    z = z0.clone().reshape(1, -1).float().requires_grad_(True)
+    z = design.start(z0.reshape(-1)).clone().reshape(1, -1).float().requires_grad_(True)
     opt = torch.optim.Adam([z], lr=1e-2)
     t0 = time.perf_counter()
     for step in range(steps):
@@ -53,7 +57,8 @@ def reach(model, design, z0: torch.Tensor, foil, steps: int) -> dict:
     with torch.no_grad():
         s = design(z).reshape(-1, 2).double().numpy()
     err = distance_to_loop(s, dense)
-    return {"max_dev": float(err.max()), "mean_dev": float(err.mean()), "dz": float((z.detach() - z0.reshape(1, -1)).norm()),
+    dz = (z.detach() - design.start(z0.reshape(-1)).reshape(1, -1)).norm()
+    return {"max_dev": float(err.max()), "mean_dev": float(err.mean()), "dz": float(dz),
             "seconds": time.perf_counter() - t0}  # fmt: skip
 
 
@@ -65,11 +70,13 @@ def main() -> int:
     from aero_opt.mesh.loops import distance_to_loop
     from aero_opt.representation import EncodeSettings, load_representation
     from aero_opt.representation.outline import DesignSurface, surface_on_outline
+    from aero_opt.representation.surface_modes import BumpModes
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--models", nargs="+", default=[str(ROOT / "aero_opt/representation/weights/default.pt")])
     ap.add_argument("--steps", type=int, default=600)
     ap.add_argument("--template", default="coarse")
+    ap.add_argument("--bumps", type=int, default=0, help="also with N Hicks-Henne bump modes per side (0: off)")
     args = ap.parse_args()
     torch.set_num_threads(1)
     n0 = load_airfoil("naca:0012")
@@ -79,22 +86,28 @@ def main() -> int:
         pts = random_points(n0, 200, seed=0)
         z0 = model.encode(pts, EncodeSettings(init="nearest", seed=0, post="none")).z
         outline0 = surface_on_outline(n0, model.template)
-        design = DesignSurface.on_outline(model, z0, outline0)
+        designs = {Path(path).name: DesignSurface.on_outline(model, z0, outline0)}
+        if args.bumps:
+            modes = BumpModes(count=args.bumps)
+            designs[f"{Path(path).name} + {modes.n_modes} bumps"] = DesignSurface.on_outline(model, z0, outline0, modes=modes)
         with torch.no_grad():
             latent = model.surface(z0.reshape(1, -1)).reshape(-1, 2).double().numpy()
         dense0 = resample(n0, 4001).coords[:-1]
         name = Path(path).name
         print(f"{name}: NACA 0012 latent-only max deviation {distance_to_loop(latent, dense0).max():.2e} c", flush=True)
-        for c, h in BUMPS:
-            r = reach(model, design, z0, thickened(n0, [(c, h)]), args.steps)
-            rows.append({"model": name, "centre": c, "height": h, **r})
-            print(f"{name} bump ({c:g}, {h:g}): max {r['max_dev']:.2e} mean {r['mean_dev']:.2e} ({r['seconds']:.0f} s)", flush=True)
+        for label, design in designs.items():
+            for c, h in BUMPS:
+                r = reach(model, design, z0, thickened(n0, [(c, h)]), args.steps)
+                rows.append({"model": label, "centre": c, "height": h, **r})
+                print(f"{label} bump ({c:g}, {h:g}): max {r['max_dev']:.2e} mean {r['mean_dev']:.2e} ({r['seconds']:.0f} s)",
+                      flush=True)  # fmt: skip
     models = list(dict.fromkeys(r["model"] for r in rows))
     lines = ["# Design-space reach: NACA 0012 with one Hicks-Henne bump", "",
              f"Command: `.venv/bin/python benchmarks/design_reach.py {' '.join(sys.argv[1:])}`; template `{args.template}`, "
              f"{args.steps} Adam steps per shape; machine: {platform.machine()}, Python {platform.python_version()}.", "",
              "Each cell: largest / mean distance (c) from the nearest design of the study's design space (decoded surface "
-             "plus NACA 0012's fixed residual) to the bumped outline. A bump the design space holds is reached to a small "
+             "plus NACA 0012's fixed residual; `+ K bumps`: plus K Hicks-Henne surface modes, centres evenly over 0.05-0.95 x/c) "
+             "to the bumped outline. A bump the design space holds is reached to a small "
              "fraction of its height; the ADODG case 1 optima are thicker aft (0.02-0.03 c at 0.8-0.95 c).", "",
              "| bump (x/c, height) | " + " | ".join(models) + " |", "|---|" + "---|" * len(models)]  # fmt: skip
     for c, h in BUMPS:

@@ -7,7 +7,7 @@
 name: naca0012-bounding-bumps
 initial: naca:0012
 points: 200
-representation: {model: broad, template: coarse, bumps: {count: 10, centres: [0.05, 0.95], scale: 0.01}}
+representation: {model: broad, template: coarse, bumps: {count: 10, centres: [0.05, 0.95], scale: 0.02}}
 surrogate: {name: gcnn, options: {checkpoint: default}}
 conditions: {mach: 0.85, alpha: 0.0}
 objective: cd

@@ -12,7 +12,7 @@ ADODG case 1's published optima (e.g. SU2: 20 bumps) on top of the learned one.
 
 Study YAML::
 
-    representation: {model: broad, template: coarse, bumps: {count: 10, centres: [0.05, 0.95], scale: 0.01}}
+    representation: {model: broad, template: coarse, bumps: {count: 10, centres: [0.05, 0.95], scale: 0.02}}
 """
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ class BumpModes:
     count: int = 10
     centres: tuple[float, float] = (0.05, 0.95)
     width: float = 3.0
-    scale: float = 0.01
+    scale: float = 0.02
 
     @property
     def n_modes(self) -> int:

@@ -29,7 +29,7 @@ def _setup(tmp_path: Path) -> Path:
                                 controls=FAST, warm_start=False, points=80), db=db, progress=False)  # fmt: skip
     study = yaml.safe_load(open(ROOT / "studies/naca0012-bounding.yaml"))
     study.pop("starts")
-    study.update(optimizer={"algorithm": "adam", "max_iter": 5}, out=str(tmp_path / "unused"), verify="none")
+    study.update(optimizer={"algorithm": "adam", "max_iter": 30}, out=str(tmp_path / "unused"), verify="none")
     study["representation"]["bumps"] = {"count": 4}  # design vectors: the latent code + 8 bump coefficients
     (tmp_path / "study.yaml").write_text(yaml.safe_dump(study))
     (tmp_path / "gcnn.yaml").write_text(yaml.safe_dump({"data": "x", "hidden": 8, "blocks": 2, "layers_per_block": 2,

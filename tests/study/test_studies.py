@@ -99,7 +99,7 @@ def test_study_with_bump_modes_optimises_code_and_bumps_from_the_true_outline(tm
     raw["representation"] = {**raw["representation"], "bumps": {"count": 5}}
     out = run_study(parse_study(raw, "test"), progress=False)
     s = json.loads((out / "summary.json").read_text())
-    assert s["bump_modes"] == {"count": 5, "centres": [0.05, 0.95], "width": 3.0, "scale": 0.01}
+    assert s["bump_modes"] == {"count": 5, "centres": [0.05, 0.95], "width": 3.0, "scale": 0.02}
     assert s["constraints"]["bounding"]["holds"] and s["outline_protrusion"] < 2e-4
     z = np.load(out / "latent_optimized.npy")
     assert z.shape == (256 + 10,)
