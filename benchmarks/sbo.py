@@ -6,6 +6,11 @@ NAME is ``studies/NAME.yaml``; the loop runs with ``aero-opt sbo`` (resumable: a
 loop in its ``out`` folder goes on from where it is; ``--out`` names another folder, ``--workers`` overrides
 its CFD workers, ``--rounds`` its number of rounds: a loop stopped early reports the rounds it finished) and its ``rounds.md``, ``rounds.json`` and ``rounds.png`` (and the incumbent's surface) are
 copied here, ``rounds.md`` headed by this command.
+
+The loop's resume state is kept beside them in ``state/`` (``state.json``, its dataset, the encoded initial
+airfoil, the design of experiments, each round's candidates, the last finished round's surrogate and the
+converged fields that warm-start the next runs), so a loop interrupted in one session goes on from a fresh
+clone: when the loop's ``out`` folder has no ``state.json``, ``state/`` is copied there first.
 """
 
 from __future__ import annotations
@@ -20,6 +25,50 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 KEEP = ("rounds.md", "rounds.json", "rounds.png", "incumbent_surface.npy")
+FIELDS_LIMIT = 8 * 2**20  # the converged fields are kept while they take less than this
+
+
+def state_files(out: Path) -> list[Path]:
+    """The files of the loop folder ``out`` that its resume needs, relative to ``out``."""
+    import json
+
+    state = json.loads((out / "state.json").read_text())
+    rounds = sorted(int(d.split("-")[1]) for d in state["done"] if d.startswith("round-"))
+    files = [Path("state.json"), Path("dataset.sqlite")]
+    for sub in ("initial", "doe"):
+        files += [f.relative_to(out) for f in sorted((out / sub).rglob("*")) if f.is_file()]
+    files += [f.relative_to(out) for f in sorted(out.glob("round-*/candidates.npz"))]
+    if rounds:
+        files.append(Path(f"round-{rounds[-1]}/surrogate/model.pt"))  # the next round fine-tunes it
+    fields = sorted((out / "dataset.fields").glob("*.npz"))
+    if sum(f.stat().st_size for f in fields) < FIELDS_LIMIT:
+        files += [f.relative_to(out) for f in fields]
+    return [f for f in files if (out / f).is_file()]
+
+
+def save_state(out: Path, dest: Path) -> None:
+    """Copy the resume files of ``out`` into ``dest`` (replacing what was there)."""
+    if dest.exists():
+        shutil.rmtree(dest)
+    for f in state_files(out):
+        (dest / f).parent.mkdir(parents=True, exist_ok=True)
+        if f.name == "dataset.sqlite":
+            from aero_opt.sbo.stages import copy_db
+
+            copy_db(out / f, dest / f)  # a consistent copy of the live database
+        else:
+            shutil.copyfile(out / f, dest / f)
+
+
+def restore_state(src: Path, out: Path, dataset: Path) -> bool:
+    """Seed an empty loop folder ``out`` from a kept state ``src`` (and the dataset's template solution)."""
+    if (out / "state.json").is_file() or not (src / "state.json").is_file():
+        return False
+    shutil.copytree(src, out, dirs_exist_ok=True)
+    warm = dataset.with_suffix(".warmstart.npz")
+    if warm.is_file():
+        shutil.copyfile(warm, out / "dataset.warmstart.npz")
+    return True
 
 
 def main() -> None:
@@ -36,16 +85,19 @@ def main() -> None:
         raw["workers"] = args.workers
     if args.rounds:
         raw["rounds"] = args.rounds
+    out, dest = ROOT / raw["out"], ROOT / "benchmarks/results/sbo" / args.name
+    if restore_state(dest / "state", out, ROOT / raw["dataset"]):
+        print(f"{args.name}: resuming from the kept state in {(dest / 'state').relative_to(ROOT)}")
     with tempfile.NamedTemporaryFile("w", suffix=".yaml", dir=ROOT / "studies", prefix=".bench-", delete=False) as fh:
         yaml.safe_dump(raw, fh, sort_keys=False)
     try:
         subprocess.run([str(ROOT / ".venv/bin/aero-opt"), "sbo", fh.name], cwd=ROOT, check=True)
     finally:
         Path(fh.name).unlink(missing_ok=True)
-    out, dest = ROOT / raw["out"], ROOT / "benchmarks/results/sbo" / args.name
     if dest.exists():
         shutil.rmtree(dest)
     dest.mkdir(parents=True)
+    save_state(out, dest / "state")
     for f in KEEP:
         if (out / f).is_file():
             shutil.copyfile(out / f, dest / f)
