@@ -6,6 +6,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
 import torch
 
 from aero_opt.errors import ConfigError
@@ -71,6 +72,13 @@ class Constraint(ABC):
     def penalty(self, ctx: ConstraintContext) -> torch.Tensor:
         """Scalar penalty, zero when the constraint holds."""
         return torch.relu(self.values(ctx)).pow(2).mean()
+
+    def repair(self, surface: np.ndarray, outline: np.ndarray) -> np.ndarray:
+        """The optimised surface ``(S, 2)`` moved, after optimisation, to where the constraint holds exactly;
+        ``outline`` ``(P, 2)`` is the initial airfoil's dense outline. Penalty and interior methods end a
+        little on the wrong side (``optimizer.feasibility_tol``); a constraint that can be met by a
+        small geometric move says so here. Default: unchanged."""
+        return surface
 
     def describe(self) -> str:
         args = ", ".join(f"{k}={v}" for k, v in self.p.items())

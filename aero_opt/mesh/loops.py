@@ -60,3 +60,33 @@ def protrusion(points: np.ndarray, loop: np.ndarray) -> np.ndarray:
 
     inside = PolyPath(np.vstack([loop, loop[:1]])).contains_points(points, radius=0.0)
     return np.where(inside, 0.0, distance_to_loop(points, loop))
+
+
+def enclose(loop: np.ndarray, points: np.ndarray, clearance: float = 1e-5, rounds: int = 100) -> np.ndarray:
+    """``loop`` ``(S, 2)`` with vertices moved outward until every point ``(P, 2)`` lies inside it.
+
+    Each round, every edge that has points outside it is moved along its outward normal by their largest
+    protrusion plus ``clearance`` (both its vertices; a vertex of two such edges takes both moves), until
+    no point is outside (at most ``rounds`` rounds). Only vertices next to an offending point move, each
+    by about the protrusion it fixes: the containment repair of a bounding constraint, whose polygon
+    (the CFD mesh's wall) must hold the whole initial outline, not only its vertices.
+    """
+    s = np.array(loop, dtype=float)
+    n = len(s)
+    sign = 1.0 if 0.5 * np.sum(s[:, 0] * np.roll(s[:, 1], -1) - np.roll(s[:, 0], -1) * s[:, 1]) > 0 else -1.0
+    for _ in range(rounds):
+        out = protrusion(points, s)
+        bad = out > 0
+        if not bad.any():
+            break
+        a, b = s, np.roll(s, -1, axis=0)  # edge i: vertex i -> i + 1
+        d = b - a
+        t = np.clip(((points[bad, None, :] - a[None]) * d[None]).sum(-1) / np.maximum((d * d).sum(-1), 1e-30), 0, 1)
+        dist = np.linalg.norm(points[bad, None, :] - (a[None] + t[..., None] * d[None]), axis=-1)
+        edge = np.argmin(dist, axis=1)
+        push = np.zeros(n)
+        np.maximum.at(push, edge, out[bad] + clearance)
+        normal = sign * np.stack([d[:, 1], -d[:, 0]], axis=1) / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-30)
+        move = push[:, None] * normal
+        s = s + move + np.roll(move, 1, axis=0)  # edge i moves vertices i and i + 1
+    return s

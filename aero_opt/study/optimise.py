@@ -79,8 +79,18 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
     with torch.no_grad():
         s0 = problem.surface(problem.z0).cpu().double().numpy()
         s1 = problem.surface(z_opt.to(ctx.model.device)).cpu().double().numpy()
+    repaired = s1
+    if cfg.baseline == "outline":  # the mesh follows the surface: constraints may repair it (bounding's contain)
+        dense = _dense_outline(spec)
+        for t in ctx.terms:
+            repaired = t.constraint.repair(repaired, dense)
+    repair_move = float(np.linalg.norm(repaired - s1, axis=1).max())
+    s1 = repaired
+    with torch.no_grad():
         p0 = ctx.surrogate.predict(torch.as_tensor(s0), ctx.conditions)
         p1 = ctx.surrogate.predict(torch.as_tensor(s1), ctx.conditions)
+    if repair_move:
+        result = _with_constraints_on(result, problem, s1, p1, ctx.settings.feasibility_tol)
     np.save(folder / "latent_optimized.npy", result.z)
     for which, surf in (("initial", s0), ("optimized", s1)):  # the designs' surfaces: what the CFD runs mesh
         atomic_write(folder / f"surface_{which}.npy", lambda tmp, surf=surf: np.save(open(tmp, "wb"), surf))
@@ -97,7 +107,8 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
     cp0, cp1 = p0.cp[0].detach().cpu().numpy(), p1.cp[0].detach().cpu().numpy()
     row = {"spec": spec, "status": result.status.value, "algorithm": result.algorithm, "iterations": result.iterations,
            "seconds": result.seconds, "cd_initial": float(p0.cd[0]), "cl_initial": float(p0.cl[0]),
-           "cd_optimized": result.cd, "cl_optimized": result.cl, "feasible": result.feasible,
+           "cd_optimized": float(p1.cd[0]) if repair_move else result.cd,
+           "cl_optimized": float(p1.cl[0]) if repair_move else result.cl, "feasible": result.feasible,
            "constraints": result.constraints, "message": result.message,
            "cd_cfd_initial": None, "cd_cfd_optimized": None, "cfd": {}}  # fmt: skip
     if start_rows is not None:
@@ -107,6 +118,7 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
         plot_starts(start_rows, winner, folder / "starts.png",
                     title=f"{cfg.name}: {spec}\noptimised {cfg.objective} per start (red: best feasible; hatched: infeasible)")  # fmt: skip
     row["outline_protrusion"] = _outline_protrusion(spec, s1)
+    row["repair_max_move"] = repair_move  # how far a constraint's repair moved a vertex of the optimum (chords)
     row["surrogate_checkpoint"] = ctx.surrogate.checkpoint_id()
     row["bump_modes"] = cfg.bumps.record() if cfg.bumps is not None else None
     row["warnings"] = []
@@ -121,16 +133,38 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
     return {**stage, "s0": s0, "s1": s1, "cp0": cp0, "cp1": cp1}
 
 
+def _with_constraints_on(result, problem, surface: np.ndarray, prediction, tol: float):
+    """``result`` with its constraint report measured on ``surface`` ``(S, 2)`` (a repaired optimum)."""
+    import dataclasses
+
+    from aero_opt.constraint.base import ConstraintContext
+
+    cctx = ConstraintContext(surface=torch.as_tensor(surface, dtype=torch.float64),
+                             initial=problem.initial_surface.detach().cpu().to(torch.float64), prediction=prediction)  # fmt: skip
+    report = {}
+    with torch.no_grad():
+        for t in problem.terms:
+            mx = float(t.constraint.values(cctx).max())
+            report[t.constraint.name] = {**result.constraints[t.constraint.name], "max_value": mx,
+                                         "penalty": float(t.constraint.penalty(cctx)), "holds": mx <= tol}  # fmt: skip
+    return dataclasses.replace(result, constraints=report)
+
+
 def _outline_protrusion(spec: str, surface: np.ndarray) -> float:
     """How far the initial airfoil's own outline (2,000 points on a spline through it) leaves the design
     surface ``(S, 2)`` at most, in chords (0: the design contains it everywhere, not only at the vertices)."""
-    from aero_opt.airfoils.spec import load_airfoil
-    from aero_opt.airfoils.spline import OutlineSpline
     from aero_opt.mesh.loops import protrusion
 
+    return float(np.max(protrusion(_dense_outline(spec), surface)))
+
+
+def _dense_outline(spec: str, n: int = 2000) -> np.ndarray:
+    """``n`` points ``(n, 2)`` evenly along a spline through the outline of ``spec``."""
+    from aero_opt.airfoils.spec import load_airfoil
+    from aero_opt.airfoils.spline import OutlineSpline
+
     sp = OutlineSpline(load_airfoil(spec))
-    dense = sp.at_arc_length(np.linspace(0.0, sp.length, 2000))
-    return float(np.max(protrusion(dense, surface)))
+    return sp.at_arc_length(np.linspace(0.0, sp.length, n))
 
 
 def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder: Path, progress: bool):

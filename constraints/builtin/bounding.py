@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import torch
 
 from aero_opt.constraint.base import Constraint, ConstraintContext
@@ -22,13 +23,29 @@ class Bounding(Constraint):
     chord stations (0.5 % to 99.5 % of the chord), on cubic splines through each loop's vertices: the
     design's upper side at or above the initial's, its lower side at or below, so the design contains the
     initial outline between the vertices too.
+
+    With ``contain: true`` the study repairs the optimum before meshing it (:meth:`repair`): vertices next to
+    any point of the initial airfoil's dense outline that lies outside the optimised polygon move outward
+    until none does, so the CFD mesh's wall holds the whole initial outline (ADODG's check), not only its
+    vertices to the optimiser's feasibility tolerance.
     """
 
-    params = {"margin": 0.0, "stations": 0}
+    params = {"margin": 0.0, "stations": 0, "contain": False}
 
     def validate(self) -> None:
+        from aero_opt.errors import ConfigError
+
         self._number("margin", 0.0, 0.1)
         self._integer("stations", 0)
+        if not isinstance(self.p["contain"], bool):
+            raise ConfigError(f"constraint 'bounding': expected true or false for contain (got {self.p['contain']!r})")
+
+    def repair(self, surface: np.ndarray, outline: np.ndarray) -> np.ndarray:
+        if not self.p["contain"]:
+            return surface
+        from aero_opt.mesh.loops import enclose
+
+        return enclose(surface, outline)
 
     def values(self, ctx: ConstraintContext) -> torch.Tensor:
         at_vertices = ctx.initial[:, 1].abs() - ctx.surface[:, 1].abs() - self.p["margin"]

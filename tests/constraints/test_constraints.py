@@ -142,3 +142,30 @@ def test_bounding_at_stations_sees_a_dent_between_vertices():
     assert float(same.abs().max()) < 1e-12
     with pytest.raises(ConfigError, match="stations"):
         build_constraint("bounding", stations=-1)
+
+
+def test_bounding_contain_repairs_a_slightly_infeasible_optimum_onto_the_whole_outline(templates):
+    """An optimum a little inside the initial outline (the optimiser's feasibility tolerance) and the arcs
+    between its vertices: the repair moves vertices outward until the dense outline lies inside."""
+    import numpy as np
+
+    from aero_opt.airfoils import load_airfoil
+    from aero_opt.airfoils.spline import OutlineSpline
+    from aero_opt.constraint import build_constraint
+    from aero_opt.mesh.loops import protrusion
+
+    foil = load_airfoil("naca:0012")
+    sp = OutlineSpline(foil)
+    dense = sp.at_arc_length(np.linspace(0.0, sp.length, 2000))
+    from aero_opt.representation.outline import surface_on_outline
+
+    surface = surface_on_outline(foil, templates["coarse"])  # the flagship's vertices on the outline
+    surface[:, 1] *= 0.999  # 6e-5 c inside at the thickest point
+    assert float(protrusion(dense, surface).max()) > 5e-5
+    plain = build_constraint("bounding")
+    np.testing.assert_array_equal(plain.repair(surface, dense), surface)  # off by default
+    fixed = build_constraint("bounding", contain=True).repair(surface, dense)
+    assert float(protrusion(dense, fixed).max()) == 0.0
+    assert float(np.linalg.norm(fixed - surface, axis=1).max()) < 3e-4
+    with pytest.raises(ConfigError, match="expected true or false for contain"):
+        build_constraint("bounding", contain=1)

@@ -106,6 +106,21 @@ def test_study_with_bump_modes_optimises_code_and_bumps_from_the_true_outline(tm
     assert "plus 10 Hicks-Henne bump modes" in (out / "summary.md").read_text()
 
 
+def test_bounding_contain_puts_the_whole_initial_outline_inside_the_optimum(tmp_path, gcnn_checkpoint):
+    from aero_opt.study.runner import run_study
+
+    raw = _study(tmp_path, gcnn_checkpoint, constraints=[{"name": "bounding", "weight": 1e6, "params": {"contain": True}}])
+    out = run_study(parse_study(raw, "test"), progress=False)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["outline_protrusion"] == 0.0 and s["constraints"]["bounding"]["holds"]
+    assert 0.0 <= s["repair_max_move"] < 1e-3
+    surface = np.load(out / "surface_optimized.npy")
+    from aero_opt.study.optimise import _dense_outline
+    from aero_opt.mesh.loops import protrusion
+
+    assert float(protrusion(_dense_outline("naca:0012"), surface).max()) == 0.0  # what the CFD mesh is built on
+
+
 def test_interrupted_study_resumes_to_the_same_result(tmp_path, gcnn_checkpoint, monkeypatch):
     from aero_opt.optimize.problem import DesignProblem
     from aero_opt.study.runner import run_study
