@@ -15,7 +15,8 @@ from aero_opt.errors import ConfigError
 from aero_opt.study.schema import load_study, parse_study
 from tests.surrogates.helpers import tiny_gcnn
 
-STUDIES = sorted(p for p in Path("studies").glob("*.yaml") if not p.name.startswith("sbo"))
+# Hidden files are a running benchmark's temporary copies (benchmarks/sbo.py), not shipped studies.
+STUDIES = sorted(p for p in Path("studies").glob("*.yaml") if not p.name.startswith(("sbo", ".")))
 SBO_STUDIES = sorted(Path("studies").glob("sbo*.yaml"))
 
 
