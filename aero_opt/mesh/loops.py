@@ -41,15 +41,24 @@ def to_selig(surface: torch.Tensor) -> torch.Tensor | list[torch.Tensor]:
     return out
 
 
-def distance_to_loop(points: np.ndarray, loop: np.ndarray) -> np.ndarray:
-    """Distance of each point ``(P, 2)`` to the closed polygon ``loop`` ``(S, 2)``: ``(P,)``."""
+def nearest_edge(points: np.ndarray, loop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distance of each point ``(P, 2)`` to the closed polygon ``loop`` ``(S, 2)`` and the index of the
+    nearest edge (edge ``i`` joins vertex ``i`` to ``i + 1``): two ``(P,)`` arrays."""
     closed = np.vstack([loop, loop[:1]])
     best = np.full(len(points), np.inf)
-    for a, b in zip(closed[:-1], closed[1:]):
+    edge = np.zeros(len(points), dtype=int)
+    for i, (a, b) in enumerate(zip(closed[:-1], closed[1:])):
         d = b - a
         t = np.clip(((points - a) @ d) / max(float(d @ d), 1e-30), 0.0, 1.0)
-        best = np.minimum(best, np.linalg.norm(points - (a + t[:, None] * d), axis=1))
-    return best
+        dist = np.linalg.norm(points - (a + t[:, None] * d), axis=1)
+        closer = dist < best
+        best[closer], edge[closer] = dist[closer], i
+    return best, edge
+
+
+def distance_to_loop(points: np.ndarray, loop: np.ndarray) -> np.ndarray:
+    """Distance of each point ``(P, 2)`` to the closed polygon ``loop`` ``(S, 2)``: ``(P,)``."""
+    return nearest_edge(points, loop)[0]
 
 
 def protrusion(points: np.ndarray, loop: np.ndarray) -> np.ndarray:
@@ -74,18 +83,16 @@ def enclose(loop: np.ndarray, points: np.ndarray, clearance: float = 1e-5, round
     s = np.array(loop, dtype=float)
     n = len(s)
     sign = 1.0 if 0.5 * np.sum(s[:, 0] * np.roll(s[:, 1], -1) - np.roll(s[:, 0], -1) * s[:, 1]) > 0 else -1.0
+    from matplotlib.path import Path as PolyPath
+
     for _ in range(rounds):
-        out = protrusion(points, s)
-        bad = out > 0
+        dist, edge = nearest_edge(points, s)
+        bad = ~PolyPath(np.vstack([s, s[:1]])).contains_points(points, radius=0.0) & (dist > 0)  # protrusion > 0
         if not bad.any():
             break
-        a, b = s, np.roll(s, -1, axis=0)  # edge i: vertex i -> i + 1
-        d = b - a
-        t = np.clip(((points[bad, None, :] - a[None]) * d[None]).sum(-1) / np.maximum((d * d).sum(-1), 1e-30), 0, 1)
-        dist = np.linalg.norm(points[bad, None, :] - (a[None] + t[..., None] * d[None]), axis=-1)
-        edge = np.argmin(dist, axis=1)
+        d = np.roll(s, -1, axis=0) - s  # edge i: vertex i -> i + 1
         push = np.zeros(n)
-        np.maximum.at(push, edge, out[bad] + clearance)
+        np.maximum.at(push, edge[bad], dist[bad] + clearance)
         normal = sign * np.stack([d[:, 1], -d[:, 0]], axis=1) / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-30)
         move = push[:, None] * normal
         s = s + move + np.roll(move, 1, axis=0)  # edge i moves vertices i and i + 1

@@ -13,6 +13,7 @@ from tqdm.auto import tqdm
 
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.io_utils import atomic_write, atomic_write_text
+from aero_opt.mesh.loops import protrusion
 from aero_opt.study.context import StudyContext, design_mesh, encode_initial, initial_design, selig
 
 STATE_EVERY = 25
@@ -79,9 +80,8 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
     with torch.no_grad():
         s0 = problem.surface(problem.z0).cpu().double().numpy()
         s1 = problem.surface(z_opt.to(ctx.model.device)).cpu().double().numpy()
-    repaired = s1
+    repaired, dense = s1, _dense_outline(spec)
     if cfg.baseline == "outline":  # the mesh follows the surface: constraints may repair it (bounding's contain)
-        dense = _dense_outline(spec)
         for t in ctx.terms:
             repaired = t.constraint.repair(repaired, dense)
     repair_move = float(np.linalg.norm(repaired - s1, axis=1).max())
@@ -117,7 +117,7 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
         row["start"], row["starts"] = winner, start_rows
         plot_starts(start_rows, winner, folder / "starts.png",
                     title=f"{cfg.name}: {spec}\noptimised {cfg.objective} per start (red: best feasible; hatched: infeasible)")  # fmt: skip
-    row["outline_protrusion"] = _outline_protrusion(spec, s1)
+    row["outline_protrusion"] = float(np.max(protrusion(dense, s1)))  # 0: the design contains the outline everywhere
     row["repair_max_move"] = repair_move  # how far a constraint's repair moved a vertex of the optimum (chords)
     row["surrogate_checkpoint"] = ctx.surrogate.checkpoint_id()
     row["bump_modes"] = cfg.bumps.record() if cfg.bumps is not None else None
@@ -150,16 +150,9 @@ def _with_constraints_on(result, problem, surface: np.ndarray, prediction, tol: 
     return dataclasses.replace(result, constraints=report)
 
 
-def _outline_protrusion(spec: str, surface: np.ndarray) -> float:
-    """How far the initial airfoil's own outline (2,000 points on a spline through it) leaves the design
-    surface ``(S, 2)`` at most, in chords (0: the design contains it everywhere, not only at the vertices)."""
-    from aero_opt.mesh.loops import protrusion
-
-    return float(np.max(protrusion(_dense_outline(spec), surface)))
-
-
 def _dense_outline(spec: str, n: int = 2000) -> np.ndarray:
-    """``n`` points ``(n, 2)`` evenly along a spline through the outline of ``spec``."""
+    """``n`` points ``(n, 2)`` evenly along a spline through the outline of ``spec``: what the outline-protrusion
+    check and a constraint's repair measure the design against (not only its vertices)."""
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.airfoils.spline import OutlineSpline
 
