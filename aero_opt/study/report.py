@@ -89,7 +89,7 @@ def airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
     lines += ["", "## Constraints", "", "```", constraint_table, "```", ""]
     if row.get("starts"):
         lines += ["## Starts", "",
-                  f"{len(row['starts'])} starts ({cfg.starts.doe} design of experiments around the initial airfoil); "
+                  f"{len(row['starts'])} starts ({_starts_origin(cfg.starts)}); "
                   f"the best feasible one, **{row['start']}**, is the optimum above (`starts.png`).", "",
                   f"| start | {cfg.objective} (surrogate) | Cd (surrogate) | max constraint value | feasible | s |",
                   "|---|---|---|---|---|---|"]  # fmt: skip
@@ -153,3 +153,13 @@ def _batch_totals(rows: list[dict]) -> list[str]:
         out.append(f"`~` {cycles} CFD run(s) ended in a limit cycle; their Cd is the mean over the window "
                    "(the band is `cd_band` in summary.json).")  # fmt: skip
     return out
+
+
+def _starts_origin(st) -> str:
+    """Where a multi-start study's starts come from, in words."""
+    parts = ["the initial airfoil"]
+    if st.doe is not None:
+        parts.append(f"a {st.doe} design of experiments around it (start1, ...)")
+    if st.path is not None:
+        parts.append(f"the design vectors of `{st.path}` (from1, ...)")
+    return ", ".join(parts)

@@ -5,12 +5,15 @@ surface vertex starts on the constraint (margin 0), so each step has to keep all
 Starting also from thickened variants of the initial airfoil (``doe: bumps``; each contains it up to
 the encoding error and is projected into the feasible set), or from random latent perturbations
 (``doe: latent``), lets the same optimiser reach designs the single start does not (measured on the
-flagship: README, results). Every start is optimised with the study's optimiser; the feasible result
-with the best objective wins and is the study's optimum.
+flagship: README, results). ``from`` adds design vectors saved by an earlier run, e.g. the incumbent of
+a trust-region SBO loop (``incumbent_z.npy``): the study then continues from what the loop found. Every
+start is optimised with the study's optimiser; the feasible result with the best objective wins and is
+the study's optimum.
 
 Study YAML::
 
     starts: {doe: bumps, samples: 12, height: 0.03, centres: [0.5, 0.95]}
+    starts: {from: benchmarks/results/sbo/NAME/incumbent_z.npy}     # only the saved design(s)
 """
 
 from __future__ import annotations
@@ -24,25 +27,29 @@ import torch
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
 
-STARTS_KEYS = ("doe", "samples", "height", "centres", "radius")
+STARTS_KEYS = ("doe", "samples", "height", "centres", "radius", "from")
 
 
 @dataclass(frozen=True)
 class StartsSpec:
     """Attributes:
-        doe: ``bumps`` (the initial outline thickened by one or two Hicks-Henne bumps, encoded) or
-            ``latent`` (the initial code plus Gaussian noise of ``radius``).
+        doe: ``bumps`` (the initial outline thickened by one or two Hicks-Henne bumps, encoded),
+            ``latent`` (the initial code plus Gaussian noise of ``radius``), or None: no design of
+            experiments (only ``path``'s starts; the default when ``from`` is given alone).
         samples: Extra starts besides the initial code (designs that stay infeasible after the projection are dropped).
         height: Largest bump height (chords), ``bumps`` only.
         centres: ``(lo, hi)``: range of the bump centres (x/c), ``bumps`` only.
         radius: Noise radius on z, ``latent`` only.
+        path: An ``.npy`` file of design vectors ``(d,)`` or ``(k, d)`` (YAML key ``from``): extra starts, each
+            of the study's design dimension (latent code, plus the surface modes' coefficients if any).
     """
 
-    doe: str = "bumps"
+    doe: str | None = "bumps"
     samples: int = 8
     height: float = 0.03
     centres: tuple[float, float] = (0.5, 0.95)
     radius: float = 0.1
+    path: str | None = None
 
 
 def parse_starts(raw, where: str) -> StartsSpec | None:
@@ -56,8 +63,11 @@ def parse_starts(raw, where: str) -> StartsSpec | None:
     bad = sorted(set(raw) - set(STARTS_KEYS))
     if bad:
         raise ConfigError(f"{where}: unknown key(s) {bad}; expected some of {sorted(STARTS_KEYS)}")
-    doe = raw.get("doe", "bumps")
-    if doe not in DOE_KINDS:
+    path = raw.get("from")
+    if path is not None:
+        load_start_file(path, f"{where}.from")
+    doe = raw.get("doe", "bumps" if path is None else None)
+    if doe is not None and doe not in DOE_KINDS:
         raise ConfigError(f"{where}.doe: unknown kind {doe!r}; choose one of: {', '.join(DOE_KINDS)}")
     n = raw.get("samples", 8)
     if not isinstance(n, int) or isinstance(n, bool) or n < 1:
@@ -66,7 +76,30 @@ def parse_starts(raw, where: str) -> StartsSpec | None:
     r = raw.get("radius", 0.1)
     if not isinstance(r, (int, float)) or isinstance(r, bool) or not r > 0:
         raise ConfigError(f"{where}.radius: expected a positive number (got {r!r})")
-    return StartsSpec(doe, n, h, c, float(r))
+    return StartsSpec(doe, n, h, c, float(r), None if path is None else str(path))
+
+
+def load_start_file(path, where: str, dims: tuple[int, ...] = ()) -> np.ndarray:
+    """The design vectors ``(k, d)`` in the ``.npy`` file ``path``; errors name ``where``. ``dims``: the
+    lengths the study accepts (its latent code, its whole design vector); any when empty."""
+    if not isinstance(path, str) or not path.endswith(".npy"):
+        raise ConfigError(f"{where}: expected the path of an .npy file of design vectors (got {path!r})")
+    if not Path(path).is_file():
+        raise ConfigError(f"{where}: {path}: no such file (expected an .npy file of design vectors, e.g. an SBO "
+                          "loop's incumbent_z.npy)")  # fmt: skip
+    try:
+        arr = np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"{where}: {path}: not a readable .npy array ({exc})") from None
+    if arr.ndim not in (1, 2) or arr.size == 0 or not np.issubdtype(arr.dtype, np.floating) or not np.isfinite(arr).all():
+        raise ConfigError(f"{where}: {path}: expected finite design vectors of shape (d,) or (k, d) "
+                          f"(got {arr.dtype} {arr.shape})")  # fmt: skip
+    arr = arr.reshape(-1, arr.shape[-1]).astype(np.float32)
+    if dims and arr.shape[1] not in dims:
+        raise ConfigError(f"{where}: {path}: design vectors of length {arr.shape[1]}, but this study takes "
+                          f"{' or '.join(map(str, sorted(set(dims))))} (its latent code, plus its surface modes' "
+                          "coefficients): the file belongs to another representation")  # fmt: skip
+    return arr
 
 
 def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool = False,
@@ -81,13 +114,19 @@ def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool =
     if path.is_file():
         with np.load(path) as d:
             return list(d["z"])
+    zs: list = []
     if st.doe == "bumps":
         zs = feasible_bump_codes(ctx.model, load_airfoil(spec), z0.to(ctx.model.device), ctx.terms, st.samples, st.height,
                                  ctx.cfg.points, seed=ctx.cfg.seed, centres=st.centres, progress=progress,
                                  surface_fn=surface_fn)  # fmt: skip
-    else:
+    elif st.doe == "latent":
         zs = feasible_perturbations(surface_fn or ctx.model.surface, z0.to(ctx.model.device), ctx.terms, st.samples,
                                     st.radius, seed=ctx.cfg.seed)  # fmt: skip
+    zs = [np.asarray(z, dtype=np.float32).reshape(-1) for z in zs]
+    if st.path is not None:  # a latent code alone or a whole design vector (code + surface modes)
+        d = int(z0.numel())
+        dims = (d, d + getattr(surface_fn, "n_modes", 0))
+        zs += list(load_start_file(st.path, f"{ctx.cfg.source}: starts.from", dims))
     arr = np.array(zs, dtype=np.float32).reshape(len(zs), -1)
     atomic_write(path, lambda tmp: np.savez(open(tmp, "wb"), z=arr))
     return list(arr)

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from aero_opt.errors import ConfigError
 from aero_opt.study.schema import parse_study
-from aero_opt.study.starts import StartsSpec, parse_starts
+from aero_opt.study.starts import StartsSpec, load_start_file, parse_starts
 from tests.study.test_studies import _study, gcnn_checkpoint  # noqa: F401 - the module's fixture
 
 
@@ -79,3 +80,44 @@ def test_bump_starts_contain_the_initial_airfoil(tmp_path, gcnn_checkpoint):  # 
     s = json.loads((run_study(parse_study(raw, "test"), progress=False) / "summary.json").read_text())
     assert len(s["starts"]) >= 2
     assert s["feasible"] and s["constraints"]["bounding"]["holds"]
+
+
+def test_bad_start_files_are_explained(tmp_path):
+    wrong = tmp_path / "z.txt"
+    wrong.write_text("1 2 3")
+    ints = tmp_path / "ints.npy"
+    np.save(ints, np.arange(4))
+    cube = tmp_path / "cube.npy"
+    np.save(cube, np.zeros((2, 2, 2)))
+    for raw, message in [
+        ({"from": str(wrong)}, "s: starts.from: expected the path of an .npy file of design vectors"),
+        ({"from": str(tmp_path / "none.npy")}, "none.npy: no such file"),
+        ({"from": str(ints)}, "expected finite design vectors of shape (d,) or (k, d) (got int64 (4,))"),
+        ({"from": str(cube)}, "(got float64 (2, 2, 2))"),
+    ]:
+        with pytest.raises(ConfigError) as err:
+            parse_starts(raw, "s: starts")
+        assert message in str(err.value)
+    ok = tmp_path / "z.npy"
+    np.save(ok, np.zeros(5))
+    assert parse_starts({"from": str(ok)}, "s") == StartsSpec(doe=None, path=str(ok))  # no design of experiments
+    assert parse_starts({"from": str(ok), "doe": "latent"}, "s").doe == "latent"
+    with pytest.raises(ConfigError, match=r"z.npy: design vectors of length 5, but this study takes 4 or 6"):
+        load_start_file(str(ok), "s: starts.from", (4, 6))
+
+
+def test_a_study_continues_from_a_saved_design(tmp_path, gcnn_checkpoint):  # noqa: F811
+    """``starts: {from: FILE}``: the saved design is one of the starts (named from1) and wins when it is the best;
+    the initial airfoil is still a start."""
+    from aero_opt.study.runner import run_study
+
+    raw = _study(tmp_path / "a", gcnn_checkpoint)
+    raw["optimizer"]["max_iter"] = 10
+    first = json.loads((run_study(parse_study(raw, "test"), progress=False) / "summary.json").read_text())
+    z = np.load(tmp_path / "a" / "out" / "latent_optimized.npy")
+    np.save(tmp_path / "z.npy", z)
+    raw_b = {**raw, "out": str(tmp_path / "b" / "out"), "starts": {"from": str(tmp_path / "z.npy")}}
+    s = json.loads((run_study(parse_study(raw_b, "test"), progress=False) / "summary.json").read_text())
+    assert [r["start"] for r in s["starts"]] == ["initial", "from1"]
+    assert s["starts"][1]["cd"] <= first["cd_optimized"] + 1e-6  # 10 more steps from the first run's optimum
+    assert "the design vectors of" in (tmp_path / "b" / "out" / "summary.md").read_text()
