@@ -10,6 +10,11 @@ import yaml
 from aero_opt.errors import ConfigError
 
 
+def is_number(v) -> bool:
+    """True for a YAML number (int or float), false for booleans (which Python counts as ints) and the rest."""
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
 class YamlConfig:
     """Mixin for config dataclasses: ``from_yaml(path)`` reads the file and hands it to ``from_dict``."""
 
@@ -61,7 +66,7 @@ def dataclass_from_mapping(cls, raw: dict, source: str, allow_zero: tuple[str, .
                 what = "non-negative" if low == 0 else "positive"
                 raise ConfigError(f"{source}: expected a {what} integer for {key} (got {val!r})")
         elif isinstance(default, float):
-            if not isinstance(val, (int, float)) or isinstance(val, bool) or val < 0 or (key in positive and val == 0):
+            if not is_number(val) or val < 0 or (key in positive and val == 0):
                 what = "positive" if key in positive else "non-negative"
                 raise ConfigError(f"{source}: expected a {what} number for {key} (got {val!r})")
             val = float(val)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, field
 
+from aero_opt.config_utils import is_number
 from aero_opt.errors import ConfigError
 
 GAMMA = 1.4
@@ -160,6 +161,6 @@ def make_conditions(case: str, **kwargs) -> Conditions:
     if unknown:
         raise ConfigError(f"unknown setting(s) {sorted(unknown)} for case '{case}'; expected some of {sorted(fields)}")
     for key, value in kwargs.items():
-        if not isinstance(value, (int, float)) or isinstance(value, bool):
+        if not is_number(value):
             raise ConfigError(f"expected a number for {case} condition {key} (got {value!r})")
     return cls(**{k: float(v) for k, v in kwargs.items()})

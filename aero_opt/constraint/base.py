@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from aero_opt.config_utils import is_number
 from aero_opt.errors import ConfigError
 
 
@@ -53,7 +54,7 @@ class Constraint(ABC):
 
     def _number(self, key: str, low: float | None = None, high: float | None = None) -> float:
         v = self.p[key]
-        if not isinstance(v, (int, float)) or isinstance(v, bool):
+        if not is_number(v):
             raise ConfigError(f"constraint '{self.name}': expected a number for {key} (got {v!r})")
         if (low is not None and v < low) or (high is not None and v > high):
             raise ConfigError(f"constraint '{self.name}': expected {key} in [{low}, {high}] (got {v!r})")

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aero_opt.config_utils import is_number
 from aero_opt.errors import ConfigError
 
 BUMP_KEYS = ("count", "centres", "width", "scale")
@@ -59,25 +60,21 @@ class BumpModes:
         if not isinstance(n, int) or isinstance(n, bool) or not 1 <= n <= 50:
             raise ConfigError(f"{where}.count: expected an integer from 1 to 50 (bumps per side; got {n!r})")
         c = raw.get("centres", list(cls.centres))
-        if (not isinstance(c, (list, tuple)) or len(c) != 2 or not all(_num(v) for v in c)
+        if (not isinstance(c, (list, tuple)) or len(c) != 2 or not all(is_number(v) for v in c)
                 or not 0 < c[0] <= c[1] < 1 or (n > 1 and c[0] == c[1])):  # fmt: skip
             raise ConfigError(f"{where}.centres: expected [lo, hi] with 0 < lo < hi < 1 (x/c of the first and last "
                               f"bump centre; got {c!r})")  # fmt: skip
         w = raw.get("width", cls.width)
-        if not _num(w) or not 0 < w <= 20:
+        if not is_number(w) or not 0 < w <= 20:
             raise ConfigError(f"{where}.width: expected a number in (0, 20] (the Hicks-Henne exponent; got {w!r})")
         s = raw.get("scale", cls.scale)
-        if not _num(s) or not 0 < s <= 0.1:
+        if not is_number(s) or not 0 < s <= 0.1:
             raise ConfigError(f"{where}.scale: expected a number in (0, 0.1] chords per unit coefficient (got {s!r})")
         return cls(n, (float(c[0]), float(c[1])), float(w), float(s))
 
     def record(self) -> dict:
         """The YAML mapping of these modes (what a summary records)."""
         return {"count": self.count, "centres": list(self.centres), "width": self.width, "scale": self.scale}
-
-
-def _num(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
 
 
 def bump_basis(outline: np.ndarray, leading_edge: int, modes: BumpModes) -> np.ndarray:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aero_opt.config_utils import read_yaml_mapping
+from aero_opt.config_utils import is_number, read_yaml_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write, atomic_write_text
 from aero_opt.sbo.stages import run_doe, shape_name, start_loop
@@ -103,7 +103,7 @@ def load_sbo(path: str | Path) -> SBOConfig:
     if not isinstance(controls, dict):
         raise ConfigError(f"{w}controls: expected a mapping of solver controls (got {controls!r})")
     radius = raw.get("doe_radius", 0.1)
-    if not isinstance(radius, (int, float)) or isinstance(radius, bool) or not radius > 0:
+    if not is_number(radius) or not radius > 0:
         raise ConfigError(f"{w}doe_radius: expected a positive number (got {radius!r})")
     from aero_opt.study.doe import DOE_KINDS, check_bumps
 

@@ -22,6 +22,7 @@ import torch
 
 from aero_opt.airfoils.airfoil import Airfoil
 from aero_opt.airfoils.perturb import thickened
+from aero_opt.config_utils import is_number
 from aero_opt.constraint.base import ConstraintContext
 
 DOE_KINDS = ("latent", "bumps")
@@ -32,9 +33,9 @@ def check_bumps(height, centres, where_height: str, where_centres: str) -> tuple
     experiments; a ConfigError names the field (``where_height``, ``where_centres``)."""
     from aero_opt.errors import ConfigError
 
-    if not isinstance(height, (int, float)) or isinstance(height, bool) or not 0 < height <= 0.1:
+    if not is_number(height) or not 0 < height <= 0.1:
         raise ConfigError(f"{where_height}: expected a bump height in (0, 0.1] chords (got {height!r})")
-    if (not isinstance(centres, list) or len(centres) != 2 or not all(isinstance(c, (int, float)) for c in centres)
+    if (not isinstance(centres, list) or len(centres) != 2 or not all(is_number(c) for c in centres)
             or not 0 < centres[0] < centres[1] < 1):  # fmt: skip
         raise ConfigError(f"{where_centres}: expected [lo, hi] with 0 < lo < hi < 1 (x/c of the bump centres; got {centres!r})")
     return float(height), (float(centres[0]), float(centres[1]))

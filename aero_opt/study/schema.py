@@ -11,7 +11,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from aero_opt.config_utils import read_yaml_mapping
+from aero_opt.config_utils import is_number, read_yaml_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.optimize.settings import OptimizerSettings
 from aero_opt.surrogate.base import FlowConditions
@@ -122,10 +122,6 @@ def _mapping(raw: dict, key: str, where: str, allowed: set[str]) -> dict:
     return v
 
 
-def _is_num(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
-
-
 def _parse_initial(raw: dict, w: str) -> tuple[str, tuple[str, ...], str, int]:
     from aero_opt.airfoils.spec import load_airfoil
 
@@ -198,7 +194,7 @@ def _parse_surrogate(raw: dict, w: str) -> tuple[str, dict]:
 def _parse_conditions(raw: dict, w: str) -> FlowConditions:
     cond = _mapping(raw, "conditions", w, {"mach", "alpha", "reynolds"}) or {"mach": 0.85, "alpha": 0.0}
     for k, v in cond.items():
-        _expect(_is_num(v), f"{w}conditions.{k}", "a number", v)
+        _expect(is_number(v), f"{w}conditions.{k}", "a number", v)
     try:
         return FlowConditions(**cond)
     except Exception as exc:  # noqa: BLE001 - SurrogateError or ConfigError: the study's error
@@ -225,7 +221,7 @@ def _parse_constraints(raw: dict, w: str) -> list[ConstraintSpec]:
         except ConfigError as exc:
             raise ConfigError(f"{where}: {exc}") from None
         weight = c.get("weight", 1e3)
-        _expect(_is_num(weight) and weight >= 0, f"{where}.weight", "a non-negative number", weight)
+        _expect(is_number(weight) and weight >= 0, f"{where}.weight", "a non-negative number", weight)
         mode = c.get("mode", "penalty")
         _expect(mode in ("penalty", "native", "auto"), f"{where}.mode",
                 "penalty, native, or auto (native where the optimizer has native constraints, else penalty)", mode)
@@ -330,7 +326,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     _expect(objective in OBJECTIVES, f"{w}objective", f"one of {sorted(OBJECTIVES)}", objective)
     optimizer, constraints = _parse_optimizer(raw, w, _parse_constraints(raw, w))
     lw = raw.get("latent_weight", 0.0)
-    _expect(_is_num(lw) and lw >= 0, f"{w}latent_weight", "a non-negative number", lw)
+    _expect(is_number(lw) and lw >= 0, f"{w}latent_weight", "a non-negative number", lw)
     starts = parse_starts(raw.get("starts"), f"{w}starts")
     verify = _parse_verify(raw, w)
     _check_verify_templates(verify.templates, template, len(initial), w)

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from aero_opt.config_utils import is_number
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
 
@@ -74,7 +75,7 @@ def parse_starts(raw, where: str) -> StartsSpec | None:
         raise ConfigError(f"{where}.samples: expected a positive integer (got {n!r})")
     h, c = check_bumps(raw.get("height", 0.03), raw.get("centres", [0.5, 0.95]), f"{where}.height", f"{where}.centres")
     r = raw.get("radius", 0.1)
-    if not isinstance(r, (int, float)) or isinstance(r, bool) or not r > 0:
+    if not is_number(r) or not r > 0:
         raise ConfigError(f"{where}.radius: expected a positive number (got {r!r})")
     return StartsSpec(doe, n, h, c, float(r), None if path is None else str(path))
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import torch
 
+from aero_opt.config_utils import is_number
 from aero_opt.constraint.base import Constraint, ConstraintContext
 from aero_opt.constraint.registry import register_constraint
 from aero_opt.errors import ConfigError
@@ -21,10 +22,10 @@ class MinThickness(Constraint):
 
     def validate(self) -> None:
         xs = self.p["x"]
-        if not isinstance(xs, list) or not xs or not all(isinstance(v, (int, float)) and 0 < v < 1 for v in xs):
+        if not isinstance(xs, list) or not xs or not all(is_number(v) and 0 < v < 1 for v in xs):
             raise ConfigError(f"constraint 'min_thickness': expected x as a list of chord stations in (0, 1) (got {xs!r})")
         t = self.p["values"]
-        if t is not None and (not isinstance(t, list) or len(t) != len(xs) or not all(isinstance(v, (int, float)) and v >= 0 for v in t)):
+        if t is not None and (not isinstance(t, list) or len(t) != len(xs) or not all(is_number(v) and v >= 0 for v in t)):
             raise ConfigError(f"constraint 'min_thickness': expected values as {len(xs)} non-negative numbers (got {t!r})")
 
     def values(self, ctx: ConstraintContext) -> torch.Tensor:
