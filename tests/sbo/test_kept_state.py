@@ -45,6 +45,14 @@ def test_state_is_kept_and_restored_into_an_empty_folder(tmp_path):
     assert names == ["dataset.fields/abc.npz", "dataset.sqlite", "doe/naca-0012-bumps.npz",
                      "initial/naca-0012/latent_initial.npy", "round-1/candidates.npz", "round-2/candidates.npz",
                      "round-2/surrogate/model.pt", "state.json"]  # fmt: skip
+    # The last surrogate kept beside the state (what a study's checkpoint names) instead of inside it.
+    bench.save_state(out, kept, tmp_path / "surrogate.pt")
+    assert not (kept / "round-2" / "surrogate" / "model.pt").exists()
+    assert (tmp_path / "surrogate.pt").read_bytes() == b"round 2"
+    again = tmp_path / "again"
+    assert bench.restore_state(kept, again, tmp_path / "base.sqlite", tmp_path / "surrogate.pt")
+    assert (again / "round-2" / "surrogate" / "model.pt").read_bytes() == b"round 2"
+    bench.save_state(out, kept)
     (tmp_path / "base.warmstart.npz").write_bytes(b"warm")
     assert bench.restore_state(kept, fresh, tmp_path / "base.sqlite")
     assert (fresh / "dataset.warmstart.npz").read_bytes() == b"warm"
