@@ -9,7 +9,7 @@
 # chord (centres 0.2-0.95) mostly raised it (4 of 5 DOE samples of a first trial).
 #   aero-opt sbo studies/sbo-naca0012-bounding.yaml      (resumable; table in runs/sbo-naca0012-bounding/rounds.md)
 name: sbo-naca0012-bounding
-study: studies/naca0012-bounding.yaml
+study: studies/naca0012-bounding-latent.yaml
 dataset: data/cfd-dataset.sqlite
 surrogate_config: surrogates/gcnn/configs/default.yaml
 initial: [naca:0012]

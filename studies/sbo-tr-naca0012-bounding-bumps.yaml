@@ -2,13 +2,16 @@
 # (studies/naca0012-bounding-bumps.yaml): the region, the design of experiments and the stop rule are those
 # of sbo-tr-naca0012-bounding-broad.yaml, so the two rounds.md files compare the design spaces (latent only,
 # latent + bumps) on the same problem. The bumps draw the aft thickening the latent space does not hold.
+# explore: extrapolate (from round 8 on; rounds 1-7 simulated the optimistic bound's optimum instead): when
+# the surrogate's optimum stops short of the region's edge, the second candidate continues its step to the
+# edge, because on short steps this loop's CFD improved more than the surrogate predicted (rho 1.2-3.7).
 #   aero-opt sbo studies/sbo-tr-naca0012-bounding-bumps.yaml   (resumable; runs/sbo-tr-naca0012-bounding-bumps/rounds.md, rounds.png)
 name: sbo-tr-naca0012-bounding-bumps
 study: studies/naca0012-bounding-bumps.yaml
 dataset: data/cfd-dataset.sqlite
 surrogate_config: surrogates/gcnn/configs/finetune.yaml
 strategy: trust_region
-trust_region: {radius: 0.006, min_radius: 0.0005, max_radius: 0.03, candidates: 2, kappa: 2.0}
+trust_region: {radius: 0.006, min_radius: 0.0005, max_radius: 0.03, candidates: 2, kappa: 2.0, explore: extrapolate}
 initial: [naca:0012]
 doe: bumps
 doe_samples: 4

@@ -6,7 +6,7 @@
 # experiments of 4 containing bump variants gives the first fine-tuning its neighbourhood.
 #   aero-opt sbo studies/sbo-tr-naca0012-bounding.yaml   (resumable; runs/sbo-tr-naca0012-bounding/rounds.md, rounds.png)
 name: sbo-tr-naca0012-bounding
-study: studies/naca0012-bounding.yaml
+study: studies/naca0012-bounding-latent.yaml
 dataset: data/cfd-dataset.sqlite
 surrogate_config: surrogates/gcnn/configs/finetune.yaml
 strategy: trust_region

@@ -7,7 +7,8 @@ Round 0 simulates the initial airfoil (the first incumbent) and the design of ex
 2. minimise it from the incumbent with the study's constraints plus the trust region (no surface vertex
    more than ``radius`` chords from the incumbent's);
 3. simulate the optimum and the optima of the optimistic bound mean - kappa x spread of the ensemble
-   members' Cd (shapes predicted good that the members disagree on: where CFD teaches most);
+   members' Cd (shapes predicted good that the members disagree on: where CFD teaches most), or, with
+   ``explore: extrapolate``, first the optimum's step continued to the region's edge when it stopped short;
 4. move the incumbent to the best converged CFD result if it beats it, and grow or shrink the radius by
    rho = actual / predicted improvement of the optimum.
 
@@ -67,8 +68,8 @@ def run_trust_region(cfg, progress: bool = True) -> str:
     from aero_opt.optimize import DesignProblem, minimize
     from aero_opt.optimize.problem import ConstraintTerm
     from aero_opt.sbo.stages import run_doe, shape_name, start_loop
-    from aero_opt.sbo.trust_region import (ConfidenceBound, SurfaceTrustRegion, displacement, improvement_ratio,
-                                           member_spread, next_radius, pull_inside)  # fmt: skip
+    from aero_opt.sbo.trust_region import (ConfidenceBound, SurfaceTrustRegion, displacement, extrapolate_to_edge,
+                                           improvement_ratio, member_spread, next_radius, pull_inside)  # fmt: skip
     from aero_opt.study.context import encode_initial, initial_design, prepare, slug
     from aero_opt.study.schema import VerifySpec
 
@@ -151,19 +152,26 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         if not f.is_file():
             codes, kinds = [], []
             for j in range(spec_tr.candidates):  # j = 0: the surrogate's optimum; then its optimistic bounds
+                if j == 1 and spec_tr.explore == "extrapolate" and displacement(design, codes[0], centre) < 0.9 * radius:
+                    codes.append(extrapolate_to_edge(design, z_inc, codes[0], centre, radius))
+                    kinds.append("extrapolated")
+                    continue
                 sur = ctx.surrogate if j == 0 else ConfidenceBound(ctx.surrogate, spec_tr.kappa * j)
                 pj = DesignProblem(design, sur, ctx.conditions, z0, scfg.objective, [*ctx.terms, region], scfg.latent_weight)
                 res = minimize(pj, ctx.settings, start=z_inc)
                 codes.append(pull_inside(design, z_inc, torch.as_tensor(res.z, dtype=torch.float32), centre, radius))
+                kinds.append("optimum" if j == 0 else f"bound {spec_tr.kappa * j:g}")
             with torch.no_grad():
                 pred = [float(prob.evaluate(z.float()).prediction.cd.reshape(-1)[0]) for z in [z_inc, *codes]]
             spread = [member_spread(ctx.surrogate, ctx.conditions, design(z.float()).reshape(-1, 2)) for z in codes]
             rdir.mkdir(parents=True, exist_ok=True)
             atomic_write(f, lambda tmp: np.savez(open(tmp, "wb"), z=torch.stack(codes).numpy(), pred=np.array(pred[1:]),
-                                                 pred_incumbent=pred[0], spread=np.array(spread)))  # fmt: skip
+                                                 pred_incumbent=pred[0], spread=np.array(spread), kinds=np.array(kinds)))  # fmt: skip
         with np.load(f) as d:
             codes_np, pred, pred_inc = d["z"], [float(x) for x in d["pred"]], float(d["pred_incumbent"])
             spread = [float(x) for x in d["spread"]]
+            kinds = ([str(x) for x in d["kinds"]] if "kinds" in d.files else  # rounds recorded before explore existed
+                     ["optimum"] + [f"bound {spec_tr.kappa * i:g}" for i in range(1, len(codes_np))])  # fmt: skip
         names = [shape_name(spec, f"tr{k}", i, z) for i, z in enumerate(codes_np)]
         latents = dict(zip(names, codes_np))
         got = _cfd(cfg, dcfg, db, warm, f"sbo-round-{k}", latents,
@@ -172,7 +180,7 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         cands = []
         for i, n in enumerate(names):
             s = got.get(n)
-            cands.append({"name": n, "kind": "optimum" if i == 0 else f"bound {spec_tr.kappa * i:g}", "predicted_cd": pred[i],
+            cands.append({"name": n, "kind": kinds[i], "predicted_cd": pred[i],
                           "member_spread": spread[i],
                           "cfd_cd": s.cd if s is not None and s.status == "converged" else None,
                           "status": s.status if s is not None else "missing",
@@ -230,7 +238,10 @@ def rounds_markdown(name: str, spec: str, tr: dict, rows: list[dict]) -> str:
             lines.append(f"{head} {c['kind']} | {c['predicted_cd']:.5f} | {c['member_spread']:.5f} | {fmt(c['cfd_cd'])} | {c['status']} | "
                          f"{c['displacement']:.4f} |{tail}")  # fmt: skip
     lines += ["", "rho: the optimum's actual CFD improvement over the incumbent divided by the surrogate's predicted one; "
-              "the radius shrinks below 0.25 and grows above 0.75 when the optimum reached the region's edge."]  # fmt: skip
+              "the radius shrinks below 0.25 and grows above 0.75 when the optimum reached the region's edge. "
+              "Candidates: `optimum` (the surrogate's, in the region), `bound K` (the optimum of the members' mean "
+              "- K x their spread), `extrapolated` (the optimum's step continued to the region's edge, when it "
+              "stopped short of it)."]  # fmt: skip
     return "\n".join(lines) + "\n"
 
 
@@ -250,7 +261,7 @@ def plot_rounds(tr: dict, rows: list[dict], path: Path) -> None:
             ax.plot(r["round"], c["predicted_cd"], mk, mfc="none", color="tab:blue")
             if c["cfd_cd"] is not None:
                 ax.plot(r["round"], c["cfd_cd"], mk, color="tab:red")
-    ax.plot([], [], "o", mfc="none", color="tab:blue", label="predicted (o optimum, s optimistic bound)")
+    ax.plot([], [], "o", mfc="none", color="tab:blue", label="predicted (o optimum, s other candidates)")
     ax.plot([], [], "o", color="tab:red", label="CFD")
     ax.set_xlabel("round")
     ax.set_ylabel("Cd")

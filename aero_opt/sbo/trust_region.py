@@ -21,6 +21,7 @@ from aero_opt.errors import ConfigError
 from aero_opt.surrogate.base import Prediction, Surrogate
 
 SurfaceFn = Callable[[torch.Tensor], torch.Tensor]
+EXPLORE = ("bound", "extrapolate")
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,11 @@ class TrustRegionSpec:
             optima of its optimistic bound (:class:`ConfidenceBound`, ``kappa`` times 1, 2, ...): shapes the
             ensemble members disagree on near the predicted optimum.
         kappa: Weight of the members' spread in the optimistic bound.
+        explore: What the second candidate is. ``bound``: the optimistic bound's optimum (as the others).
+            ``extrapolate``: when the surrogate's optimum stops short of the region's edge (below
+            ``0.9 radius``), the point where its step, continued, reaches the edge: a surrogate that
+            underestimates how far the improvement goes (rho > 1 on short steps) is tested at the full
+            radius; when the optimum reached the edge, the bound's optimum as with ``bound``.
         weight: Penalty weight of the region for optimisers without native constraints.
     """
 
@@ -51,6 +57,7 @@ class TrustRegionSpec:
     eta_high: float = 0.75
     candidates: int = 2
     kappa: float = 2.0
+    explore: str = "bound"
     weight: float = 1e6
 
     @classmethod
@@ -64,6 +71,8 @@ class TrustRegionSpec:
         if not spec.min_radius <= spec.radius <= spec.max_radius:
             raise ConfigError(f"{where}: expected min_radius <= radius <= max_radius (got {spec.min_radius}, "
                               f"{spec.radius}, {spec.max_radius})")  # fmt: skip
+        if spec.explore not in EXPLORE:
+            raise ConfigError(f"{where}: unknown explore {spec.explore!r}; choose one of: {', '.join(EXPLORE)}")
         if not (spec.grow > 1 and spec.shrink < 1 and spec.eta_low < spec.eta_high):
             raise ConfigError(f"{where}: expected grow > 1, shrink < 1 and eta_low < eta_high "
                               f"(got {spec.grow}, {spec.shrink}, {spec.eta_low}, {spec.eta_high})")  # fmt: skip
@@ -112,6 +121,15 @@ def pull_inside(surface_fn: SurfaceFn, z_centre: torch.Tensor, z: torch.Tensor, 
         else:
             hi = mid
     return z_centre + lo * (z - z_centre)
+
+
+def extrapolate_to_edge(surface_fn: SurfaceFn, z_centre: torch.Tensor, z: torch.Tensor, centre: torch.Tensor,
+                       radius: float, reach: float = 8.0) -> torch.Tensor:  # fmt: skip
+    """The point where the step from ``z_centre`` to ``z``, continued, moves the surface ``radius`` chords from
+    ``centre`` ``(S, 2)``: searched on the segment to ``z_centre + reach (z - z_centre)`` (its end when even
+    that stays inside)."""
+    far = z_centre + reach * (z - z_centre)
+    return pull_inside(surface_fn, z_centre, far, centre, radius)
 
 
 class ConfidenceBound(Surrogate):

@@ -26,7 +26,7 @@ def _setup(tmp_path, scheduler=None):
     with SampleStore(db) as store:  # an earlier loop's sample, merged into the base: not this loop's round 1
         old = store.samples(status="converged")[0]
         store.put(dataclasses.replace(old, key="old-loop-sample", spec="naca:0012@sbo1", source="sbo-round-1"))
-    study = yaml.safe_load(open("studies/naca0012-bounding.yaml"))
+    study = yaml.safe_load(open("studies/naca0012-bounding-latent.yaml"))
     study.update(optimizer={"algorithm": "adam", "max_iter": 5}, out=str(tmp_path / "unused"), verify="none",
                  starts={"doe": "latent", "samples": 1, "radius": 0.05})  # the rounds' multi-start, kept cheap
     (tmp_path / "study.yaml").write_text(yaml.safe_dump(study))
@@ -76,7 +76,7 @@ def test_sbo_on_a_dask_local_cluster(tmp_path):
 
 
 def test_sbo_config_errors(tmp_path):
-    (tmp_path / "s.yaml").write_text(yaml.safe_dump({"name": "x", "study": "studies/naca0012-bounding.yaml", "roundz": 2}))
+    (tmp_path / "s.yaml").write_text(yaml.safe_dump({"name": "x", "study": "studies/naca0012-bounding-latent.yaml", "roundz": 2}))
     with pytest.raises(ConfigError, match="unknown key"):
         load_sbo(tmp_path / "s.yaml")
     (tmp_path / "s.yaml").write_text(yaml.safe_dump({"name": "x", "study": "nope.yaml", "dataset": "d", "surrogate_config": "c",
@@ -90,7 +90,7 @@ def test_sbo_trainer_is_a_registered_name(tmp_path):
     cfg.write_text(yaml.safe_dump({"data": "x", "hidden": 8}))
     with SampleStore(tmp_path / "empty.sqlite"):
         pass  # an empty dataset: the loop starts from its design of experiments
-    base = {"name": "x", "study": "studies/naca0012-bounding.yaml", "dataset": str(tmp_path / "empty.sqlite"),
+    base = {"name": "x", "study": "studies/naca0012-bounding-latent.yaml", "dataset": str(tmp_path / "empty.sqlite"),
             "surrogate_config": str(cfg), "out": "o", "initial": ["naca:0012"]}  # fmt: skip
     (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, "trainer": "nope"}))
     with pytest.raises(ConfigError, match=r"s.yaml: trainer: unknown surrogate trainer 'nope'; choose one of: gcnn"):
@@ -105,7 +105,7 @@ def test_sbo_trainer_is_a_registered_name(tmp_path):
 def test_sbo_rejects_a_dataset_of_another_template(tmp_path):
     cfg = tmp_path / "gcnn.yaml"
     cfg.write_text(yaml.safe_dump({"data": "x", "hidden": 8}))
-    base = {"name": "x", "study": "studies/naca0012-bounding.yaml", "dataset": "data/cfd-dataset-r20.sqlite",
+    base = {"name": "x", "study": "studies/naca0012-bounding-latent.yaml", "dataset": "data/cfd-dataset-r20.sqlite",
             "surrogate_config": str(cfg), "out": "o", "initial": ["naca:0012"]}  # fmt: skip
     (tmp_path / "s.yaml").write_text(yaml.safe_dump(base))
     with pytest.raises(ConfigError, match=r"s.yaml: dataset: 'data/cfd-dataset-r20.sqlite' holds runs on template\(s\) "

@@ -27,10 +27,11 @@ def _setup(tmp_path: Path) -> Path:
     db = tmp_path / "base.sqlite"
     build_dataset(DatasetConfig(specs=("naca:0012", "naca:2412", "naca:0015", "naca:4412", "naca:0009"),
                                 controls=FAST, warm_start=False, points=80), db=db, progress=False)  # fmt: skip
-    study = yaml.safe_load(open(ROOT / "studies/naca0012-bounding.yaml"))
+    study = yaml.safe_load(open(ROOT / "studies/naca0012-bounding-latent.yaml"))
     study.pop("starts")
     study.update(optimizer={"algorithm": "adam", "max_iter": 30}, out=str(tmp_path / "unused"), verify="none")
-    study["representation"]["bumps"] = {"count": 4}  # design vectors: the latent code + 8 bump coefficients
+    # design vectors: the latent code + 8 bump coefficients (the NACA-trained model: the quickest to load)
+    study["representation"] = {"model": "default", "template": "coarse", "bumps": {"count": 4}}
     (tmp_path / "study.yaml").write_text(yaml.safe_dump(study))
     (tmp_path / "gcnn.yaml").write_text(yaml.safe_dump({"data": "x", "hidden": 8, "blocks": 2, "layers_per_block": 2,
                                                          "epochs": 3, "batch_size": 4, "holdout": 0.0, "device": "cpu",
@@ -38,7 +39,7 @@ def _setup(tmp_path: Path) -> Path:
     cfg = {"name": "t", "study": str(tmp_path / "study.yaml"), "dataset": str(db), "surrogate_config": str(tmp_path / "gcnn.yaml"),
            "out": str(tmp_path / "sbo"), "initial": ["naca:0012"], "rounds": 2, "workers": 1, "controls": FAST,
            "strategy": "trust_region", "warm_start": False, "doe_samples": 1, "doe_radius": 0.05,
-           "trust_region": {"radius": 0.004, "candidates": 2}}  # fmt: skip
+           "trust_region": {"radius": 0.004, "candidates": 2, "explore": "extrapolate"}}  # fmt: skip
     (tmp_path / "sbo.yaml").write_text(yaml.safe_dump(cfg))
     return tmp_path / "sbo.yaml"
 
@@ -81,7 +82,11 @@ def test_trust_region_loop_resumes_after_sigkill(tmp_path):
     rounds = json.loads((out / "rounds.json").read_text())
     assert [r["round"] for r in rounds["rows"]] == [1, 2]
     for r in rounds["rows"]:
-        assert [c["kind"] for c in r["candidates"]] == ["optimum", "bound 2"]
+        opt, second = r["candidates"]
+        short = opt["displacement"] < 0.9 * r["radius"]  # explore: extrapolate continues a short step to the edge
+        assert [opt["kind"], second["kind"]] == ["optimum", "extrapolated" if short else "bound 2"]
+        if short:
+            assert second["displacement"] == pytest.approx(r["radius"], rel=2e-3) or second["displacement"] > opt["displacement"]
         assert all(c["status"] == "converged" and c["cfd_cd"] > 0 for c in r["candidates"])
         assert all(c["displacement"] <= r["radius"] * (1 + 1e-3) for c in r["candidates"])  # inside the region
         assert r["incumbent_cd"] <= r["incumbent_cd_before"]
@@ -98,7 +103,7 @@ def test_trust_region_loop_resumes_after_sigkill(tmp_path):
 def test_trust_region_config_errors(tmp_path):
     cfg = tmp_path / "gcnn.yaml"
     cfg.write_text(yaml.safe_dump({"data": "x", "hidden": 8}))
-    base = {"name": "x", "study": str(ROOT / "studies/naca0012-bounding.yaml"), "dataset": str(ROOT / "data/cfd-dataset.sqlite"),
+    base = {"name": "x", "study": str(ROOT / "studies/naca0012-bounding-latent.yaml"), "dataset": str(ROOT / "data/cfd-dataset.sqlite"),
             "surrogate_config": str(cfg), "out": "o", "initial": ["naca:0012"], "strategy": "trust_region"}  # fmt: skip
     (tmp_path / "s.yaml").write_text(yaml.safe_dump({**base, "initial": ["naca:0012", "naca:2412"]}))
     with pytest.raises(ConfigError, match="strategy trust_region follows one incumbent"):

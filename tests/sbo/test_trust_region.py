@@ -9,7 +9,8 @@ import torch
 from aero_opt.constraint.base import ConstraintContext
 from aero_opt.errors import ConfigError
 from aero_opt.sbo.trust_region import (ConfidenceBound, SurfaceTrustRegion, TrustRegionSpec, displacement,
-                                       improvement_ratio, member_spread, next_radius, pull_inside)  # fmt: skip
+                                       extrapolate_to_edge, improvement_ratio, member_spread, next_radius,
+                                       pull_inside)  # fmt: skip
 from aero_opt.surrogate.base import Prediction
 
 S = 12
@@ -36,6 +37,9 @@ def test_spec_defaults_and_errors():
         TrustRegionSpec.from_mapping({"candidates": 0}, "x")
     with pytest.raises(ConfigError, match="grow > 1"):
         TrustRegionSpec.from_mapping({"grow": 0.5}, "x")
+    assert spec.explore == "bound" and TrustRegionSpec.from_mapping({"explore": "extrapolate"}, "x").explore == "extrapolate"
+    with pytest.raises(ConfigError, match="x: unknown explore 'far'; choose one of: bound, extrapolate"):
+        TrustRegionSpec.from_mapping({"explore": "far"}, "x")
 
 
 def test_region_values_and_gradient_against_finite_differences():
@@ -64,6 +68,17 @@ def test_pull_inside_lands_on_the_edge():
     assert displacement(surface_fn, z, centre) == pytest.approx(0.01, rel=1e-3)
     near = torch.tensor([0.01, 0.0, 0.0])
     assert torch.equal(pull_inside(surface_fn, zc, near, centre, 0.01), near)  # already inside: unchanged
+
+
+def test_extrapolated_step_continues_the_step_to_the_edge():
+    zc = torch.zeros(3)
+    centre = surface_fn(zc)
+    short = torch.tensor([0.05, 0.02, -0.03])  # a step that stops well inside a region of radius 0.004
+    assert displacement(surface_fn, short, centre) < 0.5 * 0.004
+    z = extrapolate_to_edge(surface_fn, zc, short, centre, 0.004)
+    assert displacement(surface_fn, z, centre) == pytest.approx(0.004, rel=1e-3)
+    t = z / short  # the same direction, further along it
+    assert torch.allclose(t, t[0].expand(3), rtol=1e-5) and float(t[0]) > 1
 
 
 def test_radius_update_and_ratio():

@@ -125,7 +125,7 @@ def test_verify_store_keeps_each_run_and_a_rerun_reuses_them(tmp_path, gcnn_chec
     first = json.loads((out / "summary.json").read_text())["rows"]
     with SampleStore(store, readonly=True) as st:
         kept = st.samples(status=None)
-    assert len(kept) == 4 and {s.source for s in kept} == {"study-naca0012-bounding"}
+    assert len(kept) == 4 and {s.source for s in kept} == {"study-naca0012-bounding-latent"}
     assert sorted(s.spec.split("@")[0] for s in kept) == ["naca:0012", "naca:0012", "naca:2412", "naca:2412"]
     assert all(len(s.surface) == len(s.cp) > 0 and len(s.latent) == 256 for s in kept)
 

@@ -53,7 +53,7 @@ def test_feasible_bump_codes_satisfy_the_bounding_constraint():
     from aero_opt.representation import DEFAULT_MODEL, AutoDecoder
     from aero_opt.study.schema import load_study
 
-    study = load_study("studies/naca0012-bounding.yaml")
+    study = load_study("studies/naca0012-bounding-latent.yaml")
     model = AutoDecoder.load(DEFAULT_MODEL, template=study.template, device="cpu")
     from aero_opt.airfoils.sampling import random_points
     from aero_opt.representation.autodecoder import EncodeSettings
@@ -75,7 +75,7 @@ def test_sbo_rejects_an_unknown_doe_and_a_bad_bump_height(tmp_path):
 
     with SampleStore(tmp_path / "empty.sqlite"):
         pass
-    base = {"name": "x", "study": "studies/naca0012-bounding.yaml", "dataset": str(tmp_path / "empty.sqlite"),
+    base = {"name": "x", "study": "studies/naca0012-bounding-latent.yaml", "dataset": str(tmp_path / "empty.sqlite"),
             "surrogate_config": "surrogates/gcnn/configs/default.yaml", "out": str(tmp_path / "o"), "initial": ["naca:0012"]}  # fmt: skip
     for extra, match in (({"doe": "sobol"}, "doe: unknown design of experiments 'sobol'; choose one of: latent, bumps"),
                          ({"doe": "bumps", "doe_height": 0.5}, "doe_height"),

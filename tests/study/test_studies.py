@@ -41,7 +41,7 @@ def test_sbo_study_validates(path):
 
 
 def test_adam_and_mma_differ_by_one_setting_line():
-    a = yaml.safe_load(Path("studies/naca0012-bounding.yaml").read_text())
+    a = yaml.safe_load(Path("studies/naca0012-bounding-latent.yaml").read_text())
     b = yaml.safe_load(Path("studies/naca0012-bounding-mma.yaml").read_text())
     diff = sorted(k for k in a if a[k] != b.get(k))
     assert diff == ["name", "optimizer", "out"]
@@ -49,7 +49,7 @@ def test_adam_and_mma_differ_by_one_setting_line():
 
 
 def _study(tmp_path, ck, **changes) -> dict:
-    raw = yaml.safe_load(Path("studies/naca0012-bounding.yaml").read_text())
+    raw = yaml.safe_load(Path("studies/naca0012-bounding-latent.yaml").read_text())
     raw.update(out=str(tmp_path / "out"), verify="none", surrogate={"name": "gcnn", "options": {"checkpoint": str(ck)}})
     raw.pop("starts", None)  # one start; tests/study/test_starts.py covers the multi-start
     raw["optimizer"] = {**raw["optimizer"], "max_iter": 30}
@@ -222,8 +222,8 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
     assert main(["merge-samples", str(out), "--db", str(db)]) == 0  # nothing twice
     with SampleStore(db, readonly=True) as store:
         got = {smp.spec.rsplit("-", 1)[0]: smp for smp in store.samples(status=None)}
-    assert sorted(got) == ["naca:0012@naca0012-bounding-initial", "naca:0012@naca0012-bounding-optimized"]
-    opt = got["naca:0012@naca0012-bounding-optimized"]
+    assert sorted(got) == ["naca:0012@naca0012-bounding-latent-initial", "naca:0012@naca0012-bounding-latent-optimized"]
+    opt = got["naca:0012@naca0012-bounding-latent-optimized"]
     # content-addressed name: a hash of the design surface the run meshed
     assert opt.spec.endswith("-" + latent_hash(np.load(out / "surface_optimized.npy").ravel()))
     mesh = load_mesh(out / "mesh" / "mesh.npz")
