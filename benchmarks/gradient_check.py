@@ -1,10 +1,11 @@
 """How far can the surrogate's gradient be trusted? dCd/dt along latent directions at an SBO incumbent: the
 surrogate's directional derivative against central differences of OpenFOAM Cd.
 
-    .venv/bin/python benchmarks/gradient_check.py [--sbo runs/sbo-tr-naca0012-bounding] [--step 0.002] [--jobs 2]
+    .venv/bin/python benchmarks/gradient_check.py [--sbo runs/sbo-tr-naca0012-bounding-bumps] [--step 0.002] [--jobs 2]
 
 At the incumbent z of a trust-region SBO run (``incumbent_z.npy``, its last round's fine-tuned surrogate,
-the design surface of its study), three unit directions d in latent space: the surrogate's steepest descent,
+the design surface of its study), three unit directions d in its design space (the latent code, and the
+surface modes' coefficients when the study has them): the surrogate's steepest descent,
 and two random directions orthogonal to it. Each step t is scaled so that the surface moves at most ``step``
 chords; OpenFOAM runs the designs z +- t d (the study's template and controls, each started from the
 incumbent's converged fields), and (Cd+ - Cd-) / 2t is compared with the surrogate's d . grad Cd. The CFD
@@ -62,8 +63,8 @@ def main() -> int:
     from aero_opt.study.schema import VerifySpec, load_study
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sbo", default="runs/sbo-tr-naca0012-bounding", help="a trust-region SBO output folder")
-    ap.add_argument("--config", default="studies/sbo-tr-naca0012-bounding.yaml", help="its SBO YAML")
+    ap.add_argument("--sbo", default="runs/sbo-tr-naca0012-bounding-bumps", help="a trust-region SBO output folder")
+    ap.add_argument("--config", default="studies/sbo-tr-naca0012-bounding-bumps.yaml", help="its SBO YAML")
     ap.add_argument("--step", type=float, default=0.002, help="largest surface displacement of each step (chords)")
     ap.add_argument("--directions", type=int, default=3)
     ap.add_argument("--jobs", type=int, default=2)
@@ -84,7 +85,7 @@ def main() -> int:
     z0 = encode_initial(ctx, spec, folder)
     design = initial_design(ctx, spec, z0, folder)
     inc = state["trust_region"]["incumbent"]
-    z = torch.tensor(inc["z"], dtype=torch.float32)
+    z = design.start(torch.tensor(inc["z"], dtype=torch.float32))  # a design-of-experiments code gets zero modes
 
     def cd_of(zz: torch.Tensor) -> torch.Tensor:
         return ctx.surrogate.predict(design(zz).reshape(-1, 2), ctx.conditions).cd.reshape(())

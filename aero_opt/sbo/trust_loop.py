@@ -152,7 +152,7 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         if not f.is_file():
             codes, kinds = [], []
             for j in range(spec_tr.candidates):  # j = 0: the surrogate's optimum; then its optimistic bounds
-                if j == 1 and spec_tr.explore == "extrapolate" and displacement(design, codes[0], centre) < 0.9 * radius:
+                if j == 1 and spec_tr.explore == "extrapolate" and _short(displacement(design, codes[0], centre), radius):
                     codes.append(extrapolate_to_edge(design, z_inc, codes[0], centre, radius))
                     kinds.append("extrapolated")
                     continue
@@ -212,6 +212,12 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         k: v for k, v in tr["incumbent"].items() if k != "z"}, "radius": tr["radius"], "rows": rows}, indent=2) + "\n")  # fmt: skip
     plot_rounds(tr, rows, out / "rounds.png")
     return text
+
+
+def _short(step: float, radius: float) -> bool:
+    """Whether an optimum's step stopped short of the region's edge, yet moved (a step of zero has no
+    direction to continue)."""
+    return 0.02 * radius <= step < 0.9 * radius
 
 
 def _native(ctx) -> bool:

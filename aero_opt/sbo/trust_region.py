@@ -41,8 +41,8 @@ class TrustRegionSpec:
             ensemble members disagree on near the predicted optimum.
         kappa: Weight of the members' spread in the optimistic bound.
         explore: What the second candidate is. ``bound``: the optimistic bound's optimum (as the others).
-            ``extrapolate``: when the surrogate's optimum stops short of the region's edge (below
-            ``0.9 radius``), the point where its step, continued, reaches the edge: a surrogate that
+            ``extrapolate``: when the surrogate's optimum stops short of the region's edge (its step
+            between ``0.02`` and ``0.9 radius``), the point where its step, continued, reaches the edge: a surrogate that
             underestimates how far the improvement goes (rho > 1 on short steps) is tested at the full
             radius; when the optimum reached the edge, the bound's optimum as with ``bound``.
         weight: Penalty weight of the region for optimisers without native constraints.

@@ -83,7 +83,7 @@ def test_trust_region_loop_resumes_after_sigkill(tmp_path):
     assert [r["round"] for r in rounds["rows"]] == [1, 2]
     for r in rounds["rows"]:
         opt, second = r["candidates"]
-        short = opt["displacement"] < 0.9 * r["radius"]  # explore: extrapolate continues a short step to the edge
+        short = 0.02 * r["radius"] <= opt["displacement"] < 0.9 * r["radius"]  # explore: extrapolate continues it
         assert [opt["kind"], second["kind"]] == ["optimum", "extrapolated" if short else "bound 2"]
         if short:
             assert second["displacement"] == pytest.approx(r["radius"], rel=2e-3) or second["displacement"] > opt["displacement"]
