@@ -1,8 +1,10 @@
-# The flagship's settings on airfoils nobody tuned them for: 10 NACA and 10 UIUC test airfoils of batch-50
-# (every other one of each family), each made to contain its own initial outline (bounding, Eq. 23) with
-# the flagship's optimiser and multi-start, verified with OpenFOAM before and after. 40 Euler runs: hours
-# on 2 cores. Every finished run is added to data/batch-bounding.sqlite (add_runs: the YAML says so), which
-# is committed, so the batch resumes across machines from the store.
+# The flagship's design space and optimiser on airfoils nobody tuned them for: 10 NACA and 10 UIUC test
+# airfoils of batch-50 (every other one of each family), each made to contain its own initial outline
+# (bounding, Eq. 23, contain: true) over the broad latent code plus 20 Hicks-Henne surface modes, Adam from
+# the airfoil itself and 4 thickened feasible variants, the shipped GCNN (the flagship's fine-tuned one
+# learned NACA 0012's neighbourhood only), verified with OpenFOAM before and after. 40 Euler runs plus
+# 100 Adam runs: about 1.5 h on 2 cores. Every finished run is added to data/batch-bounding.sqlite
+# (add_runs), which is committed, so the batch resumes across machines from the store.
 name: batch-bounding
 initial:
   - naca:35021
@@ -26,14 +28,14 @@ initial:
   - uiuc:e193
   - uiuc:e221
 points: 200
-representation: {model: default, template: coarse}
+representation: {model: broad, template: coarse, bumps: {count: 10, centres: [0.05, 0.95], scale: 0.02}}
 surrogate: {name: gcnn, options: {checkpoint: default}}
 conditions: {mach: 0.85, alpha: 0.0}
 objective: cd
 constraints:
-  - {name: bounding, weight: 1000000.0, mode: auto}
+  - {name: bounding, weight: 1000000.0, mode: auto, params: {contain: true}}
 optimizer: {algorithm: adam, max_iter: 300, lr: 0.005}
-starts: {doe: bumps, samples: 12, height: 0.03, centres: [0.5, 0.95]}
-verify: {solver: openfoam, store: data/batch-bounding.sqlite, add_runs: true}
+starts: {doe: bumps, samples: 4, height: 0.03, centres: [0.5, 0.95]}
+verify: {solver: openfoam, store: data/batch-bounding.sqlite, add_runs: true, controls: {drift_tol: 0.002, cycle_after: 40000}}
 out: runs/studies/batch-bounding
 seed: 0
