@@ -299,9 +299,53 @@ def table(rows: list[dict]) -> str:
     return "\n".join(out) + "\n"
 
 
+SU2_MEDIUM = 0.0469  # SU2 on its medium grid, ADODG case 1
+
+
+def offset_section(data: dict) -> str:
+    """Why NACA 0012's Euler Cd sits above SU2's: mesh refinement (this file's rows), the farfield distance
+    (``farfield.json``) and the flux scheme and limiter (``schemes.json``), each measured by its benchmark."""
+    res = ROOT / "benchmarks" / "results"
+    seq = {r["mesh"]: r for r in data.get("sequenced", [])}
+    lines = ["\n### Where the offset to SU2 comes from\n",
+             f"SU2 gives {SU2_MEDIUM} on its medium grid (other codes about 0.047). Each cause is measured on its own:\n"]
+    if "coarse" in seq and "default" in seq:
+        c, d = seq["coarse"]["Cd"], seq["default"]["Cd"]
+        lines.append(f"- Mesh: `coarse` {c:.5f} ({100 * (c / SU2_MEDIUM - 1):+.1f} %) and `default` (2.8 times the cells, 260 wall vertices against 160) {d:.5f} "
+                     f"({100 * (d / SU2_MEDIUM - 1):+.1f} %), grid-sequenced rows above: refinement moves Cd by "
+                     f"{100 * (d / c - 1):+.2f} %: the offset does not shrink with this refinement.")  # fmt: skip
+    sch = res / "schemes.json"
+    if sch.is_file():
+        s = json.loads(sch.read_text())
+        base = s["rows"][0]
+        lines.append(f"- Numerics (`benchmarks/results/schemes.md`, `coarse`): the shipped Kurganov flux with the vanLeer "
+                     f"limiter gives {base['Cd_mean_last_9k']:.5f} with a total-pressure loss of "
+                     f"{base['p0_loss_upstream_%']:.2f} % in the wall cells ahead of the shock (none in exact Euler flow); "
+                     + "; ".join(f"{r['variant']} {r['Cd_mean_last_9k']:.5f} ({r['vs_shipped_%']:+.2f} %, loss "
+                                 f"{r['p0_loss_upstream_%']:.2f} %)" for r in s["rows"][1:]) + ".")  # fmt: skip
+        far = s.get("farfield")
+        if far:
+            lines.append(f"- Farfield (`benchmarks/results/farfield.md`): Cd = Cd_inf + a / R through the {far['radii'][0]:g} c and "
+                         f"{far['radii'][1]:g} c meshes gives {1e4 * far['share_of_100c']:.1f} counts still owed to the "
+                         f"100 c farfield ({100 * far['share_of_100c'] / SU2_MEDIUM:.1f} % of SU2's value).")  # fmt: skip
+        if far and "coarse" in seq and "default" in seq:
+            rest = [100 * ((x - far["share_of_100c"]) / SU2_MEDIUM - 1) for x in (seq["coarse"]["Cd"], seq["default"]["Cd"])]
+            more = all(r["vs_shipped_%"] >= 0 for r in s["rows"][1:])
+            lines.append(f"- Left: without the farfield's share, {rest[0]:+.1f} % on `coarse` and {rest[1]:+.1f} % on `default`, "
+                         "which neither this refinement nor the flux and limiter choices remove"
+                         + (" (every other pair gives more drag, not less)" if more else "")
+                         + ": the rest of the gap lies outside the settings measured here (SU2's own scheme and grid "
+                           "family are the next suspects), and the refined mesh stays above the 3 % target.")  # fmt: skip
+    else:
+        lines.append("- Numerics: `benchmarks/schemes.py` has not been run (no `schemes.json`).")
+    return "\n".join(lines) + "\n"
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--only", choices=("euler", "sequenced", "decoded", "rans", "parallel"))
+    ap.add_argument("--only", choices=("euler", "sequenced", "decoded", "rans", "parallel", "offset"),
+                    help="rerun one section (the others come from cfd_validation.json); offset: no run, only the "
+                         "section on the offset to SU2, from schemes.json and farfield.json")  # fmt: skip
     ap.add_argument("--skip-tm-a", action="store_true")
     args = ap.parse_args()
     out = ROOT / "benchmarks" / "results"
@@ -340,6 +384,7 @@ def main() -> int:
           "auto-decoder, trained on `default`, encodes 200 random surface points and decodes on `coarse`, AM layer). "
           "Same controls and stop rule as the template row.\n\n"
           + table(data["decoded"])
+          + offset_section(data)
           + "\n## RANS k-omega SST, NACA 0012, Re 1e5, simpleFoam on `default`, vs NeuralFoil (xxxlarge)\n\n"
           "OpenFOAM is fully turbulent; NeuralFoil is trained on XFoil (free transition, Ncrit 9), so laminar runs "
           "and separation bubbles at Re 1e5 explain part of the difference.\n\n"

@@ -10,7 +10,7 @@ Round 0 simulates the initial airfoil (the first incumbent) and the design of ex
    members' Cd (shapes predicted good that the members disagree on: where CFD teaches most), or, with
    ``explore: extrapolate``, first the optimum's step continued to the region's edge when it stopped short;
 4. move the incumbent to the best converged CFD result if it beats it, and grow or shrink the radius by
-   rho = actual / predicted improvement of the optimum.
+   rho = actual / predicted improvement of that accepted step (without a move: of the optimum).
 
 The loop stops after ``rounds`` rounds or when the radius falls below ``min_radius``. Every stage is
 recorded in ``state.json`` when it ends and every CFD run is committed as it ends, so a killed loop
@@ -185,8 +185,6 @@ def run_trust_region(cfg, progress: bool = True) -> str:
                           "cfd_cd": s.cd if s is not None and s.status == "converged" else None,
                           "status": s.status if s is not None else "missing",
                           "displacement": displacement(design, torch.as_tensor(codes_np[i]), centre)})  # fmt: skip
-        opt = cands[0]
-        rho = improvement_ratio(inc["cd"], opt["cfd_cd"], pred_inc, opt["predicted_cd"]) if opt["cfd_cd"] is not None else 0.0
         ok = [c for c in cands if c["cfd_cd"] is not None]
         best = min(ok, key=lambda c: c["cfd_cd"]) if ok else None
         moved = best is not None and best["cfd_cd"] < inc["cd"]
@@ -194,9 +192,14 @@ def run_trust_region(cfg, progress: bool = True) -> str:
             j = names.index(best["name"])
             s = got[best["name"]]
             tr["incumbent"] = {"name": best["name"], "z": codes_np[j].tolist(), "cd": s.cd, "cl": s.cl, "round": k}
-        new_radius = next_radius(spec_tr, radius, rho, at_edge=opt["displacement"] >= 0.9 * radius)
+        # rho of the accepted step (the candidate the incumbent moved to), as in a classical trust region;
+        # without a move, of the surrogate's optimum (0 when its run gave no Cd: oscillating, failed)
+        step = best if moved else cands[0]
+        rho = (improvement_ratio(inc["cd"], step["cfd_cd"], pred_inc, step["predicted_cd"])
+               if step["cfd_cd"] is not None else 0.0)  # fmt: skip
+        new_radius = next_radius(spec_tr, radius, rho, at_edge=step["displacement"] >= 0.9 * radius)
         errs = [abs(c["predicted_cd"] - c["cfd_cd"]) for c in ok]
-        row = {"round": k, "radius": radius, "next_radius": new_radius, "rho": rho,
+        row = {"round": k, "radius": radius, "next_radius": new_radius, "rho": rho, "rho_on": step["kind"],
                "incumbent_cd_before": inc["cd"], "predicted_incumbent_cd": pred_inc,
                "incumbent_cd": tr["incumbent"]["cd"], "incumbent": tr["incumbent"]["name"], "moved": moved,
                "cd_mae_counts": 1e4 * float(np.mean(errs)) if errs else None, "candidates": cands}  # fmt: skip
@@ -239,12 +242,15 @@ def rounds_markdown(name: str, spec: str, tr: dict, rows: list[dict]) -> str:
     for r in rows:
         for i, c in enumerate(r["candidates"]):
             head = (f"| {r['round']} | {r['incumbent_cd_before']:.5f} | {r['radius']:.4g} |" if i == 0 else "| | | |")
-            tail = (f" {r['rho']:.2f} | {r['incumbent_cd']:.5f}{' (moved)' if r['moved'] else ''} | {fmt(r['cd_mae_counts'], '.1f')} |"
-                    if i == 0 else " | | |")  # fmt: skip
+            on = r.get("rho_on", "optimum")  # rounds recorded before the accepted step set rho: the optimum's
+            tail = (f" {r['rho']:.2f}{'' if on == 'optimum' else f' ({on})'} | {r['incumbent_cd']:.5f}"
+                    f"{' (moved)' if r['moved'] else ''} | {fmt(r['cd_mae_counts'], '.1f')} |" if i == 0 else " | | |")  # fmt: skip
             lines.append(f"{head} {c['kind']} | {c['predicted_cd']:.5f} | {c['member_spread']:.5f} | {fmt(c['cfd_cd'])} | {c['status']} | "
                          f"{c['displacement']:.4f} |{tail}")  # fmt: skip
-    lines += ["", "rho: the optimum's actual CFD improvement over the incumbent divided by the surrogate's predicted one; "
-              "the radius shrinks below 0.25 and grows above 0.75 when the optimum reached the region's edge. "
+    lines += ["", "rho: the accepted step's actual CFD improvement over the incumbent divided by the surrogate's predicted "
+              "one (the candidate the incumbent moved to, named in brackets when it is not the optimum; without a move, "
+              "the optimum's, 0 when its run gave no Cd); the radius shrinks below 0.25 and grows above 0.75 when that "
+              "step reached the region's edge. "
               "Candidates: `optimum` (the surrogate's, in the region), `bound K` (the optimum of the members' mean "
               "- K x their spread), `extrapolated` (the optimum's step continued to the region's edge, when it "
               "stopped short of it)."]  # fmt: skip

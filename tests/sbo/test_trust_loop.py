@@ -90,6 +90,8 @@ def test_trust_region_loop_resumes_after_sigkill(tmp_path):
         assert all(c["status"] == "converged" and c["cfd_cd"] > 0 for c in r["candidates"])
         assert all(c["displacement"] <= r["radius"] * (1 + 1e-3) for c in r["candidates"])  # inside the region
         assert r["incumbent_cd"] <= r["incumbent_cd_before"]
+        accepted = min(r["candidates"], key=lambda c: c["cfd_cd"]) if r["moved"] else opt  # rho is the accepted step's
+        assert r["rho_on"] == accepted["kind"]
     assert rounds["incumbent"]["cd"] <= rounds["initial_cd"]
     assert "| 1 |" in text and "| 2 |" in text and (out / "rounds.png").stat().st_size > 0
     # round 2 fine-tuned round 1's networks
