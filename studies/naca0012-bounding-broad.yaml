@@ -1,6 +1,6 @@
-# The flagship (ADODG case 1, bounding constraint) on the auto-decoder trained on broad shapes
+# ADODG case 1 (bounding constraint) on the auto-decoder trained on broad shapes
 # (`representation: {model: broad}`: NACA, the UIUC database less its 50 test airfoils, and smooth thickened
-# variants; aero_opt/representation/configs/broad.yaml). Everything else is naca0012-bounding.yaml's: the two
+# variants; aero_opt/representation/configs/broad.yaml). Everything else is naca0012-bounding-latent.yaml's: the two
 # files differ in the model, so their summaries compare the two latent spaces on the same problem.
 #   aero-opt run studies/naca0012-bounding-broad.yaml
 name: naca0012-bounding-broad

@@ -1,4 +1,4 @@
-# The flagship (ADODG case 1, bounding constraint) on a design space that reaches past the latent one: the
+# ADODG case 1 (bounding constraint) on a design space that reaches past the latent one: the
 # broad auto-decoder's code plus 20 Hicks-Henne bump modes (10 per side, centres 0.05-0.95 x/c, the
 # classical parameterisation of this case's published optima) added to the surface and carried into the
 # mesh by the exact energy solve. At zero coefficients the design is the true NACA 0012; the bounding

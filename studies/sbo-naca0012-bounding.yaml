@@ -1,4 +1,4 @@
-# SBO for the flagship (Algorithm 1 with a round 0): a local design of experiments of 12 thickened
+# SBO for ADODG case 1 (Algorithm 1 with a round 0): a local design of experiments of 12 thickened
 # NACA 0012 variants (one or two Hicks-Henne bumps up to 0.03 c each, centred aft of mid-chord,
 # encoded and projected into the bounding constraint's feasible set) is simulated first; the GCNN is
 # trained on the shipped dataset plus those; the bounding study is optimised, its optimum simulated,

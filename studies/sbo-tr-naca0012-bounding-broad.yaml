@@ -1,4 +1,4 @@
-# Trust-region SBO for the flagship on the latent space trained on broad shapes: sbo-tr-naca0012-bounding.yaml
+# Trust-region SBO for ADODG case 1 on the latent space trained on broad shapes: sbo-tr-naca0012-bounding.yaml
 # with its study on `representation: {model: broad}` (studies/naca0012-bounding-broad.yaml); the region, the
 # design of experiments and the stop rule are the same, so the two rounds.md files compare the latent spaces.
 #   aero-opt sbo studies/sbo-tr-naca0012-bounding-broad.yaml   (resumable; runs/sbo-tr-naca0012-bounding-broad/rounds.md, rounds.png)

@@ -1,4 +1,4 @@
-# Trust-region SBO for the flagship on the broad latent code plus 20 Hicks-Henne bump modes
+# Trust-region SBO for ADODG case 1 on the broad latent code plus 20 Hicks-Henne bump modes
 # (studies/naca0012-bounding-bumps.yaml): the region, the design of experiments and the stop rule are those
 # of sbo-tr-naca0012-bounding-broad.yaml, so the two rounds.md files compare the design spaces (latent only,
 # latent + bumps) on the same problem. The bumps draw the aft thickening the latent space does not hold.

@@ -1,6 +1,7 @@
-# Trust-region SBO for the flagship (ADODG case 1): from NACA 0012 alone, each round fine-tunes the GCNN on
-# the loop's CFD samples (round 1 from the shipped weights), optimises it with the bounding constraint
-# inside a region of surface displacement around the incumbent, simulates the optimum and the optimum of
+# Trust-region SBO for ADODG case 1 in the paper's design space (naca0012-bounding-latent.yaml): from
+# NACA 0012 alone, each round fine-tunes the GCNN on the loop's CFD samples (round 1 from the shipped
+# weights), optimises it with the bounding constraint inside a region of surface displacement around the
+# incumbent, simulates the optimum and the optimum of
 # the optimistic bound (mean - 2 x the two members' spread: a good shape the members disagree on), and
 # grows the region when CFD confirms the predicted gain, shrinks it when it does not. A design of
 # experiments of 4 containing bump variants gives the first fine-tuning its neighbourhood.
