@@ -1,16 +1,16 @@
-# The bounding study with nlopt's MMA: only the optimizer line differs from naca0012-bounding.yaml.
+# The flagship with nlopt's MMA: only the optimizer line differs from naca0012-bounding.yaml.
 # mode: auto makes the bounding constraint MMA's own inequality constraint here (a penalty for Adam).
 name: naca0012-bounding-mma
 initial: naca:0012
 points: 200
-representation: {model: default, template: coarse}
-surrogate: {name: gcnn, options: {checkpoint: default}}
+representation: {model: broad, template: coarse, bumps: {count: 10, centres: [0.05, 0.95], scale: 0.02}}
+surrogate: {name: gcnn, options: {checkpoint: benchmarks/results/sbo/sbo-tr-naca0012-bounding-bumps/surrogate.pt}}
 conditions: {mach: 0.85, alpha: 0.0}
 objective: cd
 constraints:
-  - {name: bounding, weight: 1000000.0, mode: auto}
+  - {name: bounding, weight: 1000000.0, mode: auto, params: {contain: true}}
 optimizer: {algorithm: LD_MMA, max_iter: 300}
-starts: {doe: bumps, samples: 12, height: 0.03, centres: [0.5, 0.95]}
-verify: {solver: openfoam}
+starts: {from: benchmarks/results/sbo/sbo-tr-naca0012-bounding-bumps/incumbent_z.npy}
+verify: {solver: openfoam, controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 40000}}
 out: runs/studies/naca0012-bounding-mma
 seed: 0

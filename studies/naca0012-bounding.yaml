@@ -1,22 +1,25 @@
-# The flagship study (make run): NACA 0012 drag minimisation with the bounding constraint, Eq. 23.
-# This is ADODG benchmark case 1: NACA 0012, Mach 0.85, alpha 0, inviscid, thickness no less than
-# the initial everywhere. The optimised and the initial meshes are verified with OpenFOAM.
-# Swap Adam for nlopt MMA with one line: see naca0012-bounding-mma.yaml.
-# Multi-start: besides the encoded NACA 0012, Adam also starts from 12 thickened variants of it (one
-# or two Hicks-Henne bumps up to 0.03 c, centred at 0.5-0.95 c, encoded and projected into the
-# bounding constraint's feasible set); the best feasible optimum wins. From NACA 0012 alone, 300 Adam
-# steps along the active bounding constraint reach only a few per cent (aero_opt/study/starts.py).
+# The flagship study (make run): ADODG benchmark case 1, NACA 0012 drag at Mach 0.85, alpha 0, inviscid,
+# thickness no less than the initial everywhere (the bounding constraint, Eq. 23, with contain: true: the
+# optimum holds the whole true NACA 0012 outline, not only its vertices). The optimised and the initial
+# meshes are verified with OpenFOAM.
+# It goes on from what the trust-region SBO loop found from NACA 0012 alone
+# (studies/sbo-tr-naca0012-bounding-bumps.yaml, `.venv/bin/python benchmarks/sbo.py
+# sbo-tr-naca0012-bounding-bumps`, hours of CFD): the same design space (the broad auto-decoder's latent
+# code plus 20 Hicks-Henne surface modes), the loop's last fine-tuned GCNN as the surrogate, and the loop's
+# incumbent as a start beside NACA 0012 itself; the best feasible optimum of the two starts wins.
+# The paper's own design space (the NACA-trained latent code alone, the shipped GCNN, 13 starts) is
+# naca0012-bounding-latent.yaml. Swap Adam for nlopt MMA with one line: see naca0012-bounding-mma.yaml.
 name: naca0012-bounding
 initial: naca:0012
 points: 200
-representation: {model: default, template: coarse}
-surrogate: {name: gcnn, options: {checkpoint: default}}
+representation: {model: broad, template: coarse, bumps: {count: 10, centres: [0.05, 0.95], scale: 0.02}}
+surrogate: {name: gcnn, options: {checkpoint: benchmarks/results/sbo/sbo-tr-naca0012-bounding-bumps/surrogate.pt}}
 conditions: {mach: 0.85, alpha: 0.0}
 objective: cd
 constraints:
-  - {name: bounding, weight: 1000000.0, mode: auto}
+  - {name: bounding, weight: 1000000.0, mode: auto, params: {contain: true}}
 optimizer: {algorithm: adam, max_iter: 300, lr: 0.005}
-starts: {doe: bumps, samples: 12, height: 0.03, centres: [0.5, 0.95]}
-verify: {solver: openfoam}
+starts: {from: benchmarks/results/sbo/sbo-tr-naca0012-bounding-bumps/incumbent_z.npy}
+verify: {solver: openfoam, controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 40000}}
 out: runs/studies/naca0012-bounding
 seed: 0

@@ -68,8 +68,9 @@ def run_trust_region(cfg, progress: bool = True) -> str:
     from aero_opt.optimize import DesignProblem, minimize
     from aero_opt.optimize.problem import ConstraintTerm
     from aero_opt.sbo.stages import run_doe, shape_name, start_loop
-    from aero_opt.sbo.trust_region import (ConfidenceBound, SurfaceTrustRegion, displacement, extrapolate_to_edge,
-                                           improvement_ratio, member_spread, next_radius, pull_inside)  # fmt: skip
+    from aero_opt.constraint.region import SurfaceTrustRegion
+    from aero_opt.sbo.trust_region import (ConfidenceBound, displacement, extrapolate_to_edge, improvement_ratio,
+                                           member_spread, next_radius, pull_inside)  # fmt: skip
     from aero_opt.study.context import encode_initial, initial_design, prepare, slug
     from aero_opt.study.schema import VerifySpec
 

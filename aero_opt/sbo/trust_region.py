@@ -16,7 +16,6 @@ from typing import Callable
 import torch
 
 from aero_opt.config_utils import dataclass_from_mapping
-from aero_opt.constraint.base import Constraint, ConstraintContext
 from aero_opt.errors import ConfigError
 from aero_opt.surrogate.base import Prediction, Surrogate
 
@@ -77,27 +76,6 @@ class TrustRegionSpec:
             raise ConfigError(f"{where}: expected grow > 1, shrink < 1 and eta_low < eta_high "
                               f"(got {spec.grow}, {spec.shrink}, {spec.eta_low}, {spec.eta_high})")  # fmt: skip
         return spec
-
-
-class SurfaceTrustRegion(Constraint):
-    """Every surface vertex within ``radius`` chords of the incumbent's: ``|s_i - c_i| - radius <= 0``.
-
-    Built by the SBO loop each round (not a YAML constraint). Shapes: ``centre`` ``(S, 2)``; values ``(S,)``.
-    """
-
-    name = "trust_region"
-    params = {"radius": 0.004}
-
-    def __init__(self, centre: torch.Tensor, radius: float) -> None:
-        super().__init__(radius=float(radius))
-        self.centre = centre.detach().reshape(-1, 2).to(torch.float64)
-
-    def validate(self) -> None:
-        self._number("radius", 0.0)
-
-    def values(self, ctx: ConstraintContext) -> torch.Tensor:
-        d = ctx.surface.reshape(-1, 2).to(torch.float64) - self.centre.to(ctx.surface.device)
-        return torch.sqrt((d**2).sum(-1) + 1e-30) - self.p["radius"]
 
 
 def displacement(surface_fn: SurfaceFn, z: torch.Tensor, centre: torch.Tensor) -> float:

@@ -160,6 +160,22 @@ def _dense_outline(spec: str, n: int = 2000) -> np.ndarray:
     return sp.at_arc_length(np.linspace(0.0, sp.length, n))
 
 
+def _in_region(ctx: StudyContext, problem, start: torch.Tensor):
+    """``problem`` with one more constraint: every surface vertex within ``starts.region`` chords of the
+    surface of ``start`` (a native inequality where the optimiser has them, else a penalty)."""
+    from aero_opt.constraint.region import SurfaceTrustRegion
+    from aero_opt.optimize import DesignProblem
+    from aero_opt.optimize.problem import ConstraintTerm
+    from aero_opt.optimize.settings import supports_native
+
+    with torch.no_grad():
+        centre = problem.surface(problem.start_vector(start)).detach()
+    term = ConstraintTerm(SurfaceTrustRegion(centre, ctx.cfg.starts.region), weight=1e6,
+                          mode="native" if supports_native(ctx.settings.algorithm) else "penalty")  # fmt: skip
+    return DesignProblem(problem.surface_fn, problem.surrogate, problem.conditions, problem.z0, problem.objective_name,
+                         [*problem.terms, term], problem.latent_weight)  # fmt: skip
+
+
 def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder: Path, progress: bool):
     """The study's optimiser from the initial code and from every extra start (``starts`` in the YAML).
 
@@ -183,10 +199,12 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
     for name, z in tqdm(codes, desc=f"{ctx.settings.algorithm} {spec}: {len(codes)} starts", unit="start",
                         disable=not progress):  # fmt: skip
         path = keep / f"{name}.pt"
+        start = torch.as_tensor(z, dtype=torch.float32).to(ctx.model.device)
         if path.is_file():
             r = load_checkpoint(path)
         else:
-            r = minimize(problem, ctx.settings, start=torch.as_tensor(z, dtype=torch.float32).to(ctx.model.device))
+            prob = _in_region(ctx, problem, start) if name.startswith("from") and ctx.cfg.starts.region else problem
+            r = minimize(prob, ctx.settings, start=start)
             atomic_write(path, lambda tmp, r=r: torch.save(r, tmp))
         results.append((name, r))
     rows = [{"start": n, "objective": r.objective, "cd": r.cd, "cl": r.cl, "feasible": r.feasible,

@@ -14,6 +14,7 @@ Study YAML::
 
     starts: {doe: bumps, samples: 12, height: 0.03, centres: [0.5, 0.95]}
     starts: {from: benchmarks/results/sbo/NAME/incumbent_z.npy}     # only the saved design(s)
+    starts: {from: FILE.npy, region: 0.001}   # each saved design optimised within 0.001 c of its own surface
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from aero_opt.config_utils import is_number
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
 
-STARTS_KEYS = ("doe", "samples", "height", "centres", "radius", "from")
+STARTS_KEYS = ("doe", "samples", "height", "centres", "radius", "from", "region")
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,9 @@ class StartsSpec:
         radius: Noise radius on z, ``latent`` only.
         path: An ``.npy`` file of design vectors ``(d,)`` or ``(k, d)`` (YAML key ``from``): extra starts, each
             of the study's design dimension (latent code, plus the surface modes' coefficients if any).
+        region: With ``from``: each saved start is optimised with no surface vertex more than this many
+            chords from its own (a trust region: e.g. an SBO loop's last radius, where its surrogate was
+            checked by CFD); None: free.
     """
 
     doe: str | None = "bumps"
@@ -51,6 +55,7 @@ class StartsSpec:
     centres: tuple[float, float] = (0.5, 0.95)
     radius: float = 0.1
     path: str | None = None
+    region: float | None = None
 
 
 def parse_starts(raw, where: str) -> StartsSpec | None:
@@ -77,7 +82,12 @@ def parse_starts(raw, where: str) -> StartsSpec | None:
     r = raw.get("radius", 0.1)
     if not is_number(r) or not r > 0:
         raise ConfigError(f"{where}.radius: expected a positive number (got {r!r})")
-    return StartsSpec(doe, n, h, c, float(r), None if path is None else str(path))
+    region = raw.get("region")
+    if region is not None and (path is None or not is_number(region) or not 0 < region <= 0.1):
+        raise ConfigError(f"{where}.region: expected a radius in (0, 0.1] chords for the starts of 'from' "
+                          f"(got {region!r}{'' if path is not None else ' without from'})")  # fmt: skip
+    return StartsSpec(doe, n, h, c, float(r), None if path is None else str(path),
+                      None if region is None else float(region))  # fmt: skip
 
 
 def load_start_file(path, where: str, dims: tuple[int, ...] = ()) -> np.ndarray:

@@ -8,9 +8,9 @@ import torch
 
 from aero_opt.constraint.base import ConstraintContext
 from aero_opt.errors import ConfigError
-from aero_opt.sbo.trust_region import (ConfidenceBound, SurfaceTrustRegion, TrustRegionSpec, displacement,
-                                       extrapolate_to_edge, improvement_ratio, member_spread, next_radius,
-                                       pull_inside)  # fmt: skip
+from aero_opt.constraint.region import SurfaceTrustRegion
+from aero_opt.sbo.trust_region import (ConfidenceBound, TrustRegionSpec, displacement, extrapolate_to_edge,
+                                       improvement_ratio, member_spread, next_radius, pull_inside)  # fmt: skip
 from aero_opt.surrogate.base import Prediction
 
 S = 12

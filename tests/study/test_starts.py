@@ -104,6 +104,11 @@ def test_bad_start_files_are_explained(tmp_path):
     assert parse_starts({"from": str(ok), "doe": "latent"}, "s").doe == "latent"
     with pytest.raises(ConfigError, match=r"z.npy: design vectors of length 5, but this study takes 4 or 6"):
         load_start_file(str(ok), "s: starts.from", (4, 6))
+    assert parse_starts({"from": str(ok), "region": 0.001}, "s").region == 0.001
+    with pytest.raises(ConfigError, match=r"s.region: expected a radius in \(0, 0.1\] chords .* \(got 0.001 without from\)"):
+        parse_starts({"region": 0.001}, "s")
+    with pytest.raises(ConfigError, match=r"s.region: expected a radius in \(0, 0.1\] chords .* \(got -1\)"):
+        parse_starts({"from": str(ok), "region": -1}, "s")
 
 
 def test_a_study_continues_from_a_saved_design(tmp_path, gcnn_checkpoint):  # noqa: F811
@@ -121,3 +126,10 @@ def test_a_study_continues_from_a_saved_design(tmp_path, gcnn_checkpoint):  # no
     assert [r["start"] for r in s["starts"]] == ["initial", "from1"]
     assert s["starts"][1]["cd"] <= first["cd_optimized"] + 1e-6  # 10 more steps from the first run's optimum
     assert "the design vectors of" in (tmp_path / "b" / "out" / "summary.md").read_text()
+
+    # region: the saved design is optimised without leaving 1e-4 c of its own surface
+    raw_c = {**raw_b, "out": str(tmp_path / "c" / "out"), "starts": {"from": str(tmp_path / "z.npy"), "region": 1e-4}}
+    c = json.loads((run_study(parse_study(raw_c, "test"), progress=False) / "summary.json").read_text())
+    from_row = c["starts"][1]
+    assert from_row["start"] == "from1" and from_row["max_violation"] <= 2e-4
+    assert "each optimised within 0.0001 c of its own surface" in (tmp_path / "c" / "out" / "summary.md").read_text()

@@ -41,7 +41,7 @@ def test_sbo_study_validates(path):
 
 
 def test_adam_and_mma_differ_by_one_setting_line():
-    a = yaml.safe_load(Path("studies/naca0012-bounding-latent.yaml").read_text())
+    a = yaml.safe_load(Path("studies/naca0012-bounding.yaml").read_text())
     b = yaml.safe_load(Path("studies/naca0012-bounding-mma.yaml").read_text())
     diff = sorted(k for k in a if a[k] != b.get(k))
     assert diff == ["name", "optimizer", "out"]
@@ -155,16 +155,20 @@ def test_cli_run_prints_each_constraint(tmp_path, capsys, gcnn_checkpoint):
     assert json.loads((tmp_path / "out" / "summary.json").read_text())["iterations"] == 10
 
 
-FAST_STUDIES = [p for p in STUDIES if "verify: none" in p.read_text() and p.stem != "batch-50"]
+FLAGSHIP = Path("studies/naca0012-bounding.yaml")
+FAST_STUDIES = [p for p in STUDIES if "verify: none" in p.read_text() and p.stem != "batch-50"] + [FLAGSHIP]
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("path", FAST_STUDIES, ids=lambda p: p.stem)
 def test_fast_shipped_studies_run_with_few_iterations(path, tmp_path):
-    """The shipped studies without CFD verification, on the shipped checkpoints, 5 iterations each."""
+    """The shipped studies without CFD verification, on the shipped checkpoints, 5 iterations each; the
+    flagship too, without its OpenFOAM runs (its shipped surrogate, design space and starts as make run uses them)."""
     from aero_opt.study.runner import run_study
 
     raw = yaml.safe_load(path.read_text())
+    if path == FLAGSHIP:
+        raw["verify"] = "none"
     raw["optimizer"] = {**raw.get("optimizer", {}), "max_iter": 5}
     raw["out"] = str(tmp_path / "out")
     out = run_study(parse_study(raw, str(path)), progress=False)
