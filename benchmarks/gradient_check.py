@@ -136,9 +136,10 @@ def main() -> int:
                 print(f"{name.rsplit('|', 2)[-2:]}: {res['status']} Cd {res['cd']:.5f} ({res['iterations']} it)", flush=True)
     for i, row in enumerate(rows):
         p, m = cache[f"{key}|{i}|+1"], cache[f"{key}|{i}|-1"]
-        row.update(cfd_cd_plus=p["cd"], cfd_cd_minus=m["cd"], cfd_status=f"{p['status']}/{m['status']}",
+        row.update(cfd_cd_plus=p["cd"], cfd_cd_minus=m["cd"], cfd_status=f"{m['status']}/{p['status']}",
                    cfd_band=max(p["cd_band"], m["cd_band"]))  # fmt: skip
         row["cfd_dcd_dt"] = (p["cd"] - m["cd"]) / (2 * row["t"])
+        row["surrogate_fd_dcd_dt"] = (row["surrogate_cd_+"] - row["surrogate_cd_-"]) / (2 * row["t"])  # same steps as CFD
         row["cfd_difference_over_band"] = abs(p["cd"] - m["cd"]) / max(row["cfd_band"], 1e-12)
         row["ratio_surrogate_over_cfd"] = row["surrogate_dcd_dt"] / row["cfd_dcd_dt"] if row["cfd_dcd_dt"] else float("nan")
     machine = f"{platform.machine()}, {platform.python_version()}"
@@ -151,13 +152,16 @@ def main() -> int:
              f"At the incumbent of `{sbo}` ({inc['name']}, CFD Cd {inc['cd']:.5f}) with its round-{max(rounds)} surrogate. "
              f"Each step moves the surface at most {args.step} c; OpenFOAM runs the two sides from the incumbent's fields "
              f"with the loop's controls. `CFD diff / band`: |Cd+ - Cd-| over the larger settled band of the two runs "
-             "(below about 2 the CFD slope is noise).", "",
-             "| direction | surrogate dCd/dt | CFD dCd/dt | surrogate / CFD | Cd- / Cd+ (CFD) | Cd- / Cd+ (surrogate) | CFD diff / band | CFD status |",
-             "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+             "(below about 2 the CFD slope is noise). The random directions are orthogonal to the surrogate's gradient, "
+             "so its derivative along them is zero: their CFD slope is what the surrogate's gradient misses. "
+             "`surrogate slope, same steps`: the surrogate's own central difference over the CFD's steps (the "
+             "derivative and this differ where the surrogate curves within the step).", "",
+             "| direction | surrogate dCd/dt | surrogate slope, same steps | CFD dCd/dt | surrogate / CFD | Cd- / Cd+ (CFD) | Cd- / Cd+ (surrogate) | CFD diff / band | CFD status (- / +) |",
+             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in rows:
-        lines.append(f"| {r['direction']} | {r['surrogate_dcd_dt']:.4g} | {r['cfd_dcd_dt']:.4g} | {r['ratio_surrogate_over_cfd']:.2f} | "
-                     f"{r['cfd_cd_minus']:.5f} / {r['cfd_cd_plus']:.5f} | {r['surrogate_cd_-']:.5f} / {r['surrogate_cd_+']:.5f} | "
-                     f"{r['cfd_difference_over_band']:.1f} | {r['cfd_status']} |")  # fmt: skip
+        lines.append(f"| {r['direction']} | {r['surrogate_dcd_dt']:.4g} | {r['surrogate_fd_dcd_dt']:.4g} | {r['cfd_dcd_dt']:.4g} | "
+                     f"{r['ratio_surrogate_over_cfd']:.2f} | {r['cfd_cd_minus']:.5f} / {r['cfd_cd_plus']:.5f} | "
+                     f"{r['surrogate_cd_-']:.5f} / {r['surrogate_cd_+']:.5f} | {r['cfd_difference_over_band']:.1f} | {r['cfd_status']} |")  # fmt: skip
     (out / "gradient_check.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
