@@ -17,6 +17,7 @@ from aero_opt.mesh.loops import protrusion
 from aero_opt.study.context import StudyContext, design_mesh, encode_initial, initial_design, selig
 
 STATE_EVERY = 25
+REGION_WEIGHT = 1e6  # penalty weight of starts.region (the trust-region loop's default, TrustRegionSpec.weight)
 
 
 def write_history(history: list[dict], path: Path) -> None:
@@ -170,7 +171,7 @@ def _in_region(ctx: StudyContext, problem, start: torch.Tensor):
 
     with torch.no_grad():
         centre = problem.surface(problem.start_vector(start)).detach()
-    term = ConstraintTerm(SurfaceTrustRegion(centre, ctx.cfg.starts.region), weight=1e6,
+    term = ConstraintTerm(SurfaceTrustRegion(centre, ctx.cfg.starts.region), weight=REGION_WEIGHT,
                           mode="native" if supports_native(ctx.settings.algorithm) else "penalty")  # fmt: skip
     return DesignProblem(problem.surface_fn, problem.surrogate, problem.conditions, problem.z0, problem.objective_name,
                          [*problem.terms, term], problem.latent_weight)  # fmt: skip
@@ -184,9 +185,7 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
     finished start is kept in ``folder/starts/NAME.pt``, so a resumed run skips it.
     """
     from aero_opt.optimize import minimize
-    from aero_opt.study.starts import start_codes
-
-    from aero_opt.study.starts import load_start_file
+    from aero_opt.study.starts import load_start_file, start_codes
 
     extra = start_codes(ctx, spec, z0, folder, progress=progress, surface_fn=problem.surface_fn)
     n_file = len(load_start_file(ctx.cfg.starts.path, "starts.from")) if ctx.cfg.starts.path else 0
