@@ -5,19 +5,22 @@
 # explore: extrapolate (from round 8 on; rounds 1-7 simulated the optimistic bound's optimum instead): when
 # the surrogate's optimum stops short of the region's edge, the second candidate continues its step to the
 # edge, because on short steps this loop's CFD improved more than the surrogate predicted (rho 1.2-3.7).
+# oscillating: true (from round 11 on): limit cycles count at their mean Cd (bands +-1.4e-4 to 2.5e-4 in
+# rounds 5-10, a tenth of the steps between incumbents); rounds 6, 7 and 10's best shapes were limit cycles
+# the loop had thrown away, and the surrogate never trained on them.
 #   aero-opt sbo studies/sbo-tr-naca0012-bounding-bumps.yaml   (resumable; runs/sbo-tr-naca0012-bounding-bumps/rounds.md, rounds.png)
 name: sbo-tr-naca0012-bounding-bumps
 study: studies/naca0012-bounding-bumps.yaml
 dataset: data/cfd-dataset.sqlite
 surrogate_config: surrogates/gcnn/configs/finetune.yaml
 strategy: trust_region
-trust_region: {radius: 0.006, min_radius: 0.0005, max_radius: 0.03, candidates: 2, kappa: 2.0, explore: extrapolate}
+trust_region: {radius: 0.006, min_radius: 0.0005, max_radius: 0.03, candidates: 2, kappa: 2.0, explore: extrapolate, oscillating: true}
 initial: [naca:0012]
 doe: bumps
 doe_samples: 4
 doe_height: 0.03
 doe_centres: [0.5, 0.95]
-rounds: 12
+rounds: 16
 controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 40000}
 workers: 2
 out: runs/sbo-tr-naca0012-bounding-bumps

@@ -27,6 +27,9 @@ class State:
     def mark(self, stage: str, **info) -> None:
         self.data["done"].append(stage)
         self.data.setdefault("info", {})[stage] = info
+        self.save()
+
+    def save(self) -> None:
         atomic_write_text(self.path, json.dumps(self.data, indent=2) + "\n")
 
 

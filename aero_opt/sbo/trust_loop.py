@@ -65,12 +65,11 @@ def run_trust_region(cfg, progress: bool = True) -> str:
     """Run (or resume) the trust-region loop of the SBO config ``cfg``; returns ``rounds.md``'s text."""
     import torch
 
-    from aero_opt.optimize import DesignProblem, minimize
+    from aero_opt.optimize import DesignProblem
     from aero_opt.optimize.problem import ConstraintTerm
     from aero_opt.sbo.stages import run_doe, shape_name, start_loop
     from aero_opt.constraint.region import SurfaceTrustRegion
-    from aero_opt.sbo.trust_region import (ConfidenceBound, displacement, extrapolate_to_edge, improvement_ratio,
-                                           member_spread, next_radius, pull_inside)  # fmt: skip
+    from aero_opt.sbo.trust_region import EDGE, displacement, improvement_ratio, member_spread, next_radius
     from aero_opt.study.context import encode_initial, initial_design, prepare, slug
     from aero_opt.study.schema import VerifySpec
 
@@ -122,6 +121,11 @@ def run_trust_region(cfg, progress: bool = True) -> str:
                                "cl": done[best].cl, "round": 0}  # fmt: skip
         state.mark("doe-incumbent", incumbent=tr["incumbent"]["name"], cd=tr["incumbent"]["cd"])
     rows = state.data.get("rows", [])
+    accepted = ("converged", "oscillating") if spec_tr.oscillating else ("converged",)
+    if spec_tr.oscillating and rows:
+        _adopt_cycles(rows, tr, db, out, spec_tr.radius)
+        state.data["rows"] = rows
+        state.save()
     prev_model = None
     for k in range(1, cfg.rounds + 1):
         rdir = out / f"round-{k}"
@@ -136,6 +140,8 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         z_inc = design.start(torch.tensor(inc["z"], dtype=torch.float32))  # a DOE code gets zero surface modes
         if not state.done(f"train-{k}"):
             options = {"init": str(prev_model)} if prev_model is not None else {}
+            if spec_tr.oscillating:
+                options["oscillating"] = True
             trainer.train(cfg.surrogate_config, rdir / "surrogate", data=db, epochs=cfg.epochs, progress=progress,
                           jobs=cfg.workers, max_samples=0, **options)  # fmt: skip
             state.mark(f"train-{k}")
@@ -151,17 +157,7 @@ def run_trust_region(cfg, progress: bool = True) -> str:
                              scfg.latent_weight)  # fmt: skip
         f = rdir / "candidates.npz"
         if not f.is_file():
-            codes, kinds = [], []
-            for j in range(spec_tr.candidates):  # j = 0: the surrogate's optimum; then its optimistic bounds
-                if j == 1 and spec_tr.explore == "extrapolate" and _short(displacement(design, codes[0], centre), radius):
-                    codes.append(extrapolate_to_edge(design, z_inc, codes[0], centre, radius))
-                    kinds.append("extrapolated")
-                    continue
-                sur = ctx.surrogate if j == 0 else ConfidenceBound(ctx.surrogate, spec_tr.kappa * j)
-                pj = DesignProblem(design, sur, ctx.conditions, z0, scfg.objective, [*ctx.terms, region], scfg.latent_weight)
-                res = minimize(pj, ctx.settings, start=z_inc)
-                codes.append(pull_inside(design, z_inc, torch.as_tensor(res.z, dtype=torch.float32), centre, radius))
-                kinds.append("optimum" if j == 0 else f"bound {spec_tr.kappa * j:g}")
+            codes, kinds = _candidates(design, ctx, scfg, spec_tr, z0, z_inc, centre, radius, region)
             with torch.no_grad():
                 pred = [float(prob.evaluate(z.float()).prediction.cd.reshape(-1)[0]) for z in [z_inc, *codes]]
             spread = [member_spread(ctx.surrogate, ctx.conditions, design(z.float()).reshape(-1, 2)) for z in codes]
@@ -183,7 +179,7 @@ def run_trust_region(cfg, progress: bool = True) -> str:
             s = got.get(n)
             cands.append({"name": n, "kind": kinds[i], "predicted_cd": pred[i],
                           "member_spread": spread[i],
-                          "cfd_cd": s.cd if s is not None and s.status == "converged" else None,
+                          "cfd_cd": s.cd if s is not None and s.status in accepted else None,
                           "status": s.status if s is not None else "missing",
                           "displacement": displacement(design, torch.as_tensor(codes_np[i]), centre)})  # fmt: skip
         ok = [c for c in cands if c["cfd_cd"] is not None]
@@ -198,7 +194,7 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         step = best if moved else cands[0]
         rho = (improvement_ratio(inc["cd"], step["cfd_cd"], pred_inc, step["predicted_cd"])
                if step["cfd_cd"] is not None else 0.0)  # fmt: skip
-        new_radius = next_radius(spec_tr, radius, rho, at_edge=step["displacement"] >= 0.9 * radius)
+        new_radius = next_radius(spec_tr, radius, rho, at_edge=step["displacement"] >= EDGE * radius)
         errs = [abs(c["predicted_cd"] - c["cfd_cd"]) for c in ok]
         row = {"round": k, "radius": radius, "next_radius": new_radius, "rho": rho, "rho_on": step["kind"],
                "incumbent_cd_before": inc["cd"], "predicted_incumbent_cd": pred_inc,
@@ -218,10 +214,58 @@ def run_trust_region(cfg, progress: bool = True) -> str:
     return text
 
 
+def _candidates(design, ctx, scfg, spec_tr, z0, z_inc, centre, radius: float, region) -> tuple[list, list[str]]:
+    """The round's design vectors and their kinds: the surrogate's optimum in the region (``optimum``),
+    then per further candidate the optimum's step continued to the edge (``extrapolated``, with
+    ``explore: extrapolate`` when the optimum stopped short) or the optimistic bound's optimum (``bound K``)."""
+    import torch
+
+    from aero_opt.optimize import DesignProblem, minimize
+    from aero_opt.sbo.trust_region import ConfidenceBound, displacement, extrapolate_to_edge, pull_inside
+
+    codes, kinds = [], []
+    for j in range(spec_tr.candidates):
+        if j == 1 and spec_tr.explore == "extrapolate" and _short(displacement(design, codes[0], centre), radius):
+            codes.append(extrapolate_to_edge(design, z_inc, codes[0], centre, radius))
+            kinds.append("extrapolated")
+            continue
+        sur = ctx.surrogate if j == 0 else ConfidenceBound(ctx.surrogate, spec_tr.kappa * j)
+        prob = DesignProblem(design, sur, ctx.conditions, z0, scfg.objective, [*ctx.terms, region], scfg.latent_weight)
+        res = minimize(prob, ctx.settings, start=z_inc)
+        codes.append(pull_inside(design, z_inc, torch.as_tensor(res.z, dtype=torch.float32), centre, radius))
+        kinds.append("optimum" if j == 0 else f"bound {spec_tr.kappa * j:g}")
+    return codes, kinds
+
+
+def _adopt_cycles(rows: list[dict], tr: dict, db: Path, out: Path, radius: float) -> None:
+    """Count the finished rounds' limit cycles (``trust_region.oscillating`` turned on in a resumed loop):
+    their candidates get their mean Cd, and the best of them becomes the incumbent when it beats it, with
+    the radius back at ``radius`` (in place on ``rows`` and ``tr``)."""
+    from aero_opt.cfd.store import SampleStore
+
+    with SampleStore(db, readonly=True) as store:
+        cycles = {(s.source, s.spec): s for s in store.samples(status="oscillating")}
+    best = None
+    for r in rows:
+        for i, c in enumerate(r["candidates"]):
+            s = cycles.get((f"sbo-round-{r['round']}", c["name"]))
+            if c["cfd_cd"] is None and s is not None:
+                c["cfd_cd"] = s.cd
+                if best is None or s.cd < best[0].cd:
+                    best = (s, r["round"], i)
+    if best is not None and best[0].cd < tr["incumbent"]["cd"]:
+        s, k, i = best
+        with np.load(out / f"round-{k}" / "candidates.npz") as d:
+            z = d["z"][i]
+        adopted_at = max(r["round"] for r in rows) + 1
+        tr["incumbent"] = {"name": s.spec, "z": z.tolist(), "cd": s.cd, "cl": s.cl, "round": k, "adopted": adopted_at}
+        tr["radius"] = radius
+
+
 def _short(step: float, radius: float) -> bool:
     """Whether an optimum's step stopped short of the region's edge, yet moved (a step of zero has no
     direction to continue)."""
-    return 0.02 * radius <= step < 0.9 * radius
+    return 0.02 * radius <= step < EDGE * radius
 
 
 def _native(ctx) -> bool:
@@ -234,10 +278,12 @@ def rounds_markdown(name: str, spec: str, tr: dict, rows: list[dict]) -> str:
     """Per round: radius, rho, the incumbent, and each candidate's predicted and CFD Cd."""
     cd0 = tr["initial_cd"]
     fmt = lambda v, f=".5f": "-" if v is None else format(v, f)  # noqa: E731
+    adopted = (f" (a limit cycle, made the incumbent when limit cycles began to count, before round "
+               f"{tr['incumbent']['adopted']})" if "adopted" in tr["incumbent"] else "")  # fmt: skip
     lines = [f"# Trust-region SBO: {name}", "",
              f"Initial airfoil {spec}: CFD Cd {cd0:.5f}. Incumbent now: CFD Cd {tr['incumbent']['cd']:.5f} "
-             f"({100 * (tr['incumbent']['cd'] / cd0 - 1):+.1f} %), from round {tr['incumbent']['round']}; radius "
-             f"{tr['radius']:.4g} c.", "",
+             f"({100 * (tr['incumbent']['cd'] / cd0 - 1):+.1f} %), from round {tr['incumbent']['round']}{adopted}; "
+             f"radius {tr['radius']:.4g} c.", "",
              "| round | incumbent Cd before | radius (c) | candidate | predicted Cd | members' spread | CFD Cd | CFD status | displacement (c) | rho | incumbent Cd after | surrogate error on the round (counts) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in rows:
@@ -254,7 +300,9 @@ def rounds_markdown(name: str, spec: str, tr: dict, rows: list[dict]) -> str:
               "step reached the region's edge. "
               "Candidates: `optimum` (the surrogate's, in the region), `bound K` (the optimum of the members' mean "
               "- K x their spread), `extrapolated` (the optimum's step continued to the region's edge, when it "
-              "stopped short of it)."]  # fmt: skip
+              "stopped short of it). CFD status `oscillating`: a limit cycle; with `trust_region.oscillating` its "
+              "mean Cd over whole cycles counts (its band is in the dataset's `reason`), without it the run gives "
+              "no Cd."]  # fmt: skip
     return "\n".join(lines) + "\n"
 
 

@@ -21,6 +21,8 @@ from aero_opt.surrogate.base import Prediction, Surrogate
 
 SurfaceFn = Callable[[torch.Tensor], torch.Tensor]
 EXPLORE = ("bound", "extrapolate")
+#: A step whose largest displacement reaches this fraction of the radius reached the region's edge.
+EDGE = 0.9
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,11 @@ class TrustRegionSpec:
             underestimates how far the improvement goes (rho > 1 on short steps) is tested at the full
             radius; when the optimum reached the edge, the bound's optimum as with ``bound``.
         weight: Penalty weight of the region for optimisers without native constraints.
+        oscillating: Limit cycles count (``oscillating`` runs, at their mean Cd over whole cycles; the band
+            is in the run's reason): they train the surrogate (the trainer gets ``oscillating=True``) and
+            may become the incumbent. Turned on in a resumed loop, the earlier rounds' limit cycles count
+            too: the best of them becomes the incumbent when it beats it, and the radius restarts at
+            ``radius`` around it (the radius had been measured around the former incumbent).
     """
 
     radius: float = 0.004
@@ -58,6 +65,7 @@ class TrustRegionSpec:
     kappa: float = 2.0
     explore: str = "bound"
     weight: float = 1e6
+    oscillating: bool = False
 
     @classmethod
     def from_mapping(cls, raw, where: str) -> "TrustRegionSpec":

@@ -3,6 +3,7 @@ inside, the radius update, the ensemble's optimistic bound."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 import torch
 
@@ -119,3 +120,37 @@ def test_confidence_bound_is_mean_minus_kappa_spread_and_differentiable():
     (g,) = torch.autograd.grad(p.cd.sum(), z)
     assert bool(torch.isfinite(g).all()) and float(g.abs().sum()) > 0
     assert member_spread(_TwoMembers(), None, s.detach()) == pytest.approx(abs(float(lift.detach())) / 2**0.5, rel=1e-5)
+
+
+def test_adopting_limit_cycles_moves_the_incumbent_and_restarts_the_radius(tmp_path):
+    """Turned on in a resumed loop, ``oscillating`` gives the finished rounds' limit cycles their mean Cd and
+    makes the best of them the incumbent when it beats it; a worse limit cycle leaves the incumbent alone."""
+    from aero_opt.cfd.store import Sample, SampleStore
+    from aero_opt.sbo.trust_loop import _adopt_cycles
+
+    db = tmp_path / "d.sqlite"
+    with SampleStore(db) as store:
+        for key, spec, src, cd in (("a", "x@tr10-a", "sbo-round-1", 0.030), ("b", "x@tr21-b", "sbo-round-2", 0.021),
+                                   ("c", "x@tr20-c", "sbo-round-2", 0.026)):  # fmt: skip
+            store.put(Sample(key=key, spec=spec, source=src, status="oscillating" if key != "c" else "converged",
+                             conditions={}, template="t", cd=cd, cl=0.01))  # fmt: skip
+    (tmp_path / "round-2").mkdir()
+    np.savez(tmp_path / "round-2" / "candidates.npz", z=np.array([[0.0, 0.0], [1.0, 2.0]]))
+    cand = lambda name, cd: {"name": name, "cfd_cd": cd, "status": "oscillating" if cd is None else "converged"}  # noqa: E731
+    rows = [{"round": 1, "candidates": [cand("x@tr10-a", None)]},
+            {"round": 2, "candidates": [cand("x@tr20-c", 0.026), cand("x@tr21-b", None)]}]
+    tr = {"incumbent": {"name": "x@tr20-c", "z": [0.0, 0.0], "cd": 0.026, "round": 2}, "radius": 0.001}
+    _adopt_cycles(rows, tr, db, tmp_path, radius=0.006)
+    assert [c["cfd_cd"] for r in rows for c in r["candidates"]] == [0.030, 0.026, 0.021]
+    assert tr["incumbent"]["name"] == "x@tr21-b" and tr["incumbent"]["z"] == [1.0, 2.0]
+    assert tr["incumbent"]["cd"] == 0.021 and tr["incumbent"]["round"] == 2 and tr["incumbent"]["adopted"] == 3
+    assert tr["radius"] == 0.006
+    tr2 = {"incumbent": {"name": "y", "z": [0.0], "cd": 0.015, "round": 2}, "radius": 0.001}
+    _adopt_cycles(rows, tr2, db, tmp_path, radius=0.006)
+    assert tr2["incumbent"]["name"] == "y" and tr2["radius"] == 0.001
+
+
+def test_oscillating_is_a_boolean():
+    assert TrustRegionSpec.from_mapping({"oscillating": True}, "f.yaml: trust_region").oscillating
+    with pytest.raises(ConfigError, match="oscillating"):
+        TrustRegionSpec.from_mapping({"oscillating": "yes"}, "f.yaml: trust_region")
