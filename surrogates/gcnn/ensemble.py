@@ -135,8 +135,10 @@ def train(cfg, out: str | Path, progress: bool = True, member: int | None = None
 
         from tqdm import tqdm
 
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=ctx) as pool:
+        from aero_opt.openfoam_env import die_with_parent
+
+        ctx = multiprocessing.get_context("spawn")  # a killed loop takes its training workers with it
+        with ProcessPoolExecutor(max_workers=min(jobs, len(todo)), mp_context=ctx, initializer=die_with_parent) as pool:
             futures = [pool.submit(_train_member, cfg.members[i], str(out / f"member-{i}")) for i in todo]
             for f in tqdm(futures, desc=f"train {n} members, {min(jobs, len(todo))} at a time", unit="member",
                           disable=not progress):
