@@ -33,6 +33,7 @@ from aero_opt.cfd.result import CFDResult, CFDStatus
 from aero_opt.cfd.runner import run_cfd
 from aero_opt.io_utils import atomic_write_text
 from aero_opt.mesh.templates import build_template
+from published import SU2_MEDIUM_CD as SU2_MEDIUM  # benchmarks/published.py
 
 ROOT = Path(__file__).resolve().parents[1]
 CD_REF_EULER = 0.047  # ADODG case 1, fine-mesh inviscid reference quoted in the project notes
@@ -299,7 +300,6 @@ def table(rows: list[dict]) -> str:
     return "\n".join(out) + "\n"
 
 
-SU2_MEDIUM = 0.0469  # SU2 on its medium grid, ADODG case 1
 
 
 def offset_section(data: dict) -> str:

@@ -26,10 +26,10 @@ from aero_opt.cfd.runner import run_cfd
 from aero_opt.mesh.templates import build_template
 from aero_opt.mesh.templates.cmesh import CMeshSpec, build_cmesh
 from aero_opt.mesh.templates.grading import geometric
+from published import SU2_MEDIUM_CD as CD_SU2  # benchmarks/published.py
 
 ROOT = Path(__file__).resolve().parents[1]
 CACHE = ROOT / "runs" / "bench-farfield"
-CD_SU2 = 0.0469  # SU2 on its medium grid (ADODG case 1 comparisons)
 
 
 def coarse_spec() -> CMeshSpec:

@@ -24,11 +24,11 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+from published import SU2_MEDIUM_CD as SU2  # benchmarks/published.py
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 CACHE = ROOT / "runs" / "bench-schemes"
-SU2 = 0.0469  # SU2 on its medium grid (ADODG case 1)
 WINDOW = 9000
 _SHIPPED = None  # aero_opt.cfd.case.template_files as shipped, in a worker process
 
