@@ -185,13 +185,10 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
     finished start is kept in ``folder/starts/NAME.pt``, so a resumed run skips it.
     """
     from aero_opt.optimize import minimize
-    from aero_opt.study.starts import load_start_file, start_codes
+    from aero_opt.study.starts import start_codes
 
-    extra = start_codes(ctx, spec, z0, folder, progress=progress, surface_fn=problem.surface_fn)
-    n_file = len(load_start_file(ctx.cfg.starts.path, "starts.from")) if ctx.cfg.starts.path else 0
-    n_doe = len(extra) - n_file
     codes = [("initial", z0.detach().cpu().numpy())]
-    codes += [(f"start{i + 1}" if i < n_doe else f"from{i - n_doe + 1}", z) for i, z in enumerate(extra)]
+    codes += start_codes(ctx, spec, z0, folder, progress=progress, surface_fn=problem.surface_fn)
     keep = folder / "starts"
     keep.mkdir(exist_ok=True)
     results = []

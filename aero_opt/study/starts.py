@@ -114,9 +114,11 @@ def load_start_file(path, where: str, dims: tuple[int, ...] = ()) -> np.ndarray:
 
 
 def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool = False,
-                surface_fn=None) -> list[np.ndarray]:  # fmt: skip
-    """The extra starting codes ``(d,)`` for ``spec`` (cached in ``folder/starts.npz``, so a resumed run reuses
-    them); feasibility is that of ``surface_fn`` (the design surface; default the decoded one)."""
+                surface_fn=None) -> list[tuple[str, np.ndarray]]:  # fmt: skip
+    """The extra starts for ``spec``, named: the design of experiments' codes ``start1..`` and the saved design
+    vectors of ``starts.from``, ``from1..`` (each ``(d,)``; cached with their names in ``folder/starts.npz``, so
+    a resumed run reuses them); feasibility is that of ``surface_fn`` (the design surface; default the
+    decoded one)."""
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.study.doe import feasible_bump_codes, feasible_perturbations
 
@@ -124,7 +126,8 @@ def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool =
     path = folder / "starts.npz"
     if path.is_file():
         with np.load(path) as d:
-            return list(d["z"])
+            if "names" in d.files:  # a cache without names predates them: rebuilt (the same seeded draws)
+                return list(zip((str(n) for n in d["names"]), d["z"]))
     zs: list = []
     if st.doe == "bumps":
         zs = feasible_bump_codes(ctx.model, load_airfoil(spec), z0.to(ctx.model.device), ctx.terms, st.samples, st.height,
@@ -133,11 +136,12 @@ def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool =
     elif st.doe == "latent":
         zs = feasible_perturbations(surface_fn or ctx.model.surface, z0.to(ctx.model.device), ctx.terms, st.samples,
                                     st.radius, seed=ctx.cfg.seed)  # fmt: skip
-    zs = [np.asarray(z, dtype=np.float32).reshape(-1) for z in zs]
+    named = [(f"start{i + 1}", np.asarray(z, dtype=np.float32).reshape(-1)) for i, z in enumerate(zs)]
     if st.path is not None:  # a latent code alone or a whole design vector (code + surface modes)
         d = int(z0.numel())
         dims = (d, d + getattr(surface_fn, "n_modes", 0))
-        zs += list(load_start_file(st.path, f"{ctx.cfg.source}: starts.from", dims))
-    arr = np.array(zs, dtype=np.float32).reshape(len(zs), -1)
-    atomic_write(path, lambda tmp: np.savez(open(tmp, "wb"), z=arr))
-    return list(arr)
+        saved = load_start_file(st.path, f"{ctx.cfg.source}: starts.from", dims)
+        named += [(f"from{i + 1}", z) for i, z in enumerate(saved)]
+    arr = np.array([z for _, z in named], dtype=np.float32).reshape(len(named), -1)
+    atomic_write(path, lambda tmp: np.savez(open(tmp, "wb"), z=arr, names=np.array([n for n, _ in named])))
+    return [(n, z) for (n, _), z in zip(named, arr)]
