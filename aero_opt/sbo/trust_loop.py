@@ -265,6 +265,8 @@ def _adopt_cycles(rows: list[dict], tr: dict, db: Path, out: Path, radius: float
 def _short(step: float, radius: float) -> bool:
     """Whether an optimum's step stopped short of the region's edge, yet moved (a step of zero has no
     direction to continue)."""
+    from aero_opt.sbo.trust_region import EDGE
+
     return 0.02 * radius <= step < EDGE * radius
 
 

@@ -123,8 +123,6 @@ def test_the_documented_example_works():
 def test_bounding_at_stations_sees_a_dent_between_vertices():
     """A design whose vertices keep the initial ordinates but whose vertices slide along the chord cuts
     into the initial outline between them: vertex to vertex does not see it, the stations do."""
-    import numpy as np
-
     from aero_opt.airfoils import load_airfoil
     from aero_opt.constraint import build_constraint
     from aero_opt.constraint.base import ConstraintContext
