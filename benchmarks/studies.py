@@ -1,10 +1,13 @@
 """Run shipped studies and keep their reports in ``benchmarks/results/studies/NAME/``.
 
-Command: `.venv/bin/python benchmarks/studies.py naca0012-bounding [NAME ...] [--reuse]`
+Command: `.venv/bin/python benchmarks/studies.py naca0012-bounding [NAME ...] [--reuse] [--templates default]`
 
 Each NAME is ``studies/NAME.yaml``; the study runs with ``aero-opt run --force`` (``--reuse``: a finished
 output folder is taken as it is) and its ``summary.md`` / ``summary.json``, plots and ``optimized.dat`` are
 copied here. Each copied ``summary.md`` starts with the study's own command and says it was copied.
+``--templates T ...`` runs the study with ``verify.templates: [T ...]`` as well (both shapes re-meshed on
+each template and run again: the independent mesh of ADODG's comparisons), from a temporary copy of its
+YAML, into ``runs/studies/NAME-templates/``.
 """
 
 from __future__ import annotations
@@ -13,7 +16,10 @@ import argparse
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
+
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -24,7 +30,7 @@ KEEP = ("summary.md", "summary.json", "rounds.md", "rounds.json", "optimized.dat
         "shapes.png", "starts.png", "batch.png")  # fmt: skip
 
 
-def keep(name: str, out: Path, dest: Path) -> list[str]:
+def keep(name: str, out: Path, dest: Path, flag: str = "") -> list[str]:
     """Copy the report files of the finished study folder ``out`` into ``dest``; returns their names."""
     if dest.exists():
         shutil.rmtree(dest)
@@ -37,7 +43,7 @@ def keep(name: str, out: Path, dest: Path) -> list[str]:
                 lines = (dest / f).read_text().splitlines()
                 at = next((i for i, ln in enumerate(lines) if ln.startswith("Command:")), 1)
                 lines.insert(at + 1, f"Copied into `benchmarks/results/studies/{name}/` by "
-                                     f"`.venv/bin/python benchmarks/studies.py {name}`.")  # fmt: skip
+                                     f"`.venv/bin/python benchmarks/studies.py {name}{flag}`.")  # fmt: skip
                 (dest / f).write_text("\n".join(lines) + "\n")
             copied.append(f)
     return copied
@@ -47,15 +53,35 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("names", nargs="+", help="study names: studies/NAME.yaml")
     ap.add_argument("--reuse", action="store_true", help="take a finished output folder as it is")
+    ap.add_argument("--templates", nargs="+", default=None, metavar="T",
+                    help="also verify both shapes on these templates (verify.templates), e.g. default")  # fmt: skip
     args = ap.parse_args()
     for name in args.names:
         path = ROOT / "studies" / f"{name}.yaml"
         cfg = load_study(path)
         out = ROOT / cfg.out
-        if not (args.reuse and (out / "summary.json").is_file()):
-            cmd = [str(ROOT / ".venv/bin/aero-opt"), "run", f"studies/{name}.yaml", "--force"]
-            subprocess.run(cmd, cwd=ROOT, check=True)
-        copied = keep(name, out, ROOT / "benchmarks/results/studies" / name)
+        study = f"studies/{name}.yaml"
+        tmp = None
+        if args.templates:
+            raw = yaml.safe_load(path.read_text())
+            raw["verify"] = {**raw.get("verify", {}), "templates": list(args.templates)}
+            raw["out"] = f"{cfg.out}-templates"
+            out = ROOT / raw["out"]
+            with tempfile.NamedTemporaryFile("w", suffix=".yaml", dir=ROOT / "studies", prefix=".bench-",
+                                             delete=False) as fh:  # fmt: skip
+                yaml.safe_dump(raw, fh, sort_keys=False)
+            tmp = Path(fh.name)
+            study = str(tmp.relative_to(ROOT))
+            load_study(tmp)  # the changed study is validated before any work
+        try:
+            if not (args.reuse and (out / "summary.json").is_file()):
+                cmd = [str(ROOT / ".venv/bin/aero-opt"), "run", study, "--force"]
+                subprocess.run(cmd, cwd=ROOT, check=True)
+        finally:
+            if tmp is not None:
+                tmp.unlink(missing_ok=True)
+        flag = f" --templates {' '.join(args.templates)}" if args.templates else ""
+        copied = keep(name, out, ROOT / "benchmarks/results/studies" / name, flag)
         print(f"{name}: kept {', '.join(copied)}")
 
 
