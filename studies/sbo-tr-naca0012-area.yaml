@@ -3,12 +3,14 @@
 # studies/naca0012-area.yaml run through the loop of sbo-tr-naca0012-bounding.yaml (same region, design
 # of experiments and stop rule), so its optimum is verified by OpenFOAM round by round.
 #   aero-opt sbo studies/sbo-tr-naca0012-area.yaml   (resumable; runs/sbo-tr-naca0012-area/rounds.md, rounds.png)
+# oscillating: true: limit cycles count at their mean Cd (as in sbo-tr-naca0012-bounding-bumps.yaml, whose
+# best shapes near the optimum were limit cycles).
 name: sbo-tr-naca0012-area
 study: studies/naca0012-area.yaml
 dataset: data/cfd-dataset.sqlite
 surrogate_config: surrogates/gcnn/configs/finetune.yaml
 strategy: trust_region
-trust_region: {radius: 0.006, min_radius: 0.0005, max_radius: 0.03, candidates: 2, kappa: 2.0}
+trust_region: {radius: 0.006, min_radius: 0.0005, max_radius: 0.03, candidates: 2, kappa: 2.0, oscillating: true}
 initial: [naca:0012]
 doe: bumps
 doe_samples: 4
