@@ -138,7 +138,7 @@ def run_trust_region(cfg, progress: bool = True) -> str:
             break
         inc = tr["incumbent"]
         z_inc = design.start(torch.tensor(inc["z"], dtype=torch.float32))  # a DOE code gets zero surface modes
-        if not state.done(f"train-{k}"):
+        if not state.done(f"train-{k}") or not model_path.is_file():  # a kept state holds the last round's model only
             options = {"init": str(prev_model)} if prev_model is not None else {}
             if spec_tr.oscillating:
                 options["oscillating"] = True
@@ -296,6 +296,7 @@ def rounds_markdown(name: str, spec: str, tr: dict, rows: list[dict]) -> str:
                     f"{' (moved)' if r['moved'] else ''} | {fmt(r['cd_mae_counts'], '.1f')} |" if i == 0 else " | | |")  # fmt: skip
             lines.append(f"{head} {c['kind']} | {c['predicted_cd']:.5f} | {c['member_spread']:.5f} | {fmt(c['cfd_cd'])} | {c['status']} | "
                          f"{c['displacement']:.4f} |{tail}")  # fmt: skip
+    lines += [f"\n{note}" for note in _incumbent_changes(rows)]
     lines += ["", "rho: the accepted step's actual CFD improvement over the incumbent divided by the surrogate's predicted "
               "one (the candidate the incumbent moved to, named in brackets when it is not the optimum; without a move, "
               "the optimum's, 0 when its run gave no Cd); the radius shrinks below 0.25 and grows above 0.75 when that "
@@ -306,6 +307,22 @@ def rounds_markdown(name: str, spec: str, tr: dict, rows: list[dict]) -> str:
               "mean Cd over whole cycles counts (its band is in the dataset's `reason`), without it the run gives "
               "no Cd."]  # fmt: skip
     return "\n".join(lines) + "\n"
+
+
+def _incumbent_changes(rows: list[dict]) -> list[str]:
+    """A sentence for each round that began from another incumbent than the previous round ended with (limit
+    cycles adopted when ``trust_region.oscillating`` was turned on in a resumed loop)."""
+    notes = []
+    for prev, r in zip(rows, rows[1:]):
+        if abs(r["incumbent_cd_before"] - prev["incumbent_cd"]) > 1e-12:
+            src = next(((q["round"], c["kind"]) for q in rows[:rows.index(r)] for c in q["candidates"]
+                        if c["cfd_cd"] is not None and abs(c["cfd_cd"] - r["incumbent_cd_before"]) < 1e-12), None)  # fmt: skip
+            what = f"round {src[0]}'s `{src[1]}` shape" if src else "an earlier round's shape"
+            notes.append(f"Before round {r['round']} limit cycles began to count (`trust_region.oscillating`): "
+                         f"{what}, a limit cycle of CFD Cd {r['incumbent_cd_before']:.5f}, became the incumbent "
+                         f"(round {prev['round']} had ended at {prev['incumbent_cd']:.5f}) and the radius restarted "
+                         f"at {r['radius']:.4g} c.")  # fmt: skip
+    return notes
 
 
 def plot_rounds(tr: dict, rows: list[dict], path: Path) -> None:

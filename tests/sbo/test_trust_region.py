@@ -154,3 +154,20 @@ def test_oscillating_is_a_boolean():
     assert TrustRegionSpec.from_mapping({"oscillating": True}, "f.yaml: trust_region").oscillating
     with pytest.raises(ConfigError, match="oscillating"):
         TrustRegionSpec.from_mapping({"oscillating": "yes"}, "f.yaml: trust_region")
+
+
+def test_rounds_table_says_when_a_limit_cycle_became_the_incumbent():
+    from aero_opt.sbo.trust_loop import rounds_markdown
+
+    cand = lambda kind, cd, st="converged": {"name": kind, "kind": kind, "predicted_cd": 0.03, "member_spread": 0.0,  # noqa: E731
+                                             "cfd_cd": cd, "status": st, "displacement": 0.006}  # fmt: skip
+    row = lambda k, before, after, cands, radius=0.006: {"round": k, "radius": radius, "rho": 0.5, "rho_on": "optimum",  # noqa: E731
+                                                         "incumbent_cd_before": before, "incumbent_cd": after,
+                                                         "moved": after < before, "cd_mae_counts": 1.0, "candidates": cands}  # fmt: skip
+    rows = [row(1, 0.040, 0.035, [cand("optimum", 0.035), cand("bound 2", 0.030, "oscillating")]),
+            row(2, 0.030, 0.030, [cand("optimum", 0.032)])]
+    tr = {"initial_cd": 0.045, "incumbent": {"cd": 0.030, "round": 1}, "radius": 0.006}
+    text = rounds_markdown("t", "naca:0012", tr, rows)
+    assert ("Before round 2 limit cycles began to count (`trust_region.oscillating`): round 1's `bound 2` shape, "
+            "a limit cycle of CFD Cd 0.03000, became the incumbent (round 1 had ended at 0.03500)") in text
+    assert "Before round 1" not in text
