@@ -160,6 +160,10 @@ class SampleStore:
     def keys(self) -> set[str]:
         return {r[0] for r in self._db.execute("SELECT key FROM samples")}
 
+    def finished_keys(self) -> list[str]:
+        """Every sample's key in the order the samples finished."""
+        return [r[0] for r in self._db.execute("SELECT key FROM samples ORDER BY finished_at, key")]
+
     def _insert(self, s: Sample, result: str | None, finished: float) -> None:
         self._db.execute(
             f"INSERT OR REPLACE INTO samples ({', '.join(_COLUMNS)}) VALUES ({', '.join('?' * len(_COLUMNS))})",

@@ -72,6 +72,9 @@ class SurrogateTrainConfig(YamlConfig):
             checkpoint, member ``init_member`` (an ensemble config sets each member's own index). Its
             training data may be of another template: only the weights carry over.
         init_member: Which member of an ensemble ``init`` to start from.
+        recent / recent_repeat: More weight near an SBO loop's incumbent: the last ``recent`` training
+            samples to finish (the latest rounds', next to the incumbent) appear ``recent_repeat`` times in
+            every epoch (their mirrored copies too). ``recent: 0`` weighs all samples alike.
     """
 
     data: str = "data/cfd-dataset.sqlite"
@@ -102,10 +105,12 @@ class SurrogateTrainConfig(YamlConfig):
     oscillating: bool = False
     init: str = ""
     init_member: int = 0
+    recent: int = 0
+    recent_repeat: int = 1
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "SurrogateTrainConfig":
-        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "max_samples", "init_member"))
+        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "max_samples", "init_member", "recent"))
         if cfg.network not in NETWORKS:
             raise ConfigError(f"{source}: unknown network '{cfg.network}'; choose one of: {', '.join(sorted(NETWORKS))}")
         if cfg.split not in SPLITS:
@@ -194,6 +199,29 @@ def saw_first_n(ck: dict, data: str | Path, n: int) -> bool:
     d = ck["data"]
     seen = set(d["train_keys"]) | set(d["holdout_keys"]) | set(d.get("validation_keys", []))
     return seen == {s.key for s in load_training_samples(data, n)}
+
+
+def recent_indices(path: str | Path, train: list[Sample], n: int) -> list[int]:
+    """Positions in ``train`` of its last ``n`` samples to finish (by the store's finish time); none for 0."""
+    if n <= 0:
+        return []
+    keys = {s.key for s in train}
+    with SampleStore(path, readonly=True) as store:
+        finished = [k for k in store.finished_keys() if k in keys]
+    latest = set(finished[-n:])
+    return [i for i, s in enumerate(train) if s.key in latest]
+
+
+def epoch_pool(n: int, recent: list[int], repeat: int, copies: int = 1) -> torch.Tensor:
+    """The sample indices one epoch draws from ``(n * copies + extra,)``: every sample of the ``n``
+    (and of each of its ``copies - 1`` mirrored blocks, sample i's copy at ``i + n``) once, the
+    ``recent`` ones ``repeat`` times."""
+    base = torch.arange(n * copies)
+    if not recent or repeat <= 1:
+        return base
+    r = torch.as_tensor(recent, dtype=torch.long)
+    extra = torch.cat([r + c * n for c in range(copies)]).repeat(repeat - 1)
+    return torch.cat([base, extra])
 
 
 def tensors(samples: list[Sample], device: torch.device) -> dict[str, torch.Tensor]:
@@ -312,7 +340,9 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
         opt.load_state_dict(ck["optim"])
         start = ck["epoch"]
         torch.set_rng_state(ck["torch_rng"])
-    n = len(data["cd"])
+    pool = epoch_pool(len(train), recent_indices(cfg.data, train, cfg.recent), cfg.recent_repeat,
+                      copies=len(data["cd"]) // len(train))  # fmt: skip
+    n = len(pool)
     gen = torch.Generator().manual_seed(cfg.seed)
     for _ in range(start):
         torch.randperm(n, generator=gen)
@@ -324,7 +354,7 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
             for group in opt.param_groups:
                 group["lr"] = lr
         net.train()
-        perm = torch.randperm(n, generator=gen).to(device)
+        perm = pool[torch.randperm(n, generator=gen)].to(device)
         sums = {"loss": 0.0, "cp": 0.0, "cd": 0.0, "cl": 0.0}
         batches = [perm[i : i + cfg.batch_size] for i in range(0, n, cfg.batch_size)]
         batches = [b for b in batches if len(b) > 1] or batches  # batch norm needs two samples

@@ -184,3 +184,32 @@ def test_unknown_split_is_a_config_error_and_old_checkpoints_read_as_key_split()
     old = {k: v for k, v in dataclasses.asdict(SurrogateTrainConfig(split="key")).items() if k != "split"}
     assert config_differences(old, SurrogateTrainConfig(split="key")) == []
     assert config_differences(old, SurrogateTrainConfig()) == ["split: 'key' in the checkpoint, 'family' in the config"]
+
+
+def test_epoch_pool_repeats_the_recent_samples_and_their_mirrored_copies():
+    from surrogates.gcnn.training import epoch_pool
+
+    assert torch.equal(epoch_pool(4, [], 3, copies=2), torch.arange(8))
+    assert torch.equal(epoch_pool(4, [1, 3], 1, copies=2), torch.arange(8))
+    pool = epoch_pool(4, [1, 3], 3, copies=2)
+    counts = torch.bincount(pool, minlength=8).tolist()
+    assert counts == [1, 3, 1, 3, 1, 3, 1, 3]
+
+
+def test_recent_samples_are_the_last_to_finish_and_change_the_training(tmp_path):
+    from aero_opt.cfd.store import SampleStore
+    from surrogates.gcnn.training import load_training_samples, recent_indices
+
+    db = synthetic_store(tmp_path / "d.sqlite", n=12)
+    train = load_training_samples(db)
+    with SampleStore(db, readonly=True) as st:  # the last three training samples to finish (not the failed run)
+        last = [k for k in st.finished_keys() if k in {s.key for s in train}][-3:]
+    assert sorted(train[i].key for i in recent_indices(db, train, 3)) == sorted(last)
+    assert recent_indices(db, train, 0) == []
+    a = load_checkpoint(train_surrogate(_cfg(db, holdout=0.0), tmp_path / "a", progress=False))["net"]
+    b = load_checkpoint(train_surrogate(_cfg(db, holdout=0.0, recent=3, recent_repeat=4), tmp_path / "b",
+                                        progress=False))["net"]  # fmt: skip
+    c = load_checkpoint(train_surrogate(_cfg(db, holdout=0.0, recent=3, recent_repeat=1), tmp_path / "c",
+                                        progress=False))["net"]  # fmt: skip
+    assert any(not torch.equal(a[k], b[k]) for k in a)
+    assert all(torch.equal(a[k], c[k]) for k in a)  # repeat 1: the very same epochs as without
