@@ -42,6 +42,8 @@ def keep(name: str, out: Path, dest: Path, flag: str = "") -> list[str]:
             if f == "summary.md":
                 lines = (dest / f).read_text().splitlines()
                 at = next((i for i, ln in enumerate(lines) if ln.startswith("Command:")), 1)
+                if flag and at < len(lines):  # the run read a temporary copy of the study: name the study itself
+                    lines[at] = f"Command: `aero-opt run studies/{name}.yaml` with{flag.replace(' --templates', ' verify.templates:')}."
                 lines.insert(at + 1, f"Copied into `benchmarks/results/studies/{name}/` by "
                                      f"`.venv/bin/python benchmarks/studies.py {name}{flag}`.")  # fmt: skip
                 (dest / f).write_text("\n".join(lines) + "\n")
