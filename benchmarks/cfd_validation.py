@@ -300,8 +300,6 @@ def table(rows: list[dict]) -> str:
     return "\n".join(out) + "\n"
 
 
-
-
 def offset_section(data: dict) -> str:
     """Why NACA 0012's Euler Cd sits above SU2's: mesh refinement (this file's rows), the farfield distance
     (``farfield.json``) and the flux scheme and limiter (``schemes.json``), each measured by its benchmark."""
