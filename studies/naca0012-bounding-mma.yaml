@@ -10,7 +10,7 @@ objective: cd
 constraints:
   - {name: bounding, weight: 1000000.0, mode: auto, params: {contain: true}}
 optimizer: {algorithm: LD_MMA, max_iter: 300}
-starts: {from: benchmarks/results/sbo/sbo-tr-naca0012-bounding-bumps/incumbent_z.npy, region: 0.00075}
+starts: {from: benchmarks/results/sbo/sbo-tr-naca0012-bounding-bumps/incumbent_z.npy, region: 0}
 verify: {solver: openfoam, controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 40000}}
 out: runs/studies/naca0012-bounding-mma
 seed: 0

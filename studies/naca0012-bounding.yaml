@@ -6,9 +6,9 @@
 # (studies/sbo-tr-naca0012-bounding-bumps.yaml, `.venv/bin/python benchmarks/sbo.py
 # sbo-tr-naca0012-bounding-bumps`, hours of CFD): the same design space (the broad auto-decoder's latent
 # code plus 20 Hicks-Henne surface modes), the loop's last fine-tuned GCNN as the surrogate, and the loop's
-# incumbent as a start beside NACA 0012 itself, kept within the loop's last trust radius of it
-# (starts.region 0.00075 c: the loop's last rounds found the surrogate's optimum worse than the incumbent
-# in CFD at 0.0015-0.003 c); the best feasible optimum of the two starts wins.
+# incumbent beside NACA 0012 itself: Adam optimises from NACA 0012, the incumbent is taken as it is
+# (starts.region 0: the loop's last rounds, and a step of this study within 0.00075 c of it, found the
+# surrogate's optimum worse than the incumbent in CFD); the better of the two by the surrogate wins.
 # The paper's own design space (the NACA-trained latent code alone, the shipped GCNN, 13 starts) is
 # naca0012-bounding-latent.yaml. Swap Adam for nlopt MMA with one line: see naca0012-bounding-mma.yaml.
 name: naca0012-bounding
@@ -21,7 +21,7 @@ objective: cd
 constraints:
   - {name: bounding, weight: 1000000.0, mode: auto, params: {contain: true}}
 optimizer: {algorithm: adam, max_iter: 300, lr: 0.005}
-starts: {from: benchmarks/results/sbo/sbo-tr-naca0012-bounding-bumps/incumbent_z.npy, region: 0.00075}
+starts: {from: benchmarks/results/sbo/sbo-tr-naca0012-bounding-bumps/incumbent_z.npy, region: 0}
 verify: {solver: openfoam, controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 40000}}
 out: runs/studies/naca0012-bounding
 seed: 0

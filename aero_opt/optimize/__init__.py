@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import time
+
 import torch
 
 from aero_opt.optimize.backend import Callback, Optimizer, Progress, get_optimizer, optimizer_names, register_optimizer
-from aero_opt.optimize.problem import OBJECTIVES, ConstraintTerm, DesignProblem
+from aero_opt.optimize.problem import OBJECTIVES, ConstraintTerm, DesignProblem, as_numpy
 from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
 from aero_opt.optimize.settings import OptimizerSettings
 
@@ -18,6 +20,22 @@ def minimize(problem: DesignProblem, settings: OptimizerSettings, start: torch.T
     return get_optimizer(settings.algorithm).minimize(problem, settings, start, callback, resume)
 
 
+def evaluate(problem: DesignProblem, settings: OptimizerSettings, start: torch.Tensor) -> OptimizationResult:
+    """``start`` ``(d,)`` itself as a result, without a step: the surrogate's Cd and Cl and the constraints
+    there (status ``evaluated``, 0 iterations, one history row and one snapshot), for a design that is kept
+    as it is (a study's ``starts: {from: FILE, region: 0}``)."""
+    t0 = time.perf_counter()
+    z = problem.start_vector(torch.as_tensor(start)).detach().float()
+    with torch.no_grad():
+        ev = problem.evaluate(z)
+    return OptimizationResult(status=OptimizationStatus.EVALUATED, algorithm="none", iterations=0, z=as_numpy(z),
+                              objective=float(ev.objective), cd=float(ev.prediction.cd.reshape(-1)[0]),
+                              cl=float(ev.prediction.cl.reshape(-1)[0]),
+                              constraints=problem.constraint_report(ev, settings.feasibility_tol),
+                              message="taken as it is", seconds=time.perf_counter() - t0,
+                              history=[problem.record(0, ev)], snapshots={0: as_numpy(ev.surface)})  # fmt: skip
+
+
 __all__ = ["OBJECTIVES", "Callback", "ConstraintTerm", "DesignProblem", "OptimizationResult", "OptimizationStatus",
-           "Optimizer", "OptimizerSettings", "Progress", "get_optimizer", "minimize", "optimizer_names",
+           "Optimizer", "OptimizerSettings", "Progress", "evaluate", "get_optimizer", "minimize", "optimizer_names",
            "register_optimizer"]  # fmt: skip

@@ -15,6 +15,7 @@ class OptimizationStatus(str, enum.Enum):
     MAX_ITER = "max_iter"  # the iteration/evaluation budget ran out
     STOPPED = "stopped"  # stopped early (interrupted, or the optimiser was told to stop)
     FAILED = "failed"  # the optimiser reported a failure (e.g. a roundoff limit or a NaN)
+    EVALUATED = "evaluated"  # no optimisation: the start itself, evaluated (see aero_opt.optimize.evaluate)
 
 
 @dataclass

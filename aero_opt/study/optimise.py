@@ -178,13 +178,14 @@ def _in_region(ctx: StudyContext, problem, start: torch.Tensor):
 
 
 def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder: Path, progress: bool):
-    """The study's optimiser from the initial code and from every extra start (``starts`` in the YAML).
+    """The study's optimiser from the initial code and from every extra start (``starts`` in the YAML; the
+    saved designs of ``starts: {from: FILE, region: 0}`` are evaluated as they are, not optimised).
 
     Returns ``(result, winner, rows)``: the feasible result with the lowest objective (the least
     violating one when none is feasible), its start's name, and one summary row per start. Each
     finished start is kept in ``folder/starts/NAME.pt``, so a resumed run skips it.
     """
-    from aero_opt.optimize import minimize
+    from aero_opt.optimize import evaluate, minimize
     from aero_opt.study.starts import start_codes
 
     codes = [("initial", z0.detach().cpu().numpy())]
@@ -199,8 +200,11 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
         if path.is_file():
             r = load_checkpoint(path)
         else:
-            prob = _in_region(ctx, problem, start) if name.startswith("from") and ctx.cfg.starts.region else problem
-            r = minimize(prob, ctx.settings, start=start)
+            region = ctx.cfg.starts.region if name.startswith("from") else None
+            if region == 0:
+                r = evaluate(problem, ctx.settings, start)
+            else:
+                r = minimize(_in_region(ctx, problem, start) if region else problem, ctx.settings, start=start)
             atomic_write(path, lambda tmp, r=r: torch.save(r, tmp))
         results.append((name, r))
     rows = [{"start": n, "objective": r.objective, "cd": r.cd, "cl": r.cl, "feasible": r.feasible,

@@ -161,6 +161,7 @@ def _starts_origin(st) -> str:
     if st.doe is not None:
         parts.append(f"a {st.doe} design of experiments around it (start1, ...)")
     if st.path is not None:
-        within = f", each optimised within {st.region:g} c of its own surface" if st.region else ""
+        within = (", each taken as it is" if st.region == 0 else
+                  f", each optimised within {st.region:g} c of its own surface" if st.region else "")
         parts.append(f"the design vectors of `{st.path}` (from1, ...{within})")
     return ", ".join(parts)

@@ -15,6 +15,7 @@ Study YAML::
     starts: {doe: bumps, samples: 12, height: 0.03, centres: [0.5, 0.95]}
     starts: {from: benchmarks/results/sbo/NAME/incumbent_z.npy}     # only the saved design(s)
     starts: {from: FILE.npy, region: 0.001}   # each saved design optimised within 0.001 c of its own surface
+    starts: {from: FILE.npy, region: 0}       # each saved design taken as it is (the surrogate only evaluates it)
 """
 
 from __future__ import annotations
@@ -46,7 +47,8 @@ class StartsSpec:
             of the study's design dimension (latent code, plus the surface modes' coefficients if any).
         region: With ``from``: each saved start is optimised with no surface vertex more than this many
             chords from its own (a trust region: e.g. an SBO loop's last radius, where its surrogate was
-            checked by CFD); None: free.
+            checked by CFD); 0: each saved start is taken as it is (only the surrogate evaluates it, e.g. an
+            SBO loop's CFD-verified incumbent where the loop's last rounds found nothing better); None: free.
     """
 
     doe: str | None = "bumps"
@@ -83,9 +85,9 @@ def parse_starts(raw, where: str) -> StartsSpec | None:
     if not is_number(r) or not r > 0:
         raise ConfigError(f"{where}.radius: expected a positive number (got {r!r})")
     region = raw.get("region")
-    if region is not None and (path is None or not is_number(region) or not 0 < region <= 0.1):
-        raise ConfigError(f"{where}.region: expected a radius in (0, 0.1] chords for the starts of 'from' "
-                          f"(got {region!r}{'' if path is not None else ' without from'})")  # fmt: skip
+    if region is not None and (path is None or not is_number(region) or not 0 <= region <= 0.1):
+        raise ConfigError(f"{where}.region: expected a radius in [0, 0.1] chords for the starts of 'from', 0 "
+                          f"taking them as they are (got {region!r}{'' if path is not None else ' without from'})")  # fmt: skip
     return StartsSpec(doe, n, h, c, float(r), None if path is None else str(path),
                       None if region is None else float(region))  # fmt: skip
 

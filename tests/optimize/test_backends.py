@@ -11,7 +11,7 @@ import pytest
 import torch
 
 from aero_opt.errors import ConfigError, OptimizationError
-from aero_opt.optimize import ConstraintTerm, DesignProblem, OptimizerSettings, minimize
+from aero_opt.optimize import ConstraintTerm, DesignProblem, OptimizationStatus, OptimizerSettings, evaluate, minimize
 from aero_opt.optimize.nlopt_backend import METHODS, NATIVE
 from aero_opt.surrogate.base import FlowConditions
 from constraints import build_constraint
@@ -70,6 +70,19 @@ def test_bounding_holds_and_drag_does_not_rise(parts, algorithm, mode):
     r = minimize(problem, OptimizerSettings(algorithm=algorithm, max_iter=40, trust_radius=0.05))
     assert r.constraints["bounding"]["holds"], r.constraint_table()
     assert r.cd <= cd0 + 1e-7
+
+
+def test_evaluate_keeps_the_start_as_it_is(parts):
+    """``evaluate``: the start's own Cd, Cl and constraint values, no step (a study's ``region: 0``)."""
+    _, _, z0 = parts
+    problem = _problem(parts, build_constraint("bounding"), "penalty")
+    z = z0 + 0.01 * torch.randn(generator=torch.Generator().manual_seed(0), size=z0.shape)
+    r = evaluate(problem, OptimizerSettings(), z)
+    ev = problem.evaluate(z)
+    assert r.status == OptimizationStatus.EVALUATED and r.iterations == 0 and len(r.history) == 1
+    assert torch.equal(torch.as_tensor(r.z), z.float())
+    assert r.cd == pytest.approx(float(ev.prediction.cd)) and r.cl == pytest.approx(float(ev.prediction.cl))
+    assert r.constraints["bounding"]["max_value"] == pytest.approx(float(ev.values["bounding"].max()), rel=1e-6)
 
 
 @pytest.mark.parametrize("algorithm", [a for a in ALGORITHMS if a not in NATIVE])

@@ -105,9 +105,9 @@ def test_bad_start_files_are_explained(tmp_path):
     with pytest.raises(ConfigError, match=r"z.npy: design vectors of length 5, but this study takes 4 or 6"):
         load_start_file(str(ok), "s: starts.from", (4, 6))
     assert parse_starts({"from": str(ok), "region": 0.001}, "s").region == 0.001
-    with pytest.raises(ConfigError, match=r"s.region: expected a radius in \(0, 0.1\] chords .* \(got 0.001 without from\)"):
+    with pytest.raises(ConfigError, match=r"s.region: expected a radius in \[0, 0.1\] chords .* \(got 0.001 without from\)"):
         parse_starts({"region": 0.001}, "s")
-    with pytest.raises(ConfigError, match=r"s.region: expected a radius in \(0, 0.1\] chords .* \(got -1\)"):
+    with pytest.raises(ConfigError, match=r"s.region: expected a radius in \[0, 0.1\] chords .* \(got -1\)"):
         parse_starts({"from": str(ok), "region": -1}, "s")
 
 
@@ -133,3 +133,12 @@ def test_a_study_continues_from_a_saved_design(tmp_path, gcnn_checkpoint):  # no
     from_row = c["starts"][1]
     assert from_row["start"] == "from1" and from_row["max_violation"] <= 2e-4
     assert "each optimised within 0.0001 c of its own surface" in (tmp_path / "c" / "out" / "summary.md").read_text()
+
+    # region 0: the saved design is kept as it is (evaluated, not optimised: 0 iterations, the same Cd)
+    raw_d = {**raw_b, "out": str(tmp_path / "d" / "out"), "starts": {"from": str(tmp_path / "z.npy"), "region": 0}}
+    d = json.loads((run_study(parse_study(raw_d, "test"), progress=False) / "summary.json").read_text())
+    kept = d["starts"][1]
+    assert kept["start"] == "from1" and kept["iterations"] == 0
+    assert kept["cd"] == pytest.approx(first["cd_optimized"], rel=1e-5)
+    np.testing.assert_allclose(np.load(tmp_path / "d" / "out" / "latent_optimized.npy"), z, atol=1e-6)
+    assert "each taken as it is" in (tmp_path / "d" / "out" / "summary.md").read_text()
