@@ -21,7 +21,9 @@ def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None,
 
     With ``verify.store`` the run of the same case (surface, template, conditions) is read from that
     sample store when it holds one; with ``verify.add_runs: true`` a new run is also added to it at once
-    (never by default: a shipped study does not write into a tracked file unless its YAML says so).
+    (never by default: a shipped study does not write into a tracked file unless its YAML says so). This
+    holds for the runs on ``verify.templates`` too (stored under their own template), so studies that share
+    an initial airfoil run it once on each template.
     ``bar``: show a progress bar at that terminal line (``None``: none). ``template``: the mesh's template when
     it is not the study's; ``initial_fields`` start the run; ``keep_fields`` saves the final cell fields next to
     ``path`` (``.fields.npz``: the start of the same shape's run on another template).
@@ -32,7 +34,7 @@ def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None,
     store = ctx.cfg.verify.store if z is not None else None
     if path.is_file():
         result = CFDResult.from_json(path.read_text())
-    elif store and (result := _stored_run(ctx, mesh.vertices[mesh.surface])) is not None:
+    elif store and (result := _stored_run(ctx, mesh.vertices[mesh.surface], template)) is not None:
         atomic_write_text(path, result.to_json() + "\n")
         return result  # it is in the store already
     else:
@@ -59,12 +61,14 @@ def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None,
             atomic_write(fields_path(path), lambda tmp: np.savez_compressed(open(tmp, "wb"), **result.cell_fields))
         atomic_write_text(path, result.to_json() + "\n")
     if store and ctx.cfg.verify.add_runs:
-        _store_run(ctx, z, mesh.vertices[mesh.surface], spec, path.stem.removeprefix("cfd-"), result)
+        _store_run(ctx, z, mesh.vertices[mesh.surface], spec, path.stem.removeprefix("cfd-").split("@")[0], result,
+                   template)  # fmt: skip
     return result
 
 
-def _stored_run(ctx: StudyContext, surface: np.ndarray):
-    """The run of the design surface ``(S, 2)`` from ``verify.store`` as a CFD result, or ``None`` (also for a solver
+def _stored_run(ctx: StudyContext, surface: np.ndarray, template: str | None = None):
+    """The run of the design surface ``(S, 2)`` on ``template`` (default: the study's) from ``verify.store`` as
+    a CFD result, or ``None`` (also for a solver
     crash or a wall-time limit, which may be transient and is run again). The case decides, not the solver
     controls it ran with: a stored run settled by the same Cd rule (or capped) is the same answer within that
     rule's tolerance."""
@@ -75,7 +79,7 @@ def _stored_run(ctx: StudyContext, surface: np.ndarray):
     if not Path(ctx.cfg.verify.store).is_file():
         return None
     with SampleStore(ctx.cfg.verify.store, readonly=True) as st:
-        s = st.find_case(surface, conditions_record(ctx.cfg.conditions), ctx.cfg.template)
+        s = st.find_case(surface, conditions_record(ctx.cfg.conditions), template or ctx.cfg.template)
     if s is None or (s.status == "failed" and SOLVER_CRASH.match(s.reason or "")):
         return None
     return CFDResult(status=CFDStatus(s.status), case=ctx.cfd_case,
@@ -85,17 +89,19 @@ def _stored_run(ctx: StudyContext, surface: np.ndarray):
                      log_tail=f"reused from {ctx.cfg.verify.store} (sample {s.key})")  # fmt: skip
 
 
-def _store_run(ctx: StudyContext, z: np.ndarray, surface: np.ndarray, spec: str, which: str, result) -> None:
+def _store_run(ctx: StudyContext, z: np.ndarray, surface: np.ndarray, spec: str, which: str, result,
+               template: str | None = None) -> None:  # fmt: skip
     """Add the run to ``verify.store`` unless that case is there already (``SampleStore.add_new``); a run
     of a case stored as a transient failure (solver crash, wall-time limit) takes that sample's place."""
     from aero_opt.cfd.store import SampleStore
     from aero_opt.samples.build import SOLVER_CRASH
     from aero_opt.samples.from_study import run_sample
 
+    template = template or ctx.cfg.template
     sample = run_sample(ctx.model, ctx.cfg.name, spec, which, result, z, conditions_record(ctx.cfg.conditions),
-                        ctx.cfg.template, surface=surface)  # fmt: skip
+                        template, surface=surface)  # fmt: skip
     with SampleStore(ctx.cfg.verify.store) as st:
-        old = st.find_case(surface, conditions_record(ctx.cfg.conditions), ctx.cfg.template)
+        old = st.find_case(surface, conditions_record(ctx.cfg.conditions), template)
         if old is not None and old.status == "failed" and SOLVER_CRASH.match(old.reason or ""):
             st.put(dataclasses.replace(sample, key=old.key))  # the same key: a dataset build sees it done
         else:
@@ -126,7 +132,7 @@ def verify_on_templates(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Pat
     Each shape's outline is meshed with that template (:func:`~aero_opt.representation.outline.remesh`: its
     own surface distribution, an independent mesh) and the run starts from the study template's converged
     fields of the same shape mapped onto it (:func:`~aero_opt.cfd.mapping.map_cell_fields`); without them
-    (that run failed) it starts from uniform flow. Runs go ``verify.workers`` at a time with the main ones'
+    (that run failed, or was read from ``verify.store``, which keeps no fields) it starts from uniform flow. Runs go ``verify.workers`` at a time with the main ones'
     controls; results are kept as ``cfd-KIND@TEMPLATE.json``.
     """
     from aero_opt.cfd.mapping import map_cell_fields
@@ -146,7 +152,8 @@ def verify_on_templates(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Pat
                     fields = {n: f[n] for n in f.files}
                 init = map_cell_fields(design_mesh(ctx, surface, torch.as_tensor(np.load(folder / f"latent_{k}.npy"))),
                                        fields, mesh)  # fmt: skip
-            futures[(t, k)] = pool.submit(verify_run, ctx, mesh, folder / f"cfd-{k}@{t}.json", None, spec,
+            futures[(t, k)] = pool.submit(verify_run, ctx, mesh, folder / f"cfd-{k}@{t}.json",
+                                          np.load(folder / f"latent_{k}.npy"), spec,
                                           **({"bar": line} if bars else {}), template=t, initial_fields=init)  # fmt: skip
             line += 1
     return {t: (futures[(t, "initial")].result(), futures[(t, "optimized")].result()) for t in ctx.cfg.verify.templates}

@@ -240,7 +240,8 @@ def test_study_verified_by_openfoam_runs_both_cases_side_by_side(tmp_path, gcnn_
 def test_verify_on_another_template_remeshes_the_outline_and_starts_from_the_mapped_solution(tmp_path, gcnn_checkpoint,
                                                                                             openfoam, monkeypatch):  # fmt: skip
     """verify.templates: both shapes also on `default` (its own surface distribution), each run started from the
-    `coarse` run's final fields mapped onto it; the summary reports both templates' Cd."""
+    `coarse` run's final fields mapped onto it; the summary reports both templates' Cd. With verify.store and
+    add_runs the runs on both templates are kept in the store, and a study run again reads all four from it."""
     from aero_opt.cfd import runner as cfd_runner
     from aero_opt.mesh.loops import distance_to_loop
     from aero_opt.mesh.templates import build_template
@@ -254,8 +255,9 @@ def test_verify_on_another_template_remeshes_the_outline_and_starts_from_the_map
 
     monkeypatch.setattr(cfd_runner, "run_cfd", spy)
     controls = {"max_iter": 300, "min_iter": 100, "window": 100, "cd_tol": 0.5}
-    raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "controls": controls, "templates": ["default"]},
-                 constraints=[])  # fmt: skip
+    store = tmp_path / "runs.sqlite"
+    raw = _study(tmp_path, gcnn_checkpoint, verify={"solver": "openfoam", "controls": controls, "templates": ["default"],
+                                                    "store": str(store), "add_runs": True}, constraints=[])  # fmt: skip
     raw["optimizer"]["max_iter"] = 10
     out = run_study(parse_study(raw, "test"), progress=False)
     s = json.loads((out / "summary.json").read_text())
@@ -273,6 +275,16 @@ def test_verify_on_another_template_remeshes_the_outline_and_starts_from_the_map
     m = remesh(surface, fine)
     assert len(m.surface) == len(fine.surface) != len(surface)
     assert float(np.max(distance_to_loop(m.vertices[m.surface], surface))) < 2e-4
+
+    from aero_opt.cfd.store import SampleStore
+
+    with SampleStore(store, readonly=True) as st:
+        assert sorted(x.template for x in st.samples(status=None)) == ["coarse", "coarse", "default", "default"]
+    starts.clear()
+    again = json.loads((run_study(parse_study(raw, "test"), force=True, progress=False) / "summary.json").read_text())
+    assert starts == []  # every run read from the store
+    assert again["cfd_templates"]["default"]["cd_optimized"] == s["cfd_templates"]["default"]["cd_optimized"]
+    assert again["cd_cfd_initial"] == s["cd_cfd_initial"]
 
 
 @pytest.mark.parametrize("templates,message", [
