@@ -173,7 +173,10 @@ def test_fast_shipped_studies_run_with_few_iterations(path, tmp_path):
     raw["out"] = str(tmp_path / "out")
     out = run_study(parse_study(raw, str(path)), progress=False)
     s = json.loads((out / "summary.json").read_text())
-    assert s["iterations"] == 5 and np.isfinite(s["cd_optimized"])
+    starts = {r["start"]: r["iterations"] for r in s.get("starts", [])}
+    assert starts.get("initial", s["iterations"]) == 5 and np.isfinite(s["cd_optimized"])
+    if path == FLAGSHIP:  # the SBO loop's incumbent is taken as it is (starts.region 0)
+        assert starts["from1"] == 0
     assert (out / "optimized.dat").is_file() and (out / "mesh" / "mesh.vtu").is_file()
 
 
