@@ -61,9 +61,13 @@ def _command(cfg: StudyConfig) -> str:
 
 
 def airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
+    if row["status"] == "evaluated":  # a saved start kept as it is (starts.region 0) won
+        how = f"The optimum is a saved start taken as it is (no {cfg.optimizer.algorithm} steps: starts.region 0)."
+    else:
+        how = (f"Optimiser {row['algorithm']}: {row['status']} after {row['iterations']} iterations in {row['seconds']:.2f} s "
+               f"({row['message']}).")
     lines = [f"# {cfg.name}: {row['spec']}", "", _command(cfg), "",
-             f"Optimiser {row['algorithm']}: {row['status']} after {row['iterations']} iterations in {row['seconds']:.2f} s "
-             f"({row['message']}). Surrogate `{cfg.surrogate}` ({row.get('surrogate_checkpoint') or 'no checkpoint'}), "
+             f"{how} Surrogate `{cfg.surrogate}` ({row.get('surrogate_checkpoint') or 'no checkpoint'}), "
              f"conditions {conditions_record(cfg.conditions)}, objective `{cfg.objective}`. Design space: {_design_space(cfg)}.", "",
              "| | initial | optimised | change |", "|---|---|---|---|",
              f"| Cd (surrogate) | {row['cd_initial']:.5f} | {row['cd_optimized']:.5f} | {_pct(row['cd_initial'], row['cd_optimized'])} |",
