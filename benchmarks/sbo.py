@@ -22,12 +22,16 @@ from __future__ import annotations
 import argparse
 import shutil
 import subprocess
-import tempfile
+import sys
 from pathlib import Path
 
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))  # also when a test imports this file by its path
+
+from temporary_yaml import temporary_yaml  # noqa: E402  (benchmarks/temporary_yaml.py)
+
 KEEP = ("rounds.md", "rounds.json", "rounds.png", "incumbent_z.npy", "incumbent_surface.npy")
 FIELDS_LIMIT = 8 * 2**20  # the converged fields are kept while they take less than this
 
@@ -98,6 +102,8 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=None, help="CFD runs at once (default: the YAML's)")
     ap.add_argument("--rounds", type=int, default=None, help="rounds (default: the YAML's)")
     args = ap.parse_args()
+    from aero_opt.sbo.loop import load_sbo
+
     raw = yaml.safe_load((ROOT / "studies" / f"{args.name}.yaml").read_text())
     if args.out:
         raw["out"] = args.out
@@ -108,12 +114,8 @@ def main() -> None:
     out, dest = ROOT / raw["out"], ROOT / "benchmarks/results/sbo" / args.name
     if restore_state(dest / "state", out, ROOT / raw["dataset"], dest / "surrogate.pt"):
         print(f"{args.name}: resuming from the kept state in {(dest / 'state').relative_to(ROOT)}")
-    with tempfile.NamedTemporaryFile("w", suffix=".yaml", dir=ROOT / "studies", prefix=".bench-", delete=False) as fh:
-        yaml.safe_dump(raw, fh, sort_keys=False)
-    try:
-        subprocess.run([str(ROOT / ".venv/bin/aero-opt"), "sbo", fh.name], cwd=ROOT, check=True)
-    finally:
-        Path(fh.name).unlink(missing_ok=True)
+    with temporary_yaml(raw, load_sbo) as study:
+        subprocess.run([str(ROOT / ".venv/bin/aero-opt"), "sbo", study], cwd=ROOT, check=True)
     if dest.exists():
         shutil.rmtree(dest)
     dest.mkdir(parents=True)

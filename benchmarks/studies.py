@@ -13,10 +13,10 @@ YAML, into ``runs/studies/NAME-templates/``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import shutil
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 import yaml
@@ -25,6 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from aero_opt.study.schema import load_study  # noqa: E402
+from temporary_yaml import temporary_yaml  # noqa: E402  (benchmarks/temporary_yaml.py)
 
 KEEP = ("summary.md", "summary.json", "rounds.md", "rounds.json", "optimized.dat", "cd_history.png", "cp.png",
         "shapes.png", "starts.png", "batch.png")  # fmt: skip
@@ -63,25 +64,16 @@ def main() -> None:
         cfg = load_study(path)
         out = ROOT / cfg.out
         study = f"studies/{name}.yaml"
-        tmp = None
-        if args.templates:
-            raw = yaml.safe_load(path.read_text())
-            raw["verify"] = {**raw.get("verify", {}), "templates": list(args.templates)}
-            raw["out"] = f"{cfg.out}-templates"
-            out = ROOT / raw["out"]
-            with tempfile.NamedTemporaryFile("w", suffix=".yaml", dir=ROOT / "studies", prefix=".bench-",
-                                             delete=False) as fh:  # fmt: skip
-                yaml.safe_dump(raw, fh, sort_keys=False)
-            tmp = Path(fh.name)
-            study = str(tmp.relative_to(ROOT))
-            load_study(tmp)  # the changed study is validated before any work
-        try:
+        with contextlib.ExitStack() as stack:
+            if args.templates:
+                raw = yaml.safe_load(path.read_text())
+                raw["verify"] = {**raw.get("verify", {}), "templates": list(args.templates)}
+                raw["out"] = f"{cfg.out}-templates"
+                out = ROOT / raw["out"]
+                study = stack.enter_context(temporary_yaml(raw, load_study))
             if not (args.reuse and (out / "summary.json").is_file()):
                 cmd = [str(ROOT / ".venv/bin/aero-opt"), "run", study, "--force"]
                 subprocess.run(cmd, cwd=ROOT, check=True)
-        finally:
-            if tmp is not None:
-                tmp.unlink(missing_ok=True)
         flag = f" --templates {' '.join(args.templates)}" if args.templates else ""
         copied = keep(name, out, ROOT / "benchmarks/results/studies" / name, flag)
         print(f"{name}: kept {', '.join(copied)}")
