@@ -62,6 +62,7 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
     settings = dataclasses.asdict(cfg)
     settings["verify"] = {k: settings["verify"][k] for k in ("solver", "controls")}
     settings["conditions"] = conditions_record(cfg.conditions)
+    settings.pop("source", None)  # where the YAML lies is no setting: a copy of it resumes the same run
     if settings.get("starts") is None:
         settings.pop("starts", None)  # a single-start study keeps the stamp it had before the key existed
     stamp = json.dumps(settings, sort_keys=True, default=str)

@@ -141,7 +141,11 @@ def test_interrupted_study_resumes_to_the_same_result(tmp_path, gcnn_checkpoint,
         run_study(cfg, progress=False)
     assert (tmp_path / "b" / "out.partial" / "state.pt").is_file() and not (tmp_path / "b" / "out").exists()
     monkeypatch.setattr(DesignProblem, "evaluate", real)
-    out = run_study(cfg, progress=False)
+    raw = _study(tmp_path / "b", gcnn_checkpoint)
+    other = parse_study({**raw, "optimizer": {**raw["optimizer"], "lr": 0.001}}, "test")
+    with pytest.raises(ConfigError, match="holds an interrupted run of another configuration"):
+        run_study(other, progress=False)
+    out = run_study(parse_study(raw, "copy/of/test.yaml"), progress=False)  # the same settings read from elsewhere
     np.testing.assert_allclose(np.load(out / "latent_optimized.npy"), np.load(ref / "latent_optimized.npy"), atol=1e-6)
 
 
