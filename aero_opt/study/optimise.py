@@ -104,7 +104,12 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
               title=f"{spec} optimised: mesh near the leading edge")  # fmt: skip
     title = f"{cfg.name}: {spec}" + ("" if winner == "initial" else f" (best start: {winner})")
     plot_shape_evolution(result.snapshots, s0, s1, folder / "shapes.png", title=title)
-    plot_history(result.history, folder / "cd_history.png", title=f"{cfg.name}: {spec} ({result.algorithm})")
+    others = {}
+    for r in start_rows or []:  # the other starts' runs, kept by multi_start
+        if r["start"] != winner and (folder / "starts" / f"{r['start']}.pt").is_file():
+            others[r["start"]] = load_checkpoint(folder / "starts" / f"{r['start']}.pt").history
+    plot_history(result.history, folder / "cd_history.png", others=others, label=f"Cd (surrogate), {winner}",
+                 title=f"{cfg.name}: {spec} ({'kept as it is' if result.status.value == 'evaluated' else result.algorithm})")
     cp0, cp1 = p0.cp[0].detach().cpu().numpy(), p1.cp[0].detach().cpu().numpy()
     row = {"spec": spec, "status": result.status.value, "algorithm": result.algorithm, "iterations": result.iterations,
            "seconds": result.seconds, "cd_initial": float(p0.cd[0]), "cl_initial": float(p0.cl[0]),

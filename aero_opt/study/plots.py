@@ -50,20 +50,36 @@ def plot_shape_evolution(snapshots: dict[int, np.ndarray], initial: np.ndarray, 
     return _save(fig, path)
 
 
-def plot_history(history: list[dict], path: Path, title: str = "") -> Path:
+def plot_history(history: list[dict], path: Path, title: str = "", others: dict[str, list[dict]] | None = None,
+                 label: str = "Cd (surrogate)") -> Path:  # fmt: skip
+    """The surrogate's Cd (and the weighted penalties) over the iterations of ``history``, the winning run.
+    ``others``: the other starts' histories by name, drawn thin. A history of one row (a start taken as it is,
+    not optimised) is a marker with a dashed line across the plot."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
+    span = max([len(h) for h in [history, *(others or {}).values()]]) - 1
+    for k, (name, h) in enumerate((others or {}).items()):
+        colour = plt.get_cmap("tab10")(2 + k % 8)
+        if len(h) == 1:
+            ax.axhline(h[0]["cd"], color=colour, lw=0.8, ls="--", label=f"{name} (as it is)")
+        else:
+            ax.plot([r["iteration"] for r in h], [r["cd"] for r in h], color=colour, lw=0.8, label=name)
     it = [h["iteration"] for h in history]
-    ax.plot(it, [h["cd"] for h in history], color="#1f77b4", label="Cd (surrogate)")
+    if len(history) == 1:
+        ax.axhline(history[0]["cd"], color="#1f77b4", lw=1.4, ls="--", label=f"{label}, as it is")
+        ax.plot([0], [history[0]["cd"]], "*", ms=12, color="#1f77b4")
+        ax.set_xlim(0, max(span, 1))
+    else:
+        ax.plot(it, [h["cd"] for h in history], color="#1f77b4", label=label)
     ax.set_xlabel("iteration")
     ax.set_ylabel("Cd")
     ax.grid(alpha=0.3)
     pen = [h["total"] - h["objective"] for h in history]
-    if any(abs(p) > 0 for p in pen):
+    if len(history) > 1 and any(abs(p) > 0 for p in pen):
         ax2 = ax.twinx()
         ax2.semilogy(it, np.maximum(np.abs(pen), 1e-16), color="#d62728", lw=0.8, label="penalties")
         ax2.set_ylabel("weighted penalties", color="#d62728")
-    ax.legend(loc="upper right")
+    ax.legend(loc="upper right", fontsize=8)
     ax.set_title(title)
     return _save(fig, path)
 
