@@ -56,6 +56,12 @@ def _design_space(cfg: StudyConfig) -> str:
             f"x/c, {b.scale:g} c per unit)")  # fmt: skip
 
 
+def _reused(c: dict) -> str:
+    """`` (read from STORE)`` for a CFD run that ``verify.store`` gave back (its wall time is the stored run's)."""
+    tail = c.get("log_tail") or ""
+    return f" (read from {tail.removeprefix('reused from ').split(' (')[0]})" if tail.startswith("reused from ") else ""
+
+
 def _command(cfg: StudyConfig) -> str:
     return f"Command: `aero-opt run {cfg.source}`."
 
@@ -81,11 +87,13 @@ def airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
                          f"{_pct(c['cd_initial'], c['cd_optimized'])} |")  # fmt: skip
         for k in ("initial", "optimized"):
             c = row["cfd"][k]
-            lines.append(f"\nOpenFOAM {k}: {c['status']} ({c['reason']}), {c['iterations']} iterations, {c['wall_time']:.0f} s.")
+            lines.append(f"\nOpenFOAM {k}: {c['status']} ({c['reason']}), {c['iterations']} iterations, {c['wall_time']:.0f} s"
+                         f"{_reused(c)}.")  # fmt: skip
         for t, c in row.get("cfd_templates", {}).items():
             for k in ("initial", "optimized"):
                 lines.append(f"\nOpenFOAM {k} on `{t}` (the outline re-meshed, started from the `{cfg.template}` solution): "
-                             f"{c[k]['status']} ({c[k]['reason']}), {c[k]['iterations']} iterations, {c[k]['wall_time']:.0f} s.")  # fmt: skip
+                             f"{c[k]['status']} ({c[k]['reason']}), {c[k]['iterations']} iterations, {c[k]['wall_time']:.0f} s"
+                             f"{_reused(c[k])}.")  # fmt: skip
     if row.get("outline_protrusion") is not None:
         lines.append(f"\nThe initial airfoil's outline (2,000 points) leaves the optimised shape by at most "
                      f"{row['outline_protrusion']:.1e} c.")  # fmt: skip

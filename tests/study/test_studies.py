@@ -292,6 +292,7 @@ def test_verify_on_another_template_remeshes_the_outline_and_starts_from_the_map
     assert starts == []  # every run read from the store
     assert again["cfd_templates"]["default"]["cd_optimized"] == s["cfd_templates"]["default"]["cd_optimized"]
     assert again["cd_cfd_initial"] == s["cd_cfd_initial"]
+    assert (out / "summary.md").read_text().count(f"(read from {store})") == 4  # the report says so, run by run
 
 
 @pytest.mark.parametrize("templates,message", [
