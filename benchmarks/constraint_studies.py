@@ -69,7 +69,8 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     rows, missing = [], []
-    fig, axes = plt.subplots(2, len(STUDIES), figsize=(5.2 * len(STUDIES), 6.4), squeeze=False)
+    fig, axes = plt.subplots(2, len(STUDIES), figsize=(5.2 * len(STUDIES), 6.8), squeeze=False,
+                             gridspec_kw={"height_ratios": [1.0, 1.6]})  # fmt: skip
     for j, (name, what) in enumerate(STUDIES.items()):
         folder = ROOT / "runs" / "studies" / name
         if not (folder / "summary.json").is_file():
@@ -91,9 +92,11 @@ def main() -> None:
         for surf, label, style in ((surf0, "NACA 0012", "k-"), (surf1, "optimised", "r-")):
             loop = np.vstack([surf, surf[:1]])
             ax.plot(loop[:, 0], loop[:, 1], style, lw=1.2, label=label)
-        ax.set_aspect("equal")
+        ax.set_aspect(3.0)  # y stretched 3x: the changes are a few thousandths of the chord
+        ax.set_ylim(-0.085, 0.085)
+        ax.set_ylabel("y / c (x3)")
         ax.set_title(f"{name}\n{what}", fontsize=9)
-        ax.legend(fontsize=8, loc="upper right")
+        ax.legend(fontsize=7, loc="lower center", ncol=2)
         ax = axes[1, j]
         for (k, label, style) in (("initial", "NACA 0012", "k-"), ("optimized", "optimised", "r-")):
             r = runs[(k, None)]
