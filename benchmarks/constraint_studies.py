@@ -68,7 +68,7 @@ def main() -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows, missing = [], []
+    rows, runs_of, missing = [], [], []
     fig, axes = plt.subplots(2, len(STUDIES), figsize=(5.2 * len(STUDIES), 6.8), squeeze=False,
                              gridspec_kw={"height_ratios": [1.0, 1.6]})  # fmt: skip
     for j, (name, what) in enumerate(STUDIES.items()):
@@ -87,7 +87,7 @@ def main() -> None:
                      "cfd": {f"{k}@{t or 'coarse'}": (None if r is None else {x: r.get(x) for x in
                                                                             ("status", "cd", "cl", "cd_band", "iterations")})
                              for (k, t), r in runs.items()}})  # fmt: skip
-        rows[-1]["_runs"] = runs
+        runs_of.append(runs)
         ax = axes[0, j]
         for surf, label, style in ((surf0, "NACA 0012", "k-"), (surf1, "optimised", "r-")):
             loop = np.vstack([surf, surf[:1]])
@@ -123,8 +123,7 @@ def main() -> None:
              "Cd OpenFOAM `default`: initial -> optimum | change | Cl optimum (`coarse`) | max thickness / NACA 0012 | "
              "area / NACA 0012 | asymmetry (c) | constraints hold |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
-    for r in rows:
-        runs = r.pop("_runs")
+    for r, runs in zip(rows, runs_of):
         a, b = runs[("initial", None)], runs[("optimized", None)]
         ad, bd = runs[("initial", "default")], runs[("optimized", "default")]
         cl = f"{b['cl']:+.4f}" if b and b.get("cl") is not None else "-"

@@ -14,6 +14,7 @@ from tqdm.auto import tqdm
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.io_utils import atomic_write, atomic_write_text
 from aero_opt.mesh.loops import protrusion
+from aero_opt.optimize.result import OptimizationStatus
 from aero_opt.study.context import StudyContext, design_mesh, encode_initial, initial_design, selig
 
 STATE_EVERY = 25
@@ -69,10 +70,10 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
             atomic_write(state_path, lambda tmp: torch.save(st, tmp))
         return False
 
-    start_rows, winner = None, "initial"
+    start_rows, winner, histories = None, "initial", {}
     try:
         if cfg.starts is not None:
-            result, winner, start_rows = multi_start(ctx, problem, spec, z0, folder, progress)
+            result, winner, start_rows, histories = multi_start(ctx, problem, spec, z0, folder, progress)
         else:
             result = minimize(problem, ctx.settings, callback=callback, resume=state)
     finally:
@@ -104,12 +105,9 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
               title=f"{spec} optimised: mesh near the leading edge")  # fmt: skip
     title = f"{cfg.name}: {spec}" + ("" if winner == "initial" else f" (best start: {winner})")
     plot_shape_evolution(result.snapshots, s0, s1, folder / "shapes.png", title=title)
-    others = {}
-    for r in start_rows or []:  # the other starts' runs, kept by multi_start
-        if r["start"] != winner and (folder / "starts" / f"{r['start']}.pt").is_file():
-            others[r["start"]] = load_checkpoint(folder / "starts" / f"{r['start']}.pt").history
-    plot_history(result.history, folder / "cd_history.png", others=others, label=f"Cd (surrogate), {winner}",
-                 title=f"{cfg.name}: {spec} ({'kept as it is' if result.status.value == 'evaluated' else result.algorithm})")
+    kept = result.status == OptimizationStatus.EVALUATED
+    plot_history(result.history, folder / "cd_history.png", others={n: h for n, h in histories.items() if n != winner},
+                 label=f"Cd (surrogate), {winner}", title=f"{cfg.name}: {spec} ({'kept as it is' if kept else result.algorithm})")
     cp0, cp1 = p0.cp[0].detach().cpu().numpy(), p1.cp[0].detach().cpu().numpy()
     row = {"spec": spec, "status": result.status.value, "algorithm": result.algorithm, "iterations": result.iterations,
            "seconds": result.seconds, "cd_initial": float(p0.cd[0]), "cl_initial": float(p0.cl[0]),
@@ -186,8 +184,9 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
     """The study's optimiser from the initial code and from every extra start (``starts`` in the YAML; the
     saved designs of ``starts: {from: FILE, region: 0}`` are evaluated as they are, not optimised).
 
-    Returns ``(result, winner, rows)``: the feasible result with the lowest objective (the least
-    violating one when none is feasible), its start's name, and one summary row per start. Each
+    Returns ``(result, winner, rows, histories)``: the feasible result with the lowest objective (the least
+    violating one when none is feasible), its start's name, one summary row per start and each start's
+    optimiser history by name. Each
     finished start is kept in ``folder/starts/NAME.pt``, so a resumed run skips it.
     """
     from aero_opt.optimize import evaluate, minimize
@@ -220,4 +219,4 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
         i = min(feasible, key=lambda i: rows[i]["objective"])
     else:
         i = min(range(len(rows)), key=lambda i: rows[i]["max_violation"])
-    return results[i][1], rows[i]["start"], rows
+    return results[i][1], rows[i]["start"], rows, {n: r.history for n, r in results}

@@ -58,8 +58,10 @@ def _design_space(cfg: StudyConfig) -> str:
 
 def _reused(c: dict) -> str:
     """`` (read from STORE)`` for a CFD run that ``verify.store`` gave back (its wall time is the stored run's)."""
+    from aero_opt.study.verify import REUSED
+
     tail = c.get("log_tail") or ""
-    return f" (read from {tail.removeprefix('reused from ').split(' (')[0]})" if tail.startswith("reused from ") else ""
+    return f" (read from {tail.removeprefix(REUSED).split(' (sample ')[0]})" if tail.startswith(REUSED) else ""
 
 
 def _command(cfg: StudyConfig) -> str:

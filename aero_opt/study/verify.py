@@ -14,6 +14,8 @@ from aero_opt.io_utils import atomic_write, atomic_write_text
 from aero_opt.study.context import StudyContext, design_mesh
 from aero_opt.study.schema import conditions_record
 
+REUSED = "reused from "  # how the log tail of a run read from verify.store begins: "reused from STORE (sample KEY)"
+
 
 def verify_run(ctx: StudyContext, mesh, path: Path, z: np.ndarray | None = None, spec: str = "", bar: int | None = None,
                template: str | None = None, initial_fields: dict | None = None, keep_fields: bool = False):  # fmt: skip
@@ -86,7 +88,7 @@ def _stored_run(ctx: StudyContext, surface: np.ndarray, template: str | None = N
                      conditions=conditions_record(ctx.cfg.conditions), cd=s.cd, cl=s.cl, iterations=s.iterations,
                      wall_time=s.wall_time, reason=s.reason, openfoam=s.openfoam or "unknown",
                      case_dir=f"{ctx.cfg.verify.store}:{s.key}", cp=np.asarray(s.cp), p_surface=np.asarray(s.p),
-                     log_tail=f"reused from {ctx.cfg.verify.store} (sample {s.key})")  # fmt: skip
+                     log_tail=f"{REUSED}{ctx.cfg.verify.store} (sample {s.key})")  # fmt: skip
 
 
 def _store_run(ctx: StudyContext, z: np.ndarray, surface: np.ndarray, spec: str, which: str, result,
@@ -143,17 +145,15 @@ def verify_on_templates(pool: ThreadPoolExecutor, ctx: StudyContext, folder: Pat
     for t in ctx.cfg.verify.templates:
         target = build_template(t)
         for k in ("initial", "optimized"):
-            surface = np.load(folder / f"surface_{k}.npy")
+            surface, z = np.load(folder / f"surface_{k}.npy"), np.load(folder / f"latent_{k}.npy")
             mesh = remesh(surface, target, name=f"{t}-design")
             src = fields_path(folder / f"cfd-{k}.json")
             init = None
             if src.is_file():
                 with np.load(src) as f:
                     fields = {n: f[n] for n in f.files}
-                init = map_cell_fields(design_mesh(ctx, surface, torch.as_tensor(np.load(folder / f"latent_{k}.npy"))),
-                                       fields, mesh)  # fmt: skip
-            futures[(t, k)] = pool.submit(verify_run, ctx, mesh, folder / f"cfd-{k}@{t}.json",
-                                          np.load(folder / f"latent_{k}.npy"), spec,
+                init = map_cell_fields(design_mesh(ctx, surface, torch.as_tensor(z)), fields, mesh)
+            futures[(t, k)] = pool.submit(verify_run, ctx, mesh, folder / f"cfd-{k}@{t}.json", z, spec,
                                           **({"bar": line} if bars else {}), template=t, initial_fields=init)  # fmt: skip
             line += 1
     return {t: (futures[(t, "initial")].result(), futures[(t, "optimized")].result()) for t in ctx.cfg.verify.templates}
