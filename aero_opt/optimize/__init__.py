@@ -28,12 +28,9 @@ def evaluate(problem: DesignProblem, settings: OptimizerSettings, start: torch.T
     z = problem.start_vector(torch.as_tensor(start)).detach().float()
     with torch.no_grad():
         ev = problem.evaluate(z)
-    return OptimizationResult(status=OptimizationStatus.EVALUATED, algorithm="none", iterations=0, z=as_numpy(z),
-                              objective=float(ev.objective), cd=float(ev.prediction.cd.reshape(-1)[0]),
-                              cl=float(ev.prediction.cl.reshape(-1)[0]),
-                              constraints=problem.constraint_report(ev, settings.feasibility_tol),
-                              message="taken as it is", seconds=time.perf_counter() - t0,
-                              history=[problem.record(0, ev)], snapshots={0: as_numpy(ev.surface)})  # fmt: skip
+    return problem.result(z, ev, settings.feasibility_tol, status=OptimizationStatus.EVALUATED, algorithm="none",
+                          iterations=0, message="taken as it is", seconds=time.perf_counter() - t0,
+                          history=[problem.record(0, ev)], snapshots={0: as_numpy(ev.surface)})  # fmt: skip
 
 
 __all__ = ["OBJECTIVES", "Callback", "ConstraintTerm", "DesignProblem", "OptimizationResult", "OptimizationStatus",

@@ -82,9 +82,6 @@ def minimize_adam(problem: DesignProblem, settings: OptimizerSettings, z_start: 
     z_best = best[1]
     with torch.no_grad():
         ev = problem.evaluate(z_best)
-    return OptimizationResult(status=status, algorithm="adam", iterations=len(history) - 1, z=as_numpy(z_best),
-                              objective=float(ev.objective), cd=float(ev.prediction.cd.reshape(-1)[0]),
-                              cl=float(ev.prediction.cl.reshape(-1)[0]),
-                              constraints=problem.constraint_report(ev, settings.feasibility_tol),
-                              message=f"{message}; best at iteration {best[2]}", seconds=time.perf_counter() - t0,
-                              history=history, snapshots=snapshots)  # fmt: skip
+    return problem.result(z_best, ev, settings.feasibility_tol, status=status, algorithm="adam",
+                          iterations=len(history) - 1, message=f"{message}; best at iteration {best[2]}",
+                          seconds=time.perf_counter() - t0, history=history, snapshots=snapshots)  # fmt: skip

@@ -148,9 +148,6 @@ def minimize_nlopt(problem: DesignProblem, settings: OptimizerSettings, z_start:
     z_best = torch.tensor(best[0][1], dtype=torch.float32)
     with torch.no_grad():
         ev = problem.evaluate(z_best)
-    return OptimizationResult(status=status, algorithm=method, iterations=len(history), z=as_numpy(z_best),
-                              objective=float(ev.objective), cd=float(ev.prediction.cd.reshape(-1)[0]),
-                              cl=float(ev.prediction.cl.reshape(-1)[0]),
-                              constraints=problem.constraint_report(ev, settings.feasibility_tol),
-                              message=f"{message}; best at evaluation {best[0][2]}", seconds=time.perf_counter() - t0,
-                              history=history, snapshots=snapshots)  # fmt: skip
+    return problem.result(z_best, ev, settings.feasibility_tol, status=status, algorithm=method,
+                          iterations=len(history), message=f"{message}; best at evaluation {best[0][2]}",
+                          seconds=time.perf_counter() - t0, history=history, snapshots=snapshots)  # fmt: skip

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 import torch
 
 from aero_opt.constraint.base import Constraint, ConstraintContext
 from aero_opt.errors import ConfigError
+
+if TYPE_CHECKING:
+    from aero_opt.optimize.result import OptimizationResult
 
 OBJECTIVES: dict[str, Callable] = {
     "cd": lambda p: p.cd,  # minimise drag
@@ -121,6 +124,16 @@ class DesignProblem:
             out[name] = {"description": t.constraint.describe(), "max_value": mx, "penalty": float(ev.penalties[name].detach()),
                          "weight": t.weight, "mode": t.mode, "holds": mx <= tol}  # fmt: skip
         return out
+
+    def result(self, z: torch.Tensor, ev: Evaluation, tol: float, **fields) -> OptimizationResult:
+        """The :class:`OptimizationResult` of design ``z`` ``(d,)`` whose evaluation is ``ev``: its objective,
+        Cd, Cl and constraint report (holding within ``tol``); ``fields`` give the rest (status, algorithm,
+        iterations, message, seconds, history, snapshots)."""
+        from aero_opt.optimize.result import OptimizationResult
+
+        return OptimizationResult(z=as_numpy(z), objective=float(ev.objective), cd=float(ev.prediction.cd.reshape(-1)[0]),
+                                  cl=float(ev.prediction.cl.reshape(-1)[0]), constraints=self.constraint_report(ev, tol),
+                                  **fields)  # fmt: skip
 
 
 def rank_key(ev: Evaluation, feasibility_tol: float) -> tuple[bool, float]:
