@@ -39,9 +39,9 @@ class Rule:
 
 
 def _c(window: int, band: float, drift: float = 0.0, cycles: int = 0, min_iter: int = 9000, max_iter: int = 60_000,
-       abs_tol: float = 1e-4) -> SolverControls:  # fmt: skip
+       abs_tol: float = 1e-4, trend: float = 0.0) -> SolverControls:  # fmt: skip
     return SolverControls(max_iter=max_iter, min_iter=min_iter, window=window, cd_tol=band, cd_abs_tol=abs_tol,
-                          drift_tol=drift, cycle_after=cycles)  # fmt: skip
+                          drift_tol=drift, cycle_after=cycles, trend_tol=trend)  # fmt: skip
 
 
 RULES = [
@@ -53,6 +53,10 @@ RULES = [
     Rule("band 3 % + drift 0.1 % over 6,000, cycles from 24,000", _c(6000, 0.03, 0.001, 24_000)),
     Rule("band 2 % + drift 0.1 % over 6,000, cycles from 24,000", _c(6000, 0.02, 0.001, 24_000)),
     Rule("band 3 % + drift 0.2 % over 4,000", _c(4000, 0.03, 0.002)),
+    Rule("dataset + trend 0.2 % over 9,000", _c(9000, 0.01, 0.002, 40_000, trend=0.002)),
+    Rule("dataset + trend 0.1 % over 9,000", _c(9000, 0.01, 0.002, 40_000, trend=0.001)),
+    Rule("band 1 % + trend 0.2 % over 6,000, cycles from 40,000", _c(6000, 0.01, 0.002, 40_000, trend=0.002)),
+    Rule("band 2 % + trend 0.1 % over 6,000, cycles from 40,000", _c(6000, 0.02, 0.001, 40_000, trend=0.001)),
 ]
 
 

@@ -29,6 +29,9 @@ class SolverControls:
             ``drift_tol`` times the mean of its first half's (:mod:`aero_opt.cfd.convergence`). 0: band only.
         cycle_after: From this iteration on, a run whose band stays too wide while its mean holds still
             (within the drift tolerance) is stopped as ``oscillating`` (a limit cycle). 0: never.
+        trend_tol: With a positive value, a run also settles when the window's trend projects its final Cd
+            within ``trend_tol`` times its mean (:func:`aero_opt.cfd.convergence.trend`); its Cd is that
+            projection. 0: never.
         wall_time: Seconds after which the run is stopped and reported failed.
         n_proc: MPI processes (1 runs serially).
         write_interval: Iterations between field writes (the last one is always written).
@@ -41,6 +44,7 @@ class SolverControls:
     cd_abs_tol: float = 0.0
     drift_tol: float = 0.0
     cycle_after: int = 0
+    trend_tol: float = 0.0
     wall_time: float = 3600.0
     n_proc: int = 1
     write_interval: int = 5000
@@ -52,7 +56,7 @@ class SolverControls:
                 raise ConfigError(f"expected a positive integer for controls.{key} (got {v!r})")
         if not (self.cd_tol > 0):
             raise ConfigError(f"expected a positive number for controls.cd_tol (got {self.cd_tol!r})")
-        for key in ("cd_abs_tol", "drift_tol"):
+        for key in ("cd_abs_tol", "drift_tol", "trend_tol"):
             if not (getattr(self, key) >= 0):
                 raise ConfigError(f"expected a number >= 0 for controls.{key} (got {getattr(self, key)!r})")
         if not isinstance(self.cycle_after, int) or isinstance(self.cycle_after, bool) or self.cycle_after < 0:

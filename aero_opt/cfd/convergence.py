@@ -13,6 +13,12 @@ The runner asks :func:`assess` at every poll. A run is
   least :data:`STEADY_AMPLITUDE` of its first half's; a decaying one runs on and converges). That is a
   limit cycle; its answer is the mean over the whole cycles, with the band, and running on would not
   narrow it;
+- with ``trend_tol`` > 0, also settled when the window's trend is known: the means of its three blocks
+  (over whole cycles where it oscillates) either do not move one way or move toward a limit
+  geometrically, and the projected remaining change plus the last block's change is within ``trend_tol``
+  of the mean (:func:`trend`). Its Cd is the projected final value: a drift that has almost died out
+  no longer holds the run until the last of it has. ``converged`` when the band is narrow, ``oscillating``
+  (a limit cycle at that value) when it is wide but its amplitude holds;
 - still running otherwise, and ``max_iter`` (capped) when the cap comes first.
 
 Cd and Cl of a settled run are the means over the window, not the last iteration's values.
@@ -29,6 +35,13 @@ from aero_opt.cfd.conditions import SolverControls
 
 #: A limit cycle's amplitude holds: the second half of the window spans at least this fraction of the first's.
 STEADY_AMPLITUDE = 0.9
+
+#: The trend's blocks: the window's means over this many consecutive parts.
+TREND_BLOCKS = 3
+
+#: The slowest decay the trend projects: successive block means' changes shrinking by at least this ratio
+#: (a slower one's remaining change, ``d r / (1 - r)``, is too uncertain to project).
+MAX_DECAY = 0.75
 
 
 @dataclass(frozen=True)
@@ -82,6 +95,15 @@ def assess(cd: np.ndarray, controls: SolverControls, iteration: int | None = Non
     drift = abs(float(np.mean(tail[half:]) - np.mean(tail[:half])))
     narrow = band <= band_tolerance(mean, controls)
     steady = controls.drift_tol <= 0 or drift <= drift_tolerance(mean, controls)
+    if controls.trend_tol > 0:
+        t = trend(tail)
+        tol = max(controls.trend_tol * max(abs(mean), 1e-6), 0.1 * controls.cd_abs_tol)
+        if t is not None and t[1] <= tol:
+            amplitude_holds = np.ptp(tail[half:]) >= STEADY_AMPLITUDE * np.ptp(tail[:half])
+            if narrow:
+                return Assessment("converged", t[0], band, t[1])
+            if amplitude_holds:
+                return Assessment("oscillating", t[0], band, t[1])
     if narrow and steady:
         return Assessment("converged", mean, band, drift)
     if controls.cycle_after > 0 and controls.drift_tol > 0 and n_it >= controls.cycle_after:
@@ -105,3 +127,37 @@ def cycle_means(x: np.ndarray, min_cycles: int = 4) -> tuple[float, float, float
         return None
     k = len(up) // 2
     return float(np.mean(x[up[0] : up[-1]])), float(np.mean(x[up[0] : up[k]])), float(np.mean(x[up[k] : up[-1]]))
+
+
+def block_means(x: np.ndarray, blocks: int = TREND_BLOCKS) -> np.ndarray:
+    """Means of ``x`` ``(n,)`` over ``blocks`` consecutive parts ``(blocks,)``: over whole cycles (the
+    cycles split evenly between the blocks) when ``x`` holds at least two per block, else over equal
+    lengths. Whole cycles keep the phase of an oscillation out of the means."""
+    m = float(np.mean(x))
+    up = np.flatnonzero((x[:-1] < m) & (x[1:] >= m)) + 1
+    if len(up) >= 2 * blocks + 1:
+        edges = up[np.round(np.linspace(0, len(up) - 1, blocks + 1)).astype(int)]
+    else:
+        edges = np.round(np.linspace(0, len(x), blocks + 1)).astype(int)
+    return np.array([np.mean(x[a:b]) for a, b in zip(edges[:-1], edges[1:])])
+
+
+def trend(x: np.ndarray, blocks: int = TREND_BLOCKS) -> tuple[float, float] | None:
+    """The value the history ``x`` ``(n,)`` is heading for, and how uncertain it is.
+
+    From the block means (:func:`block_means`) and their changes ``d``: when the last two changes have
+    opposite signs (no drift one way), the last block's mean, uncertain by the last change; when they
+    shrink geometrically by a ratio ``r`` <= :data:`MAX_DECAY`, the last mean plus the remaining change of
+    that series, ``d r / (1 - r)``, uncertain by that remaining change plus the last change. ``None`` for
+    a drift that does not die out fast enough to project.
+    """
+    m = block_means(np.asarray(x, dtype=float), blocks)
+    d = np.diff(m)
+    d1, d2 = float(d[-2]), float(d[-1])
+    if d1 * d2 <= 0:
+        return float(m[-1]), abs(d2)
+    r = d2 / d1
+    if r > MAX_DECAY:
+        return None
+    rest = d2 * r / (1 - r)
+    return float(m[-1] + rest), abs(rest) + abs(d2)

@@ -67,3 +67,45 @@ def test_cycle_means_average_whole_cycles():
 def test_controls_reject_bad_values(key, value):
     with pytest.raises(ConfigError, match=f"controls.{key}"):
         SolverControls(max_iter=100, min_iter=10, window=10, cd_tol=0.01, **{key: value})
+
+
+def test_the_trend_projects_an_exponential_approach_to_its_limit():
+    """Block means of ``a + b exp(-t / tau)`` change geometrically: the projection is the limit ``a``."""
+    from aero_opt.cfd.convergence import block_means, trend
+
+    t = np.arange(9000.0)
+    x = 0.05 + 0.002 * np.exp(-t / 2000)
+    m = block_means(x)
+    assert np.diff(m)[1] / np.diff(m)[0] == pytest.approx(np.exp(-3000 / 2000), rel=1e-6)
+    value, uncertainty = trend(x)
+    assert value == pytest.approx(0.05, abs=1e-9)
+    assert uncertainty == pytest.approx(abs(value - m[-1]) + abs(np.diff(m)[1]), rel=1e-9)
+
+
+def test_the_trend_refuses_a_drift_that_does_not_die_out():
+    from aero_opt.cfd.convergence import trend
+
+    assert trend(0.05 + 1e-7 * np.arange(9000.0)) is None  # a ramp: ratio 1
+    assert trend(0.05 + 0.002 * np.exp(-np.arange(9000.0) / 20_000)) is None  # ratio 0.86
+
+
+def test_the_trend_of_a_limit_cycle_is_its_mean_over_whole_cycles():
+    from aero_opt.cfd.convergence import trend
+
+    x = 0.05 + 0.001 * np.sin(2 * np.pi * np.arange(9000) / 700 + 0.4)
+    value, uncertainty = trend(x)
+    assert value == pytest.approx(0.05, rel=2e-3) and uncertainty < 1e-4 * 0.05
+
+
+def test_the_trend_rule_stops_an_approach_early_at_its_projected_value():
+    """An approach with a long tail: the band-and-drift rule waits for the tail to die out, the trend rule
+    stops once the projection is certain, and reports the limit rather than the window's mean."""
+    cd = 0.05 + 0.003 * np.exp(-IT / 4000) + 2e-5 * np.sin(2 * np.pi * IT / 300)
+    band = SolverControls(max_iter=60_000, min_iter=9_000, window=9_000, cd_tol=0.01, drift_tol=0.002)
+    proj = SolverControls(max_iter=60_000, min_iter=9_000, window=9_000, cd_tol=0.01, drift_tol=0.002, trend_tol=0.002)
+    stop = lambda rule: next(n for n in range(9_000, 40_001, 100) if assess(cd[:n], rule).settled)  # noqa: E731
+    n_band, n_proj = stop(band), stop(proj)
+    assert n_proj < n_band
+    a = assess(cd[:n_proj], proj)
+    assert a.verdict == "converged" and abs(a.cd - 0.05) < abs(np.mean(cd[n_proj - 9000 : n_proj]) - 0.05)
+    assert abs(a.cd - 0.05) <= 0.002 * 0.05
