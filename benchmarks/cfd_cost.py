@@ -12,7 +12,10 @@ uniform flow; its final fields are the others' start.
 Every finished run is kept under benchmarks/results/cfd_cost/histories/ (Cd and Cl every 10 iterations, wall
 clock against iteration, final Cd), so the benchmark resumes where it stopped and the stop rules can be
 replayed on the histories (``benchmarks/stop_rules.py``). One core per run; ``--jobs`` runs that many at once.
-Writes benchmarks/results/cfd_cost/references.{md,json}.
+Writes benchmarks/results/cfd_cost/references.{md,json}, and benchmarks/results/cfd_cost.{md,json}: the
+former procedure against the shipped one on the same runs (``benchmarks/stop_rules.py`` replays both rules
+on each reference run's history; both start from the same fields, so a run stopped at iteration N is the
+reference run up to N).
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
 OUT = ROOT / "benchmarks" / "results" / "cfd_cost"
 RUNS = OUT / "histories"
 DATA = ROOT / "data" / "cfd-dataset-r20.sqlite"
@@ -53,6 +57,18 @@ def pick_shapes(n: int, data: Path = DATA) -> list[dict]:
     take += [capped[i] for i in np.unique(np.round(np.linspace(0, len(capped) - 1, n_cap)).astype(int))]
     return [{"key": r[0], "status_r20": r[1], "cd_r20": r[2], "latent": np.frombuffer(r[3], dtype=np.float64).tolist()}
             for r in take]  # fmt: skip
+
+
+def run_order(shapes: list[dict]) -> list[dict]:
+    """The order to run ``shapes`` in: the formerly capped ones interleaved with the others from the start,
+    so that a benchmark stopped part-way holds both kinds."""
+    capped = [s for s in shapes if s["status_r20"] == "max_iter"]
+    rest = [s for s in shapes if s["status_r20"] != "max_iter"]
+    out = []
+    while capped or rest:
+        out += rest[:1] + capped[:1]
+        rest, capped = rest[1:], capped[1:]
+    return out
 
 
 def _path(name: str) -> Path:
@@ -164,6 +180,59 @@ def write_report(rows: list[dict], args: list[str]) -> None:
     print("\n".join(lines))
 
 
+def write_procedures(rows: list[dict], args: list[str]) -> dict:
+    """The former stop rule against the shipped one, replayed on the reference runs ``rows``."""
+    import stop_rules  # benchmarks/stop_rules.py
+
+    old, new = stop_rules.RULES[0], stop_rules.rule_named(stop_rules.SHIPPED)
+    halves = stop_rules.split()
+    table = []
+    for r in rows:
+        ref = stop_rules.reference(r)[0]
+        row = {"shape": r["name"].split("|")[0], "half": halves.get(r["name"], "-"),
+               "dataset_status": r.get("status_r20", "-"), "reference_Cd": round(ref, 6)}
+        for tag, rule in (("old", old), ("new", new)):
+            v = stop_rules.replay(r, rule)
+            row.update({f"{tag}_iterations": v["iterations"], f"{tag}_wall_s": v["wall_s"],
+                        f"{tag}_Cd": round(v["cd"], 6), f"{tag}_err_%": round(100 * (v["cd"] - ref) / ref, 3),
+                        f"{tag}_verdict": v["verdict"], f"{tag}_within": stop_rules.within(v["cd"], ref)})  # fmt: skip
+        table.append(row)
+    med = {t: float(np.median([row[f"{t}_wall_s"] for row in table])) for t in ("old", "new")}
+    summary = {"runs": len(table), "old_rule": old.name, "new_rule": new.name,
+               "median_wall_s_old": round(med["old"], 1), "median_wall_s_new": round(med["new"], 1),
+               "median_wall_ratio": round(med["new"] / med["old"], 3),
+               "median_iterations_old": int(np.median([row["old_iterations"] for row in table])),
+               "median_iterations_new": int(np.median([row["new_iterations"] for row in table])),
+               "within_target_old": sum(row["old_within"] for row in table),
+               "within_target_new": sum(row["new_within"] for row in table),
+               "capped_old": sum(row["old_verdict"] == "capped" for row in table),
+               "capped_new": sum(row["new_verdict"] == "capped" for row in table)}  # fmt: skip
+    root = OUT.parent
+    (root / "cfd_cost.json").write_text(json.dumps({"summary": summary, "runs": table}, indent=2) + "\n")
+    cols = [c for c in table[0] if not c.endswith("_within")]
+    cmd = " ".join(["benchmarks/cfd_cost.py", *args])
+    lines = ["# Cost and accuracy of an Euler run: the former procedure against the shipped one", "",
+             f"Command: `.venv/bin/python {cmd}`; machine: {platform.machine()}, OpenFOAM v1912 (Debian), "
+             f"Python {sys.version.split()[0]}.", "",
+             f"{len(table)} shapes on `coarse` (farfield 100 c), Mach 0.85, alpha 0, each run once for 100,000 "
+             "iterations from NACA 0012's converged fields ([references](cfd_cost/references.md)); both procedures "
+             "are replayed on those runs (`benchmarks/stop_rules.py`: the runner's verdict every 100 iterations), so "
+             "their iterations and wall times are those of the same run, one core each. The reference Cd is the mean "
+             "of the run's last 9,000 iterations; the target is 0.5 % of it or 0.5 count.", "",
+             f"- former: {old.name}; shipped: {new.name}.",
+             f"- median wall time per run: {summary['median_wall_s_old']} s former, {summary['median_wall_s_new']} s "
+             f"shipped (ratio **{summary['median_wall_ratio']}**); median iterations {summary['median_iterations_old']} "
+             f"and {summary['median_iterations_new']}.",
+             f"- within the target: {summary['within_target_old']}/{len(table)} former, "
+             f"{summary['within_target_new']}/{len(table)} shipped; capped without a verdict: "
+             f"{summary['capped_old']} former, {summary['capped_new']} shipped.", "",
+             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]  # fmt: skip
+    lines += ["| " + " | ".join(str(row[c]) for c in cols) + " |" for row in table]
+    (root / "cfd_cost.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return summary
+
+
 def main(argv: list[str] | None = None) -> None:
     argv = sys.argv[1:] if argv is None else argv
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -175,12 +244,14 @@ def main(argv: list[str] | None = None) -> None:
     rows = [run_reference(None, args.iterations)]
     print(f"NACA 0012 template: Cd {rows[0]['Cd_final']:.6f} after {rows[0]['iterations']} iterations", flush=True)
     shapes = pick_shapes(args.shapes)
-    todo = [s for s in shapes if load_run(s["key"]) is None][: args.limit]
+    todo = [s for s in run_order(shapes) if load_run(s["key"]) is None][: args.limit]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         for row in pool.map(run_reference, todo, [args.iterations] * len(todo)):
             print(f"{row['name']}: Cd {row['Cd_final']:.6f} ({row['wall_s']} s)", flush=True)
     rows += [r for r in (load_run(s["key"]) for s in shapes) if r is not None]
-    write_report(rows, ["--shapes", str(args.shapes), "--iterations", str(args.iterations)])
+    argl = ["--shapes", str(args.shapes), "--iterations", str(args.iterations)]
+    write_report(rows, argl)
+    write_procedures(rows, argl)
 
 
 if __name__ == "__main__":

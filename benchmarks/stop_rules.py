@@ -10,6 +10,11 @@ iterations as the runner polls; it answers ``converged`` or ``oscillating`` (the
 or the run reaches the rule's cap (``capped``: the last value is its Cd, as the runner reports it). The
 shipped rule before verdicts reported the last value of a settled run too; its column says so. Wall time
 at the stop is read from the reference run's own clock. Writes benchmarks/results/stop_rules.{md,json}.
+
+The runs are split once, by their place in ``cfd_cost.pick_shapes`` (ordered by Cd, the formerly capped
+last): NACA 0012 and every other shape choose the rule (``choice``), the shapes between them check it
+(``check``), so both halves span the Cd range and each holds formerly capped shapes. Each rule's columns are
+given for both halves; the shipped rule is picked on the ``choice`` half alone.
 """
 
 from __future__ import annotations
@@ -24,8 +29,10 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from aero_opt.cfd.conditions import SolverControls
-from aero_opt.cfd.convergence import assess
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from aero_opt.cfd.conditions import SolverControls  # noqa: E402
+from aero_opt.cfd.convergence import assess  # noqa: E402
 
 RUNS = ROOT / "benchmarks" / "results" / "cfd_cost" / "histories"
 TOL_REL, TOL_ABS = 0.005, 0.5e-4  # the issue's accuracy target: 0.5 % or 0.5 count, whichever is larger
@@ -55,9 +62,27 @@ RULES = [
     Rule("band 3 % + drift 0.2 % over 4,000", _c(4000, 0.03, 0.002)),
     Rule("dataset + trend 0.2 % over 9,000", _c(9000, 0.01, 0.002, 40_000, trend=0.002)),
     Rule("dataset + trend 0.1 % over 9,000", _c(9000, 0.01, 0.002, 40_000, trend=0.001)),
-    Rule("band 1 % + trend 0.2 % over 6,000, cycles from 40,000", _c(6000, 0.01, 0.002, 40_000, trend=0.002)),
-    Rule("band 2 % + trend 0.1 % over 6,000, cycles from 40,000", _c(6000, 0.02, 0.001, 40_000, trend=0.001)),
+    Rule("dataset + trend 0.3 % over 9,000", _c(9000, 0.01, 0.002, 40_000, trend=0.003)),
+    Rule("dataset + trend 0.2 % over 6,000", _c(6000, 0.01, 0.002, 40_000, trend=0.002)),
 ]
+
+
+def split() -> dict[str, str]:
+    """``choice`` or ``check`` for each reference run's name (NACA 0012 and even places of the shape order
+    choose)."""
+    from cfd_cost import pick_shapes  # benchmarks/cfd_cost.py
+
+    out = {"naca0012-template": "choice"}
+    for i, shape in enumerate(pick_shapes(20)):
+        out[shape["key"]] = "choice" if i % 2 == 0 else "check"
+    return out
+
+#: The rule the runner ships (the dataset's, SBO's and verification's controls), chosen on the ``choice`` half.
+SHIPPED = RULES[2].name
+
+
+def rule_named(name: str) -> Rule:
+    return next(r for r in RULES if r.name == name)
 
 
 def load_histories() -> dict[str, dict]:
@@ -105,23 +130,31 @@ def main() -> None:
     if not hists:
         sys.exit(f"no histories in {RUNS}: run benchmarks/cfd_cost.py first")
     refs = {h: reference(r) for h, r in hists.items()}
-    table = []
+    halves = split()
+    table, replays = [], []
     for rule in RULES:
         per = {h: replay(r, rule) for h, r in hists.items()}
+        replays.append(per)
         for h, v in per.items():
             v["err_%"] = round(100 * (v["cd"] - refs[h][0]) / refs[h][0], 3)
             v["within_target"] = within(v["cd"], refs[h][0])
-        verdicts = [v["verdict"] for v in per.values()]
-        table.append({"rule": rule.name, "median_iterations": int(np.median([v["iterations"] for v in per.values()])),
-                      "median_wall_s": round(float(np.median([v["wall_s"] for v in per.values()])), 1),
-                      "max_abs_err_%": round(max(abs(v["err_%"]) for v in per.values()), 3),
-                      "within_target": f"{sum(v['within_target'] for v in per.values())}/{len(per)}",
-                      "converged": verdicts.count("converged"), "oscillating": verdicts.count("oscillating"),
-                      "capped": verdicts.count("capped"), "per_run": per})  # fmt: skip
+        for half in ("choice", "check"):
+            part = [v for h, v in per.items() if halves.get(h) == half]
+            if not part:
+                continue
+            verdicts = [v["verdict"] for v in part]
+            table.append({"rule": rule.name, "half": half, "runs": len(part),
+                          "median_iterations": int(np.median([v["iterations"] for v in part])),
+                          "median_wall_s": round(float(np.median([v["wall_s"] for v in part])), 1),
+                          "max_abs_err_%": round(max(abs(v["err_%"]) for v in part), 3),
+                          "within_target": f"{sum(v['within_target'] for v in part)}/{len(part)}",
+                          "converged": verdicts.count("converged"), "oscillating": verdicts.count("oscillating"),
+                          "capped": verdicts.count("capped"),
+                          "per_run": {h: v for h, v in per.items() if halves.get(h) == half}})  # fmt: skip
     out = ROOT / "benchmarks" / "results"
     (out / "stop_rules.json").write_text(json.dumps({"references": refs, "rules": table}, indent=2) + "\n")
-    cols = ["rule", "median_iterations", "median_wall_s", "max_abs_err_%", "within_target", "converged",
-            "oscillating", "capped"]  # fmt: skip
+    cols = ["rule", "half", "runs", "median_iterations", "median_wall_s", "max_abs_err_%", "within_target",
+            "converged", "oscillating", "capped"]  # fmt: skip
     lines = ["# Stop rules replayed on Cd histories", "", "Command: `.venv/bin/python benchmarks/stop_rules.py`", "",
              f"{len(hists)} reference runs of `benchmarks/cfd_cost.py` (100,000 iterations each on `coarse`, farfield "
              "100 c; NACA 0012 from uniform flow, the other shapes from its converged fields). Reference Cd: the mean of "
@@ -131,13 +164,13 @@ def main() -> None:
              "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]  # fmt: skip
     lines += ["| " + " | ".join(str(r[c]) for c in cols) + " |" for r in table]
     lines += ["", "Per run: iterations at the stop, verdict and Cd error against the reference.", "",
-              "| run | reference Cd | band last 9k | " + " | ".join(f"rule {i + 1}" for i in range(len(table))) + " |",
-              "|---|---|---|" + "---|" * len(table)]  # fmt: skip
+              "| run | half | reference Cd | band last 9k | " + " | ".join(f"rule {i + 1}" for i in range(len(RULES)))
+              + " |", "|---|---|---|---|" + "---|" * len(RULES)]  # fmt: skip
     for h in hists:
-        cells = [f"{r['per_run'][h]['iterations']} {r['per_run'][h]['verdict'][:4]} ({r['per_run'][h]['err_%']:+.2f} %)"
-                 for r in table]  # fmt: skip
-        lines.append(f"| {h.split('|')[0]} | {refs[h][0]:.5f} | {refs[h][1]:.1e} | " + " | ".join(cells) + " |")
-    lines += ["", "Rules: " + "; ".join(f"{i + 1}. {r['rule']}" for i, r in enumerate(table)) + "."]
+        cells = [f"{per[h]['iterations']} {per[h]['verdict'][:4]} ({per[h]['err_%']:+.2f} %)" for per in replays]
+        lines.append(f"| {h.split('|')[0]} | {halves.get(h, '-')} | {refs[h][0]:.5f} | {refs[h][1]:.1e} | "
+                     + " | ".join(cells) + " |")  # fmt: skip
+    lines += ["", "Rules: " + "; ".join(f"{i + 1}. {r.name}" for i, r in enumerate(RULES)) + "."]
     (out / "stop_rules.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

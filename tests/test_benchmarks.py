@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 
+import numpy as np
 import pytest
 import yaml
 
@@ -47,3 +48,45 @@ def test_constraint_study_geometry_known_answers():
     assert g["thickness_ratio"] == pytest.approx(1.25, rel=1e-3) and g["area_ratio"] == pytest.approx(1.25, rel=1e-3)
     cambered = geometry(naca("2412", 201).coords, n12)
     assert cambered["asymmetry"] > 0.01  # 2 % camber: the sides differ by up to twice the camber line
+
+
+def _history(name: str, cd: "np.ndarray", stride: int = 10, **extra) -> dict:
+    """A reference run's kept history as benchmarks/cfd_cost.py stores it (Cd every ``stride`` iterations)."""
+    n = len(cd) * stride
+    return {"name": name, "stride": stride, "Cd": list(cd), "Cl": [0.0] * len(cd), "iterations": n, "wall_s": n / 100,
+            "cells": 1, "Cl_final": 0.0, "clock": [[0, 0.0], [n, n / 100]], **extra}  # fmt: skip
+
+
+def test_cfd_cost_runs_the_formerly_capped_shapes_early():
+    run_order = _script("cfd_cost").run_order
+    shapes = [{"key": k, "status_r20": s} for k, s in (("a", "converged"), ("b", "converged"), ("c", "converged"),
+                                                        ("x", "max_iter"), ("y", "max_iter"))]  # fmt: skip
+    assert [s["key"] for s in run_order(shapes)] == ["a", "x", "b", "y", "c"]
+
+
+def test_procedures_replay_both_rules_on_the_same_runs(tmp_path, monkeypatch):
+    """A run that settles at 20,000 iterations and never narrows further: the former rule (band only) stops
+    it at its first full window with the last value, the shipped one reports the window's mean; both read
+    their wall times from the same clock (100 iterations a second)."""
+    import numpy as np
+
+    cfd_cost = _script("cfd_cost")
+    monkeypatch.setattr(cfd_cost, "OUT", tmp_path / "cfd_cost")
+    it = np.arange(10, 100_001, 10)
+    cd = 0.05 + 0.004 * np.exp(-it / 2500) + 1e-5 * np.sin(2 * np.pi * it / 700)
+    summary = cfd_cost.write_procedures([_history("naca0012-template", cd)], ["--shapes", "1"])
+    assert summary["runs"] == 1 and summary["capped_old"] == summary["capped_new"] == 0
+    row = __import__("json").loads((tmp_path / "cfd_cost.json").read_text())["runs"][0]
+    assert row["half"] == "choice" and row["reference_Cd"] == pytest.approx(0.05, rel=1e-4)
+    for tag in ("old", "new"):
+        assert row[f"{tag}_wall_s"] == pytest.approx(row[f"{tag}_iterations"] / 100, abs=0.1)
+        assert abs(row[f"{tag}_err_%"]) < 0.5
+    assert (tmp_path / "cfd_cost.md").read_text().count("| naca0012-template |") == 1
+
+
+def test_sequencing_half_template_is_a_quarter_of_coarse():
+    from aero_opt.mesh.templates import build_template
+
+    half, coarse = _script("sequencing").half_template(), build_template("coarse")
+    assert len(half.surface) == len(coarse.surface) // 2 and 0.2 < half.n_cells / coarse.n_cells < 0.3
+    assert np.abs(half.vertices[:, :2]).max() == pytest.approx(np.abs(coarse.vertices[:, :2]).max(), rel=0.02)

@@ -13,12 +13,12 @@ The runner asks :func:`assess` at every poll. A run is
   least :data:`STEADY_AMPLITUDE` of its first half's; a decaying one runs on and converges). That is a
   limit cycle; its answer is the mean over the whole cycles, with the band, and running on would not
   narrow it;
-- with ``trend_tol`` > 0, also settled when the window's trend is known: the means of its three blocks
-  (over whole cycles where it oscillates) either do not move one way or move toward a limit
-  geometrically, and the projected remaining change plus the last block's change is within ``trend_tol``
-  of the mean (:func:`trend`). Its Cd is the projected final value: a drift that has almost died out
-  no longer holds the run until the last of it has. ``converged`` when the band is narrow, ``oscillating``
-  (a limit cycle at that value) when it is wide but its amplitude holds;
+- with ``trend_tol`` > 0, also settled when the history's projected final Cd is known: the fixed points
+  of an autoregressive model of the decaying transient, fitted on three staggered windows, agree within
+  ``trend_tol`` of the mean (:func:`trend`). Its Cd is that projection: a slowly damped oscillation, or
+  a drift that has almost died out, no longer holds the run until its last percent has.
+  ``oscillating`` (a limit cycle at that value) when the band is wide and its amplitude holds,
+  ``converged`` otherwise;
 - still running otherwise, and ``max_iter`` (capped) when the cap comes first.
 
 Cd and Cl of a settled run are the means over the window, not the last iteration's values.
@@ -36,12 +36,12 @@ from aero_opt.cfd.conditions import SolverControls
 #: A limit cycle's amplitude holds: the second half of the window spans at least this fraction of the first's.
 STEADY_AMPLITUDE = 0.9
 
-#: The trend's blocks: the window's means over this many consecutive parts.
-TREND_BLOCKS = 3
+#: The trend's model: autoregressive terms, and the history's sampling (iterations) it is fitted on.
+TREND_ORDER = 6
+TREND_SPACING = 50
 
-#: The slowest decay the trend projects: successive block means' changes shrinking by at least this ratio
-#: (a slower one's remaining change, ``d r / (1 - r)``, is too uncertain to project).
-MAX_DECAY = 0.75
+#: The trend's three windows end this fraction of the window apart.
+TREND_LAG = 1 / 6
 
 
 @dataclass(frozen=True)
@@ -52,13 +52,16 @@ class Assessment:
         verdict: ``converged``, ``oscillating`` or ``running``.
         cd: Mean Cd over the window (NaN before a window is full).
         band: Cd's range over the window.
-        drift: Change of the mean between the window's halves.
+        drift: Change of the mean between the window's halves (of a projection: its uncertainty).
+        basis: What ``cd`` is: ``window`` (the window's mean), ``cycles`` (the mean over whole cycles) or
+            ``trend`` (the projected final value, :func:`trend`).
     """
 
     verdict: str
     cd: float
     band: float
     drift: float
+    basis: str = "window"
 
     @property
     def settled(self) -> bool:
@@ -96,21 +99,18 @@ def assess(cd: np.ndarray, controls: SolverControls, iteration: int | None = Non
     narrow = band <= band_tolerance(mean, controls)
     steady = controls.drift_tol <= 0 or drift <= drift_tolerance(mean, controls)
     if controls.trend_tol > 0:
-        t = trend(tail)
+        t = trend(cd, controls.window, stride)
         tol = max(controls.trend_tol * max(abs(mean), 1e-6), 0.1 * controls.cd_abs_tol)
         if t is not None and t[1] <= tol:
-            amplitude_holds = np.ptp(tail[half:]) >= STEADY_AMPLITUDE * np.ptp(tail[:half])
-            if narrow:
-                return Assessment("converged", t[0], band, t[1])
-            if amplitude_holds:
-                return Assessment("oscillating", t[0], band, t[1])
+            cycle = not narrow and np.ptp(tail[half:]) >= STEADY_AMPLITUDE * np.ptp(tail[:half])
+            return Assessment("oscillating" if cycle else "converged", t[0], band, t[1], "trend")
     if narrow and steady:
         return Assessment("converged", mean, band, drift)
     if controls.cycle_after > 0 and controls.drift_tol > 0 and n_it >= controls.cycle_after:
         cycles = cycle_means(tail)
         steady = np.ptp(tail[half:]) >= STEADY_AMPLITUDE * np.ptp(tail[:half])
         if cycles is not None and steady and abs(cycles[1] - cycles[2]) <= drift_tolerance(mean, controls):
-            return Assessment("oscillating", cycles[0], band, abs(cycles[1] - cycles[2]))
+            return Assessment("oscillating", cycles[0], band, abs(cycles[1] - cycles[2]), "cycles")
     return Assessment("running", mean, band, drift)
 
 
@@ -129,35 +129,49 @@ def cycle_means(x: np.ndarray, min_cycles: int = 4) -> tuple[float, float, float
     return float(np.mean(x[up[0] : up[-1]])), float(np.mean(x[up[0] : up[k]])), float(np.mean(x[up[k] : up[-1]]))
 
 
-def block_means(x: np.ndarray, blocks: int = TREND_BLOCKS) -> np.ndarray:
-    """Means of ``x`` ``(n,)`` over ``blocks`` consecutive parts ``(blocks,)``: over whole cycles (the
-    cycles split evenly between the blocks) when ``x`` holds at least two per block, else over equal
-    lengths. Whole cycles keep the phase of an oscillation out of the means."""
-    m = float(np.mean(x))
-    up = np.flatnonzero((x[:-1] < m) & (x[1:] >= m)) + 1
-    if len(up) >= 2 * blocks + 1:
-        edges = up[np.round(np.linspace(0, len(up) - 1, blocks + 1)).astype(int)]
-    else:
-        edges = np.round(np.linspace(0, len(x), blocks + 1)).astype(int)
-    return np.array([np.mean(x[a:b]) for a, b in zip(edges[:-1], edges[1:])])
 
+def fixed_point(x: np.ndarray, order: int = TREND_ORDER) -> float | None:
+    """The value a decaying history ``x`` ``(n,)`` (evenly spaced) is heading for.
 
-def trend(x: np.ndarray, blocks: int = TREND_BLOCKS) -> tuple[float, float] | None:
-    """The value the history ``x`` ``(n,)`` is heading for, and how uncertain it is.
-
-    From the block means (:func:`block_means`) and their changes ``d``: when the last two changes have
-    opposite signs (no drift one way), the last block's mean, uncertain by the last change; when they
-    shrink geometrically by a ratio ``r`` <= :data:`MAX_DECAY`, the last mean plus the remaining change of
-    that series, ``d r / (1 - r)``, uncertain by that remaining change plus the last change. ``None`` for
-    a drift that does not die out fast enough to project.
+    An autoregressive model ``x[i] = c + sum_k a_k x[i - k]`` (``order`` terms, least squares) holds the
+    transient's decaying modes, a damped oscillation among them; its fixed point ``c / (1 - sum a_k)`` is
+    where the history ends when they have died out. ``None`` when the model grows (a root outside the
+    unit circle) or has no fixed point.
     """
-    m = block_means(np.asarray(x, dtype=float), blocks)
-    d = np.diff(m)
-    d1, d2 = float(d[-2]), float(d[-1])
-    if d1 * d2 <= 0:
-        return float(m[-1]), abs(d2)
-    r = d2 / d1
-    if r > MAX_DECAY:
+    x = np.asarray(x, dtype=float)
+    if len(x) < 4 * order:
         return None
-    rest = d2 * r / (1 - r)
-    return float(m[-1] + rest), abs(rest) + abs(d2)
+    scale = float(np.mean(x))
+    y = x - scale  # centred: the fit's intercept is small and well conditioned
+    lhs = np.column_stack([np.ones(len(y) - order)] + [y[order - k : len(y) - k] for k in range(1, order + 1)])
+    coef, *_ = np.linalg.lstsq(lhs, y[order:], rcond=None)
+    a = coef[1:]
+    if not np.all(np.isfinite(coef)) or abs(1.0 - a.sum()) < 1e-9:
+        return None
+    if np.abs(np.roots(np.r_[1.0, -a])).max() > 1.0 + 1e-6:
+        return None
+    return scale + float(coef[0] / (1.0 - a.sum()))
+
+
+def trend(cd: np.ndarray, window: int, stride: int = 1) -> tuple[float, float] | None:
+    """The projected final Cd of the history ``cd`` ``(n,)`` (every ``stride``-th iteration) and how far
+    the projections disagree.
+
+    Three windows of ``window`` iterations, ending now and :data:`TREND_LAG` and twice that earlier, each
+    give the fixed point of their history (:func:`fixed_point`, sampled every :data:`TREND_SPACING`
+    iterations); the answer is the latest, its uncertainty their range. ``None`` while any of them has
+    none or the history is shorter than the three windows.
+    """
+    cd = np.asarray(cd, dtype=float)
+    step = max(1, TREND_SPACING // stride)
+    w, lag = window // stride, int(TREND_LAG * window) // stride
+    if len(cd) < w + 2 * lag:
+        return None
+    values = []
+    for j in range(3):
+        end = len(cd) - j * lag
+        v = fixed_point(cd[end - w : end][::-1][::step][::-1])  # sampled back from the window's last value
+        if v is None:
+            return None
+        values.append(v)
+    return values[0], float(np.ptp(values))

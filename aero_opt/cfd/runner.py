@@ -238,14 +238,17 @@ def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Pat
     if residual_stop:
         result.status, result.reason = CFDStatus.CONVERGED, "residual control met"
     elif verdict.settled:
-        # The answer of a settled run is the window's mean (of a limit cycle: its mean, with the band).
-        result.cd, result.cl = float(np.mean(tail)), float(np.mean(np.asarray(hist["Cl"])[-w:]))
+        # The answer of a settled run is the verdict's: the window's mean, a limit cycle's mean over whole
+        # cycles (with the band), or the trend's projected final value.
+        result.cd, result.cl = float(verdict.cd), float(np.mean(np.asarray(hist["Cl"])[-w:]))
+        how = {"window": f"mean of the last {w} iterations", "cycles": f"mean over whole cycles of the last {w} iterations",
+               "trend": f"projected from the trend of the last {w} iterations (uncertain by {verdict.drift:.1e})"}[verdict.basis]  # fmt: skip
         if verdict.verdict == "converged":
-            result.status, result.reason = CFDStatus.CONVERGED, f"Cd settled: mean of the last {w} iterations"
+            result.status, result.reason = CFDStatus.CONVERGED, f"Cd settled: {how}"
         else:
             result.status = CFDStatus.OSCILLATING
             result.reason = (f"limit cycle: Cd {result.cd:.5f} +- {result.cd_band / 2:.2e} over the last {w} "
-                             "iterations, its mean no longer moving")  # fmt: skip
+                             f"iterations, its mean no longer moving ({how})")  # fmt: skip
     else:
         result.status = CFDStatus.MAX_ITER
         result.reason = (f"iteration cap reached (capped); Cd range over the last {w} iterations {np.ptp(tail):.2e} "

@@ -69,43 +69,39 @@ def test_controls_reject_bad_values(key, value):
         SolverControls(max_iter=100, min_iter=10, window=10, cd_tol=0.01, **{key: value})
 
 
-def test_the_trend_projects_an_exponential_approach_to_its_limit():
-    """Block means of ``a + b exp(-t / tau)`` change geometrically: the projection is the limit ``a``."""
-    from aero_opt.cfd.convergence import block_means, trend
 
-    t = np.arange(9000.0)
-    x = 0.05 + 0.002 * np.exp(-t / 2000)
-    m = block_means(x)
-    assert np.diff(m)[1] / np.diff(m)[0] == pytest.approx(np.exp(-3000 / 2000), rel=1e-6)
-    value, uncertainty = trend(x)
-    assert value == pytest.approx(0.05, abs=1e-9)
-    assert uncertainty == pytest.approx(abs(value - m[-1]) + abs(np.diff(m)[1]), rel=1e-9)
+def test_the_fixed_point_of_a_damped_oscillation_is_its_limit():
+    """``c + A exp(-t / tau) cos(w t)`` is an exact autoregressive process of order 2: its fixed point is
+    ``c`` from a window in which the oscillation is still 40 % of ``c`` wide."""
+    from aero_opt.cfd.convergence import fixed_point
+
+    t = np.arange(0, 9000, 50.0)
+    x = 0.05 + 0.01 * np.exp(-t / 6000) * np.cos(2 * np.pi * t / 4000)
+    assert np.ptp(x) > 0.3 * 0.05 and abs(np.mean(x) - 0.05) > 1e-4
+    assert fixed_point(x) == pytest.approx(0.05, abs=1e-9)
+    assert fixed_point(0.05 + 0.01 * np.exp(t / 6000) * np.cos(2 * np.pi * t / 4000)) is None  # growing
 
 
-def test_the_trend_refuses_a_drift_that_does_not_die_out():
+def test_the_trend_projects_an_approach_and_agrees_with_itself():
     from aero_opt.cfd.convergence import trend
 
-    assert trend(0.05 + 1e-7 * np.arange(9000.0)) is None  # a ramp: ratio 1
-    assert trend(0.05 + 0.002 * np.exp(-np.arange(9000.0) / 20_000)) is None  # ratio 0.86
+    cd = 0.05 + 0.004 * np.exp(-IT / 5000) * np.cos(2 * np.pi * IT / 3000) + 0.002 * np.exp(-IT / 8000)
+    value, spread = trend(cd[:20_000], window=9000)
+    assert value == pytest.approx(0.05, rel=1e-5) and spread < 1e-6
+    strided, _ = trend(cd[9:20_000:10], window=9000, stride=10)
+    assert strided == pytest.approx(value, rel=1e-5)
+    assert trend(cd[:10_000], window=9000) is None  # shorter than the three staggered windows
 
 
-def test_the_trend_of_a_limit_cycle_is_its_mean_over_whole_cycles():
-    from aero_opt.cfd.convergence import trend
-
-    x = 0.05 + 0.001 * np.sin(2 * np.pi * np.arange(9000) / 700 + 0.4)
-    value, uncertainty = trend(x)
-    assert value == pytest.approx(0.05, rel=2e-3) and uncertainty < 1e-4 * 0.05
-
-
-def test_the_trend_rule_stops_an_approach_early_at_its_projected_value():
-    """An approach with a long tail: the band-and-drift rule waits for the tail to die out, the trend rule
-    stops once the projection is certain, and reports the limit rather than the window's mean."""
-    cd = 0.05 + 0.003 * np.exp(-IT / 4000) + 2e-5 * np.sin(2 * np.pi * IT / 300)
+def test_the_trend_rule_stops_a_slow_transient_early_at_its_projected_value():
+    """A slowly damped oscillation: the band-and-drift rule waits until the band has narrowed to 1 %, the
+    trend rule stops as soon as the projections agree, and reports the limit, not the window's mean."""
+    cd = 0.05 + 0.01 * np.exp(-IT / 7000) * np.cos(2 * np.pi * IT / 4000)
     band = SolverControls(max_iter=60_000, min_iter=9_000, window=9_000, cd_tol=0.01, drift_tol=0.002)
     proj = SolverControls(max_iter=60_000, min_iter=9_000, window=9_000, cd_tol=0.01, drift_tol=0.002, trend_tol=0.002)
-    stop = lambda rule: next(n for n in range(9_000, 40_001, 100) if assess(cd[:n], rule).settled)  # noqa: E731
+    stop = lambda rule: next((n for n in range(9_000, 40_001, 100) if assess(cd[:n], rule).settled), None)  # noqa: E731
     n_band, n_proj = stop(band), stop(proj)
-    assert n_proj < n_band
+    assert n_proj is not None and (n_band is None or n_proj < n_band / 2)
     a = assess(cd[:n_proj], proj)
-    assert a.verdict == "converged" and abs(a.cd - 0.05) < abs(np.mean(cd[n_proj - 9000 : n_proj]) - 0.05)
-    assert abs(a.cd - 0.05) <= 0.002 * 0.05
+    assert a.verdict == "converged" and a.basis == "trend" and a.cd == pytest.approx(0.05, rel=1e-4)
+    assert abs(np.mean(cd[n_proj - 9000 : n_proj]) - 0.05) > 1e-3 * 0.05  # the window's mean is further off

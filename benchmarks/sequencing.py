@@ -1,0 +1,203 @@
+"""Grid sequencing for the Euler runs: does a start from a coarser mesh's solution of the same shape pay?
+
+Run: .venv/bin/python benchmarks/sequencing.py [--shapes 4] [--levels half]
+
+Shapes: those of ``benchmarks/cfd_cost.py`` whose 100,000-iteration reference run exists (its run order).
+For each, the shipped procedure (``coarse`` from NACA 0012's converged fields, the shipped stop rule) is
+read from the reference run by replay (``benchmarks/stop_rules.py``); the sequenced one is run here: the
+same latent code decoded on ``coarse-half`` (the ``coarse`` C-mesh with half its vertices along each
+grid line, farfield 100 c), run from NACA 0012's converged ``coarse-half`` fields under the same rule, its
+solution mapped onto the shape's ``coarse`` mesh (:func:`aero_opt.cfd.mapping.map_cell_fields`) and run
+on to the same rule. Its cost is both runs' wall time; its Cd is the ``coarse`` run's, against the
+reference. One core per run, ``--jobs`` at once. Runs are kept under benchmarks/results/sequencing/ (the
+script resumes). Writes benchmarks/results/sequencing.{md,json}.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gzip
+import json
+import platform
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+OUT = ROOT / "benchmarks" / "results" / "sequencing"
+STRIDE = 10
+
+
+def half_template():
+    """The ``coarse`` C-mesh with about half its vertices along every grid line (a quarter of its cells)."""
+    from aero_opt.mesh.templates.cmesh import build_cmesh
+    from aero_opt.mesh.templates.registry import _COARSE
+
+    spec = replace(_COARSE, n_surface=80, n_wake=15, n_normal=23, first_cell=4e-3, le_spacing=8e-3,
+                   te_spacing=1.2e-2)  # fmt: skip
+    return build_cmesh(spec, "coarse-half")
+
+
+def controls():
+    import stop_rules
+
+    return replace(stop_rules.rule_named(stop_rules.SHIPPED).controls, max_iter=100_000, wall_time=4 * 3600.0)
+
+
+def _load(path: Path) -> dict | None:
+    if not path.is_file():
+        return None
+    with gzip.open(path, "rt") as fh:
+        return json.load(fh)
+
+
+def _save(path: Path, row: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    with gzip.open(tmp, "wt") as fh:
+        json.dump(row, fh)
+    tmp.replace(path)
+
+
+def _summary(r, clock: list | None = None) -> dict:
+    """A run's result; with ``clock`` also its Cd history (every ``STRIDE`` iterations) and wall clock, so
+    that other stop rules can be replayed on it."""
+    row = {"status": r.status.value, "iterations": r.iterations, "wall_s": round(r.wall_time, 1), "cd": r.cd,
+           "cl": r.cl, "reason": r.reason}  # fmt: skip
+    if clock is not None:
+        cd = np.asarray(r.history.get("Cd", []), dtype=float)
+        row.update({"stride": STRIDE, "Cd": cd[STRIDE - 1 :: STRIDE].round(8).tolist(), "clock": clock})
+    return row
+
+
+def _clocked(mesh, init):
+    """``run_cfd`` under the rule, from ``init``, with its wall clock against iteration."""
+    import time
+
+    from aero_opt.cfd.conditions import EulerConditions
+    from aero_opt.cfd.runner import run_cfd
+
+    clock: list[tuple[int, float]] = []
+    t0 = time.perf_counter()
+    r = run_cfd(mesh, EulerConditions(), controls(), keep_case="never", initial_fields=init, return_fields=True,
+                progress=lambda it, cd: clock.append((it, round(time.perf_counter() - t0, 2))))  # fmt: skip
+    return r, clock
+
+
+def naca_half_fields() -> dict[str, np.ndarray]:
+    """NACA 0012's converged ``coarse-half`` fields (from uniform flow, the shipped rule), kept."""
+    from aero_opt.cfd.conditions import EulerConditions
+    from aero_opt.cfd.runner import run_cfd
+
+    npz = OUT / "naca0012-half-fields.npz"
+    if not npz.is_file():
+        r = run_cfd(half_template(), EulerConditions(), controls(), keep_case="never", return_fields=True)
+        if not r.ok or not r.cell_fields:
+            raise SystemExit(f"NACA 0012 on coarse-half ended {r.status.value}: {r.reason}")
+        OUT.mkdir(parents=True, exist_ok=True)
+        tmp = npz.with_suffix(".tmp.npz")
+        np.savez_compressed(tmp, **{k: np.asarray(v, dtype=np.float32) for k, v in r.cell_fields.items()})
+        tmp.replace(npz)
+        _save(OUT / "naca0012-half.json.gz", _summary(r))
+    with np.load(npz) as f:
+        return {k: f[k].astype(float) for k in f.files}
+
+
+def sequenced(shape: dict) -> dict:
+    """The shape on ``coarse-half`` from NACA 0012's half fields, then on ``coarse`` from that, mapped."""
+    import torch
+
+    import cfd_cost
+    from aero_opt.cfd.mapping import map_cell_fields
+    from aero_opt.mesh.templates import build_template
+    from aero_opt.representation import load_representation
+
+    torch.set_num_threads(1)
+    path = OUT / cfd_cost._path(shape["key"]).name
+    done = _load(path)
+    if done is not None:
+        return done
+    z = torch.tensor(shape["latent"], dtype=torch.float32)
+    meshes = {}
+    for name, template in (("half", half_template()), ("coarse", build_template("coarse"))):
+        model = load_representation(None, template=template, device="cpu")
+        with torch.no_grad():
+            v = model.decode(z, post="am")
+        meshes[name] = model.template.with_vertices(v.double().numpy(), name=f"{template.name}-decoded")
+    half, clock = _clocked(meshes["half"], naca_half_fields())
+    row = {"name": shape["key"], "half": _summary(half, clock), "half_cells": meshes["half"].n_cells}
+    if half.ok and half.cell_fields:
+        coarse, clock = _clocked(meshes["coarse"], map_cell_fields(meshes["half"], half.cell_fields, meshes["coarse"]))
+        row["coarse"] = _summary(coarse, clock)
+    _save(path, row)
+    return row
+
+
+def write_report(rows: list[dict], refs: dict[str, dict], args: list[str]) -> None:
+    import stop_rules
+
+    rule = stop_rules.rule_named(stop_rules.SHIPPED)
+    table = []
+    for row in rows:
+        ref = refs[row["name"]]
+        cd_ref = stop_rules.reference(ref)[0]
+        direct = stop_rules.replay(ref, rule)
+        c = row.get("coarse")
+        if c is not None:  # the rule replayed on the coarse run's history (it may have run under another rule)
+            v = stop_rules.replay({**c, "Cd": c["Cd"]}, replace(rule, controls=replace(rule.controls, max_iter=c["iterations"])))
+            c = {**c, "iterations": v["iterations"], "wall_s": v["wall_s"], "cd": v["cd"], "status": v["verdict"]}
+        wall = row["half"]["wall_s"] + (c["wall_s"] if c else 0.0)
+        table.append({"shape": row["name"].split("|")[0], "reference_Cd": round(cd_ref, 6),
+                      "direct_iterations": direct["iterations"], "direct_wall_s": direct["wall_s"],
+                      "direct_err_%": round(100 * (direct["cd"] - cd_ref) / cd_ref, 3),
+                      "half_iterations": row["half"]["iterations"], "half_wall_s": row["half"]["wall_s"],
+                      "coarse_iterations": c["iterations"] if c else "-", "coarse_wall_s": c["wall_s"] if c else "-",
+                      "sequenced_wall_s": round(wall, 1), "sequenced_status": c["status"] if c else row["half"]["status"],
+                      "sequenced_err_%": round(100 * (c["cd"] - cd_ref) / cd_ref, 3) if c and c["cd"] else "-",
+                      "wall_ratio": round(wall / direct["wall_s"], 3)})  # fmt: skip
+    OUT.parent.joinpath("sequencing.json").write_text(json.dumps({"rule": rule.name, "rows": table}, indent=2) + "\n")
+    naca = _load(OUT / "naca0012-half.json.gz") or {}
+    cols = list(table[0]) if table else []
+    lines = ["# Grid sequencing of the Euler runs", "",
+             f"Command: `.venv/bin/python benchmarks/sequencing.py {' '.join(args)}`; machine: {platform.machine()}, "
+             f"OpenFOAM v1912 (Debian), Python {sys.version.split()[0]}.", "",
+             f"Stop rule: {rule.name}. `direct`: `coarse` from NACA 0012's converged fields (the shipped procedure, "
+             "replayed on the shape's 100,000-iteration reference run of `benchmarks/cfd_cost.py`, whose last 9,000 "
+             "iterations give `reference_Cd`). `sequenced`: the shape on `coarse-half` "
+             f"({table and rows[0]['half_cells']} cells) from NACA 0012's converged `coarse-half` fields, then on "
+             "`coarse` from that solution, mapped; its wall time is both runs'. NACA 0012's own `coarse-half` "
+             f"solution (once, from uniform flow): {naca.get('iterations', '-')} iterations, {naca.get('wall_s', '-')} s.",
+             "",
+             f"Median wall ratio sequenced / direct: **{np.median([t['wall_ratio'] for t in table]):.3f}** over "
+             f"{len(table)} shapes." if table else "No shape has run yet.", "",
+             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]  # fmt: skip
+    lines += ["| " + " | ".join(str(t[c]) for c in cols) + " |" for t in table]
+    OUT.parent.joinpath("sequencing.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def main(argv: list[str] | None = None) -> None:
+    import cfd_cost
+
+    argv = sys.argv[1:] if argv is None else argv
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--shapes", type=int, default=4)
+    ap.add_argument("--jobs", type=int, default=1)
+    args = ap.parse_args(argv)
+    shapes = cfd_cost.run_order(cfd_cost.pick_shapes(20))[: args.shapes]
+    naca_half_fields()
+    with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+        rows = list(pool.map(sequenced, shapes))
+    refs = {s["key"]: cfd_cost.load_run(s["key"]) for s in shapes}
+    # Reported against each shape's reference run once it exists (cfd_cost.py runs them).
+    write_report([r for r in rows if refs[r["name"]] is not None], refs, ["--shapes", str(args.shapes)])
+
+
+if __name__ == "__main__":
+    main()
