@@ -1,6 +1,6 @@
 """Cost and accuracy of the Euler runs: reference runs of 100,000 iterations on 20 stored shapes.
 
-Run: .venv/bin/python benchmarks/cfd_cost.py [--shapes 20] [--iterations 100000] [--jobs 1] [--limit N]
+Run: .venv/bin/python benchmarks/cfd_cost.py [--shapes 20] [--iterations 100000] [--jobs 1] [--limit N] [--from-end]
 
 The shapes are latent codes of the shipped GCNN's dataset (``data/cfd-dataset-r20.sqlite``): 15 that
 converged there, spread over its Cd range and densest at low drag, and 5 that hit the
@@ -240,11 +240,14 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--iterations", type=int, default=100_000)
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--limit", type=int, default=None, help="run at most this many missing shapes, then report")
+    ap.add_argument("--from-end", action="store_true",
+                    help="take the missing shapes from the end of the run order (a second process beside a first)")
     args = ap.parse_args(argv)
     rows = [run_reference(None, args.iterations)]
     print(f"NACA 0012 template: Cd {rows[0]['Cd_final']:.6f} after {rows[0]['iterations']} iterations", flush=True)
     shapes = pick_shapes(args.shapes)
-    todo = [s for s in run_order(shapes) if load_run(s["key"]) is None][: args.limit]
+    todo = [s for s in run_order(shapes) if load_run(s["key"]) is None]
+    todo = (todo[::-1] if args.from_end else todo)[: args.limit]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         for row in pool.map(run_reference, todo, [args.iterations] * len(todo)):
             print(f"{row['name']}: Cd {row['Cd_final']:.6f} ({row['wall_s']} s)", flush=True)

@@ -2,7 +2,7 @@
 Cd/Cl spread, and every failure with its reason. Doubles as the check that Euler runs on decoded
 meshes converge like the template run (issue 4).
 
-Run: .venv/bin/python benchmarks/cfd_dataset.py [--data data/cfd-dataset-r20.sqlite]
+Run: .venv/bin/python benchmarks/cfd_dataset.py [--data STORE.sqlite ...]
 Writes benchmarks/results/cfd_dataset.{md,json}.
 """
 
@@ -31,16 +31,21 @@ def _template_run() -> str:
             f"(`cfd_validation.md`).")
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--data", default=str(ROOT / "data" / "cfd-dataset-r20.sqlite"))
-    args = ap.parse_args()
-    with SampleStore(args.data, readonly=True) as store:
+VERDICTS = ("converged", "oscillating", "max_iter", "failed")
+
+
+def store_section(path: Path) -> tuple[dict, list[str]]:
+    """One store's statistics and its markdown section."""
+    with SampleStore(path, readonly=True) as store:
         rows = store.samples(status=None)
     by = Counter((s.source, s.status) for s in rows)
+    counts = Counter(s.status for s in rows)
     ok = [s for s in rows if s.status == "converged"]
     warm = [s for s in ok if "started from" in s.reason]
-    stats = {"n": len(rows), "by_source_status": {f"{a}/{b}": n for (a, b), n in sorted(by.items())},
+    templates = sorted({s.template for s in rows})
+    stats = {"store": str(path), "n": len(rows), "templates": templates,
+             "by_status": {v: counts.get(v, 0) for v in VERDICTS},
+             "by_source_status": {f"{a}/{b}": n for (a, b), n in sorted(by.items())},
              "converged": len(ok), "median_iterations": statistics.median([s.iterations for s in ok]) if ok else None,
              "median_wall_s": statistics.median([s.wall_time for s in ok]) if ok else None,
              "median_iterations_nearest_warm_start": statistics.median([s.iterations for s in warm]) if warm else None,
@@ -48,28 +53,46 @@ def main() -> None:
              "cl_range": [min(s.cl for s in ok), max(s.cl for s in ok)] if ok else None,
              "openfoam": sorted({s.openfoam for s in ok}),
              "failures": [{"spec": s.spec, "status": s.status, "reason": s.reason} for s in rows if s.status != "converged"]}  # fmt: skip
-    shown = Path(args.data).resolve()
+    shown = path.resolve()
     shown = shown.relative_to(ROOT) if shown.is_relative_to(ROOT) else shown
-    lines = ["# CFD dataset", "", "Command: `.venv/bin/python benchmarks/cfd_dataset.py`.", "", f"`{shown}`: {len(rows)} samples, {len(ok)} converged "
-             f"(Euler, rhoCentralFoam {', '.join(stats['openfoam'])}, meshes decoded on `coarse`).", "",
+    c = stats["by_status"]
+    lines = [f"## `{shown}`", "", f"{len(rows)} samples on {', '.join(f'`{t}`' for t in templates)}: **{c['converged']} converged, "
+             f"{c['oscillating']} oscillating (limit cycles), {c['max_iter']} capped, {c['failed']} failed** (Euler, "
+             f"rhoCentralFoam {', '.join(stats['openfoam'])}). The GCNN trains on the converged ones only (limit cycles "
+             "at their mean Cd with `oscillating: true`; capped and failed runs never).", "",
              "| source | status | samples |", "|---|---|---|"]  # fmt: skip
     lines += [f"| {a} | {b} | {n} |" for (a, b), n in sorted(by.items())]
     if ok:
         lines += ["", f"- Converged runs: median {stats['median_iterations']:.0f} iterations, median {stats['median_wall_s']:.0f} s "
-                  f"wall time per run (one core each, two runs side by side). Runs warm-started from the nearest stored "
-                  f"sample: median {stats['median_iterations_nearest_warm_start'] or float('nan'):.0f} iterations. "
-                  f"{_template_run()}",
+                  f"wall time per run (one core each, two runs side by side)."
+                  + (f" Runs warm-started from the nearest stored sample: median "
+                     f"{stats['median_iterations_nearest_warm_start']:.0f} iterations." if warm else ""),
                   f"- Cd {stats['cd_range'][0]:.4f} to {stats['cd_range'][1]:.4f}; Cl {stats['cl_range'][0]:.3f} to "
-                  f"{stats['cl_range'][1]:.3f}.",
-                  "- Converged means the same stop rule as the template runs: Cd's range over the last 9,000 iterations "
-                  "below 1 % of its mean, or below one drag count where that is larger (the floor came after the first 199 runs, "
-                  "which had 8 capped runs, all with Cd below 0.02)."]  # fmt: skip
+                  f"{stats['cl_range'][1]:.3f}."]  # fmt: skip
     if stats["failures"]:
         lines += ["", "Not converged or failed:", "", "| airfoil | status | reason |", "|---|---|---|"]
         lines += [f"| {f['spec']} | {f['status']} | {f['reason']} |" for f in stats["failures"]]
+    return stats, lines
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", action="append", default=None, help="a sample store (repeat for several)")
+    args = ap.parse_args()
+    paths = [Path(d) for d in (args.data or [ROOT / "data" / "cfd-dataset-r20.sqlite"])]
+    cmd = " ".join(["benchmarks/cfd_dataset.py", *(f"--data {d}" for d in (args.data or []))])
+    lines = ["# CFD datasets", "", f"Command: `.venv/bin/python {cmd}`.", "",
+             "Converged means the stop rule of the run's controls (`aero_opt.cfd.convergence`: Cd's range over the last "
+             "9,000 iterations below 1 % of its mean or one drag count, with the store's drift, limit-cycle and trend "
+             "tests). " + _template_run()]  # fmt: skip
+    stores = []
+    for path in paths:
+        stats, section = store_section(path)
+        stores.append(stats)
+        lines += [""] + section
     res = ROOT / "benchmarks" / "results"
     (res / "cfd_dataset.md").write_text("\n".join(lines) + "\n")
-    (res / "cfd_dataset.json").write_text(json.dumps(stats, indent=2) + "\n")
+    (res / "cfd_dataset.json").write_text(json.dumps({"stores": stores}, indent=2) + "\n")
     print("\n".join(lines))
 
 
