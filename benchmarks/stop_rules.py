@@ -64,6 +64,7 @@ RULES = [
     Rule("dataset + trend 0.1 % over 9,000", _c(9000, 0.01, 0.002, 40_000, trend=0.001)),
     Rule("dataset + trend 0.3 % over 9,000", _c(9000, 0.01, 0.002, 40_000, trend=0.003)),
     Rule("dataset + trend 0.2 % over 6,000", _c(6000, 0.01, 0.002, 40_000, trend=0.002)),
+    Rule("dataset + trend 0.05 % over 9,000", _c(9000, 0.01, 0.002, 40_000, trend=0.0005)),
 ]
 
 

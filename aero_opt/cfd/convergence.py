@@ -14,7 +14,7 @@ The runner asks :func:`assess` at every poll. A run is
   limit cycle; its answer is the mean over the whole cycles, with the band, and running on would not
   narrow it;
 - with ``trend_tol`` > 0, also settled when the history's projected final Cd is known: the fixed points
-  of an autoregressive model of the decaying transient, fitted on three staggered windows, agree within
+  of an autoregressive model of the decaying transient, fitted on the last two windows, agree within
   ``trend_tol`` of the mean (:func:`trend`). Its Cd is that projection: a slowly damped oscillation, or
   a drift that has almost died out, no longer holds the run until its last percent has.
   ``oscillating`` (a limit cycle at that value) when the band is wide and its amplitude holds,
@@ -40,8 +40,9 @@ STEADY_AMPLITUDE = 0.9
 TREND_ORDER = 6
 TREND_SPACING = 50
 
-#: The trend's three windows end this fraction of the window apart.
-TREND_LAG = 1 / 6
+#: The trend's windows: this many, one after the other (disjoint: staggered, overlapping windows agree by
+#: chance while the transient still moves, 5 % off on a replayed run).
+TREND_WINDOWS = 2
 
 
 @dataclass(frozen=True)
@@ -157,19 +158,20 @@ def trend(cd: np.ndarray, window: int, stride: int = 1) -> tuple[float, float] |
     """The projected final Cd of the history ``cd`` ``(n,)`` (every ``stride``-th iteration) and how far
     the projections disagree.
 
-    Three windows of ``window`` iterations, ending now and :data:`TREND_LAG` and twice that earlier, each
-    give the fixed point of their history (:func:`fixed_point`, sampled every :data:`TREND_SPACING`
-    iterations); the answer is the latest, its uncertainty their range. ``None`` while any of them has
-    none or the history is shorter than the three windows.
+    :data:`TREND_WINDOWS` consecutive windows of ``window`` iterations, the last ending now, each give the
+    fixed point of their history (:func:`fixed_point`, sampled every :data:`TREND_SPACING` iterations);
+    the answer is the latest, its uncertainty their range. Disjoint windows agree only when the final
+    value is known from either. ``None`` while any of them has none or the history is shorter than the
+    windows.
     """
     cd = np.asarray(cd, dtype=float)
     step = max(1, TREND_SPACING // stride)
-    w, lag = window // stride, int(TREND_LAG * window) // stride
-    if len(cd) < w + 2 * lag:
+    w = window // stride
+    if len(cd) < TREND_WINDOWS * w:
         return None
     values = []
-    for j in range(3):
-        end = len(cd) - j * lag
+    for j in range(TREND_WINDOWS):
+        end = len(cd) - j * w
         v = fixed_point(cd[end - w : end][::-1][::step][::-1])  # sampled back from the window's last value
         if v is None:
             return None
