@@ -97,7 +97,8 @@ def naca_half_fields() -> dict[str, np.ndarray]:
 
     npz = OUT / "naca0012-half-fields.npz"
     if not npz.is_file():
-        r = run_cfd(half_template(), EulerConditions(), controls(), keep_case="never", return_fields=True)
+        ctl = replace(controls(), trend_tol=0.0, cycle_after=0)  # fields that settled, not a projected Cd
+        r = run_cfd(half_template(), EulerConditions(), ctl, keep_case="never", return_fields=True)
         if not r.ok or not r.cell_fields:
             raise SystemExit(f"NACA 0012 on coarse-half ended {r.status.value}: {r.reason}")
         OUT.mkdir(parents=True, exist_ok=True)

@@ -245,8 +245,9 @@ def warm_start_fields(cfg: DatasetConfig, path: Path, progress: bool = True) -> 
         bar.set_postfix(cd=f"{cd:.5f}")
 
     try:
-        # A start for every other run: settled for real (no limit-cycle stop), with room to get there.
-        controls = dataclasses.replace(cfg.make_controls(), cycle_after=0, max_iter=max(cfg.make_controls().max_iter, 100_000),
+        # A start for every other run: settled for real (no limit-cycle stop, no projected Cd: its fields are
+        # the start, not its Cd), with room to get there.
+        controls = dataclasses.replace(cfg.make_controls(), cycle_after=0, trend_tol=0.0, max_iter=max(cfg.make_controls().max_iter, 100_000),
                                        wall_time=max(cfg.make_controls().wall_time, 4 * 3600.0))  # fmt: skip
         result = run_cfd(build_template(cfg.template), cfg.make_conditions(), controls, progress=show,
                          return_fields=True)  # fmt: skip
