@@ -78,8 +78,9 @@ def split() -> dict[str, str]:
         out[shape["key"]] = "choice" if i % 2 == 0 else "check"
     return out
 
-#: The rule the runner ships (the dataset's, SBO's and verification's controls), chosen on the ``choice`` half.
-SHIPPED = RULES[2].name
+#: The rule the dataset ships (``aero_opt/samples/configs/default.yaml``), chosen on the ``choice`` half: of the
+#: rules within the target on every ``choice`` run, the one with the lowest median wall time there.
+SHIPPED = "dataset + trend 0.1 % over 9,000"
 
 
 def rule_named(name: str) -> Rule:

@@ -17,6 +17,6 @@ doe_samples: 4
 doe_height: 0.03
 doe_centres: [0.5, 0.95]
 rounds: 12
-controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 40000}
+controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 40000, trend_tol: 0.001}  # the dataset's stop rule
 workers: 2
 out: runs/sbo-tr-naca0012-area

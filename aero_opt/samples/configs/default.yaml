@@ -12,9 +12,11 @@ points: 200
 case: euler
 conditions: {mach: 0.85, alpha: 0.0}
 # Warm-started runs stop once Cd varied < 1 % over the last 9,000 iterations and the window's mean moved
-# < 0.2 % between its halves; a limit cycle (mean still, amplitude steady, band wide) stops from 40,000
-# iterations on as `oscillating` (its mean and band are kept; training leaves it out).
-controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 40000}
+# < 0.2 % between its halves, or once the final Cd is projected to 0.1 % (trend_tol: the fixed points of
+# the last two 9,000-iteration windows agree; Cd is the projection); a limit cycle (mean still, amplitude
+# steady, band wide) stops from 40,000 iterations on as `oscillating` (its mean and band are kept; training
+# leaves it out). The rule is chosen by benchmarks/stop_rules.py on replayed 100,000-iteration runs.
+controls: {min_iter: 9000, drift_tol: 0.002, cycle_after: 40000, trend_tol: 0.001}
 warm_start: true
 workers: 2
 seed: 0
