@@ -172,7 +172,9 @@ def write_report(rows: list[dict], refs: dict[str, dict], args: list[str]) -> No
              "replayed on the shape's 100,000-iteration reference run of `benchmarks/cfd_cost.py`, whose last 9,000 "
              "iterations give `reference_Cd`). `sequenced`: the shape on `coarse-half` "
              f"({table and rows[0]['half_cells']} cells) from NACA 0012's converged `coarse-half` fields, then on "
-             "`coarse` from that solution, mapped; its wall time is both runs'. NACA 0012's own `coarse-half` "
+             "`coarse` from that solution, mapped; its wall time is both runs'. The `coarse` run's stop is the rule replayed "
+             "on its own history; the `coarse-half` run stopped as it ran (its rule is in its kept `reason`, "
+             "`benchmarks/results/sequencing/`). NACA 0012's own `coarse-half` "
              f"solution (once, from uniform flow): {naca.get('iterations', '-')} iterations, {naca.get('wall_s', '-')} s.",
              "",
              f"Median wall ratio sequenced / direct: **{np.median([t['wall_ratio'] for t in table]):.3f}** over "
