@@ -215,11 +215,12 @@ def write_procedures(rows: list[dict], args: list[str]) -> dict:
              f"Command: `.venv/bin/python {cmd}`; machine: {platform.machine()}, OpenFOAM v1912 (Debian), "
              f"Python {sys.version.split()[0]}.", "",
              f"{len(table)} shapes on `coarse` (farfield 100 c), Mach 0.85, alpha 0, each run once for 100,000 "
-             "iterations from NACA 0012's converged fields ([references](cfd_cost/references.md)); both procedures "
+             "iterations from NACA 0012's converged fields (NACA 0012 itself from uniform flow; "
+             "[references](cfd_cost/references.md)); both procedures "
              "are replayed on those runs (`benchmarks/stop_rules.py`: the runner's verdict every 100 iterations), so "
              "their iterations and wall times are those of the same run, one core each. The reference Cd is the mean "
              "of the run's last 9,000 iterations; the target is 0.5 % of it or 0.5 count.", "",
-             f"- former: {old.name}; shipped: {new.name}.",
+             f"- rules: {old.name}; shipped (the dataset's): {new.name}.",
              f"- median wall time per run: {summary['median_wall_s_old']} s former, {summary['median_wall_s_new']} s "
              f"shipped (ratio **{summary['median_wall_ratio']}**); median iterations {summary['median_iterations_old']} "
              f"and {summary['median_iterations_new']}.",

@@ -78,8 +78,8 @@ def split() -> dict[str, str]:
         out[shape["key"]] = "choice" if i % 2 == 0 else "check"
     return out
 
-#: The rule the dataset ships (``aero_opt/samples/configs/default.yaml``), chosen on the ``choice`` half: of the
-#: rules within the target on every ``choice`` run, the one with the lowest median wall time there.
+#: The rule the dataset ships (``aero_opt/samples/configs/default.yaml``), chosen on the ``choice`` half: the
+#: most ``choice`` runs within the target, then the lowest median wall time there.
 SHIPPED = "dataset + trend 0.1 % over 9,000"
 
 
