@@ -162,7 +162,10 @@ def main() -> None:
              "100 c; NACA 0012 from uniform flow, the other shapes from its converged fields). Reference Cd: the mean of "
              "the last 9,000 iterations. `within_target`: runs whose Cd at the stop is within 0.5 % (or 0.5 count) of "
              "the reference. Wall times are read from the reference runs' clocks (one core each, other jobs beside "
-             "them).", "",
+             "them). `half`: `choice` runs choose the shipped rule, `check` runs check it (split once by the runs' "
+             "place in `cfd_cost.pick_shapes`).", "",
+             f"Shipped (the dataset's rule): **{SHIPPED}**, for the most `choice` runs within the target, then the "
+             "lowest median wall time there.", "",
              "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]  # fmt: skip
     lines += ["| " + " | ".join(str(r[c]) for c in cols) + " |" for r in table]
     lines += ["", "Per run: iterations at the stop, verdict and Cd error against the reference.", "",
