@@ -76,34 +76,82 @@ def _path(name: str) -> Path:
     return RUNS / f"{safe}.json.gz"
 
 
-def load_run(name: str) -> dict | None:
-    p = _path(name)
-    if not p.is_file():
+def read_gz(path: Path) -> dict | None:
+    """A kept run (gzipped JSON), ``None`` when there is none."""
+    if not path.is_file():
         return None
-    with gzip.open(p, "rt") as fh:
+    with gzip.open(path, "rt") as fh:
         return json.load(fh)
 
 
-def _save(name: str, row: dict) -> None:
-    RUNS.mkdir(parents=True, exist_ok=True)
-    tmp = _path(name).with_suffix(".tmp")
+def write_gz(path: Path, row: dict) -> None:
+    """Keep ``row`` at ``path`` (gzipped JSON, written whole or not at all)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
     with gzip.open(tmp, "wt") as fh:
         json.dump(row, fh)
-    tmp.replace(_path(name))
+    tmp.replace(path)
+
+
+def load_run(name: str) -> dict | None:
+    return read_gz(_path(name))
 
 
 def fields_path() -> Path:
     return RUNS / "naca0012-fields.npz"
 
 
+def save_fields(path: Path, fields: dict) -> None:
+    """Cell fields as float32 ``.npz``, written whole or not at all."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez_compressed(tmp, **{k: np.asarray(v, dtype=np.float32) for k, v in fields.items()})
+    tmp.replace(path)
+
+
+def load_fields(path: Path) -> dict[str, np.ndarray]:
+    with np.load(path) as f:
+        return {k: f[k].astype(float) for k in f.files}
+
+
+def decoded_mesh(latent, template):
+    """The shipped auto-decoder's mesh of ``latent`` ``(d,)`` on ``template`` (a name or a Mesh), AM layer."""
+    import torch
+
+    from aero_opt.representation import load_representation
+
+    model = load_representation(None, template=template, device="cpu")
+    with torch.no_grad():
+        v = model.decode(torch.tensor(latent, dtype=torch.float32), post="am")
+    return model.template.with_vertices(v.double().numpy(), name=f"{model.template.name}-decoded")
+
+
+def clocked_run(mesh, controls, init, return_fields: bool = False):
+    """``run_cfd`` (Euler, Mach 0.85, alpha 0) and its wall clock against iteration ``[(it, s), ...]``."""
+    from aero_opt.cfd.conditions import EulerConditions
+    from aero_opt.cfd.runner import run_cfd
+
+    clock: list[tuple[int, float]] = []
+    t0 = time.perf_counter()
+    r = run_cfd(mesh, EulerConditions(), controls, keep_case="never", initial_fields=init, return_fields=return_fields,
+                progress=lambda it, cd: clock.append((it, round(time.perf_counter() - t0, 2))))  # fmt: skip
+    return r, clock
+
+
+def kept_history(r) -> dict:
+    """Cd and Cl of the run ``r`` every ``STRIDE`` iterations, as the replays read them."""
+    cd = np.asarray(r.history.get("Cd", []), dtype=float)
+    cl = np.asarray(r.history.get("Cl", []), dtype=float)
+    return {"stride": STRIDE, "Cd": cd[STRIDE - 1 :: STRIDE].round(8).tolist(),
+            "Cl": cl[STRIDE - 1 :: STRIDE].round(8).tolist()}  # fmt: skip
+
+
 def run_reference(shape: dict | None, iterations: int) -> dict:
     """One fixed-length run (``shape`` None: the template NACA 0012 from uniform flow)."""
     import torch
 
-    from aero_opt.cfd.conditions import EulerConditions, SolverControls
-    from aero_opt.cfd.runner import run_cfd
+    from aero_opt.cfd.conditions import SolverControls
     from aero_opt.mesh.templates import build_template
-    from aero_opt.representation import load_representation
 
     torch.set_num_threads(1)
     name = "naca0012-template" if shape is None else shape["key"]
@@ -113,38 +161,20 @@ def run_reference(shape: dict | None, iterations: int) -> dict:
     if shape is None:
         mesh, init = build_template(TEMPLATE), None
     else:
-        model = load_representation(None, template=TEMPLATE, device="cpu")
-        with torch.no_grad():
-            v = model.decode(torch.tensor(shape["latent"], dtype=torch.float32), post="am")
-        mesh = model.template.with_vertices(v.double().numpy(), name=f"{TEMPLATE}-decoded")
-        with np.load(fields_path()) as f:
-            init = {k: f[k].astype(float) for k in f.files}
+        mesh, init = decoded_mesh(shape["latent"], TEMPLATE), load_fields(fields_path())
     ctl = SolverControls(max_iter=iterations, min_iter=iterations, window=1000, cd_tol=1e-12,
                          wall_time=6 * 3600.0, write_interval=iterations)  # fmt: skip
-    clock: list[tuple[int, float]] = []
-    t0 = time.perf_counter()
-
-    def progress(it: int, cd: float) -> None:
-        clock.append((it, round(time.perf_counter() - t0, 2)))
-
-    r = run_cfd(mesh, EulerConditions(), ctl, keep_case="never", progress=progress, initial_fields=init,
-                return_fields=shape is None)  # fmt: skip
-    RUNS.mkdir(parents=True, exist_ok=True)
+    r, clock = clocked_run(mesh, ctl, init, return_fields=shape is None)
     if shape is None:
         if r.status.value != "max_iter" or not r.cell_fields:
             raise SystemExit(f"the NACA 0012 reference run ended {r.status.value}: {r.reason}")
-        tmp = RUNS / "naca0012-fields.tmp.npz"
-        np.savez_compressed(tmp, **{k: np.asarray(v, dtype=np.float32) for k, v in r.cell_fields.items()})
-        tmp.replace(fields_path())
-    cd = np.asarray(r.history.get("Cd", []), dtype=float)
-    cl = np.asarray(r.history.get("Cl", []), dtype=float)
+        save_fields(fields_path(), r.cell_fields)
     row = {"name": name, "template": TEMPLATE, "cells": mesh.n_cells, "iterations": r.iterations,
            "status": r.status.value, "reason": r.reason, "wall_s": round(r.wall_time, 1), "Cd_final": r.cd,
-           "Cl_final": r.cl, "stride": STRIDE, "Cd": cd[STRIDE - 1 :: STRIDE].round(8).tolist(),
-           "Cl": cl[STRIDE - 1 :: STRIDE].round(8).tolist(), "clock": clock,
+           "Cl_final": r.cl, **kept_history(r), "clock": clock,
            "start": "uniform flow" if shape is None else "NACA 0012 converged fields",
            **({} if shape is None else {k: shape[k] for k in ("key", "status_r20", "cd_r20", "latent")})}  # fmt: skip
-    _save(name, row)
+    write_gz(_path(name), row)
     return row
 
 

@@ -1,6 +1,6 @@
 """Grid sequencing for the Euler runs: does a start from a coarser mesh's solution of the same shape pay?
 
-Run: .venv/bin/python benchmarks/sequencing.py [--shapes 4] [--levels half]
+Run: .venv/bin/python benchmarks/sequencing.py [--shapes 4] [--jobs 1]
 
 Shapes: those of ``benchmarks/cfd_cost.py`` whose 100,000-iteration reference run exists (its run order).
 For each, the shipped procedure (``coarse`` from NACA 0012's converged fields, the shipped stop rule) is
@@ -16,7 +16,6 @@ script resumes). Writes benchmarks/results/sequencing.{md,json}.
 from __future__ import annotations
 
 import argparse
-import gzip
 import json
 import platform
 import sys
@@ -31,7 +30,6 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 OUT = ROOT / "benchmarks" / "results" / "sequencing"
-STRIDE = 10
 
 
 def half_template():
@@ -50,64 +48,31 @@ def controls():
     return replace(stop_rules.rule_named(stop_rules.SHIPPED).controls, max_iter=100_000, wall_time=4 * 3600.0)
 
 
-def _load(path: Path) -> dict | None:
-    if not path.is_file():
-        return None
-    with gzip.open(path, "rt") as fh:
-        return json.load(fh)
-
-
-def _save(path: Path, row: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp")
-    with gzip.open(tmp, "wt") as fh:
-        json.dump(row, fh)
-    tmp.replace(path)
-
-
 def _summary(r, clock: list | None = None) -> dict:
-    """A run's result; with ``clock`` also its Cd history (every ``STRIDE`` iterations) and wall clock, so
-    that other stop rules can be replayed on it."""
+    """A run's result; with ``clock`` also its kept history and wall clock, so that other stop rules can be
+    replayed on it."""
+    from cfd_cost import kept_history
+
     row = {"status": r.status.value, "iterations": r.iterations, "wall_s": round(r.wall_time, 1), "cd": r.cd,
            "cl": r.cl, "reason": r.reason}  # fmt: skip
     if clock is not None:
-        cd = np.asarray(r.history.get("Cd", []), dtype=float)
-        row.update({"stride": STRIDE, "Cd": cd[STRIDE - 1 :: STRIDE].round(8).tolist(), "clock": clock})
+        row.update({**kept_history(r), "clock": clock})
     return row
-
-
-def _clocked(mesh, init):
-    """``run_cfd`` under the rule, from ``init``, with its wall clock against iteration."""
-    import time
-
-    from aero_opt.cfd.conditions import EulerConditions
-    from aero_opt.cfd.runner import run_cfd
-
-    clock: list[tuple[int, float]] = []
-    t0 = time.perf_counter()
-    r = run_cfd(mesh, EulerConditions(), controls(), keep_case="never", initial_fields=init, return_fields=True,
-                progress=lambda it, cd: clock.append((it, round(time.perf_counter() - t0, 2))))  # fmt: skip
-    return r, clock
 
 
 def naca_half_fields() -> dict[str, np.ndarray]:
     """NACA 0012's converged ``coarse-half`` fields (from uniform flow, the shipped rule), kept."""
-    from aero_opt.cfd.conditions import EulerConditions
-    from aero_opt.cfd.runner import run_cfd
+    from cfd_cost import clocked_run, load_fields, save_fields, write_gz
 
     npz = OUT / "naca0012-half-fields.npz"
     if not npz.is_file():
         ctl = replace(controls(), trend_tol=0.0, cycle_after=0)  # fields that settled, not a projected Cd
-        r = run_cfd(half_template(), EulerConditions(), ctl, keep_case="never", return_fields=True)
+        r, _ = clocked_run(half_template(), ctl, None, return_fields=True)
         if not r.ok or not r.cell_fields:
             raise SystemExit(f"NACA 0012 on coarse-half ended {r.status.value}: {r.reason}")
-        OUT.mkdir(parents=True, exist_ok=True)
-        tmp = npz.with_suffix(".tmp.npz")
-        np.savez_compressed(tmp, **{k: np.asarray(v, dtype=np.float32) for k, v in r.cell_fields.items()})
-        tmp.replace(npz)
-        _save(OUT / "naca0012-half.json.gz", _summary(r))
-    with np.load(npz) as f:
-        return {k: f[k].astype(float) for k in f.files}
+        save_fields(npz, r.cell_fields)
+        write_gz(OUT / "naca0012-half.json.gz", _summary(r))
+    return load_fields(npz)
 
 
 def sequenced(shape: dict) -> dict:
@@ -116,31 +81,26 @@ def sequenced(shape: dict) -> dict:
 
     import cfd_cost
     from aero_opt.cfd.mapping import map_cell_fields
-    from aero_opt.mesh.templates import build_template
-    from aero_opt.representation import load_representation
 
     torch.set_num_threads(1)
     path = OUT / cfd_cost._path(shape["key"]).name
-    done = _load(path)
+    done = cfd_cost.read_gz(path)
     if done is not None:
         return done
-    z = torch.tensor(shape["latent"], dtype=torch.float32)
-    meshes = {}
-    for name, template in (("half", half_template()), ("coarse", build_template("coarse"))):
-        model = load_representation(None, template=template, device="cpu")
-        with torch.no_grad():
-            v = model.decode(z, post="am")
-        meshes[name] = model.template.with_vertices(v.double().numpy(), name=f"{template.name}-decoded")
-    half, clock = _clocked(meshes["half"], naca_half_fields())
+    meshes = {"half": cfd_cost.decoded_mesh(shape["latent"], half_template()),
+              "coarse": cfd_cost.decoded_mesh(shape["latent"], "coarse")}
+    half, clock = cfd_cost.clocked_run(meshes["half"], controls(), naca_half_fields(), return_fields=True)
     row = {"name": shape["key"], "half": _summary(half, clock), "half_cells": meshes["half"].n_cells}
     if half.ok and half.cell_fields:
-        coarse, clock = _clocked(meshes["coarse"], map_cell_fields(meshes["half"], half.cell_fields, meshes["coarse"]))
+        init = map_cell_fields(meshes["half"], half.cell_fields, meshes["coarse"])
+        coarse, clock = cfd_cost.clocked_run(meshes["coarse"], controls(), init)
         row["coarse"] = _summary(coarse, clock)
-    _save(path, row)
+    cfd_cost.write_gz(path, row)
     return row
 
 
 def write_report(rows: list[dict], refs: dict[str, dict], args: list[str]) -> None:
+    import cfd_cost
     import stop_rules
 
     rule = stop_rules.rule_named(stop_rules.SHIPPED)
@@ -151,7 +111,7 @@ def write_report(rows: list[dict], refs: dict[str, dict], args: list[str]) -> No
         direct = stop_rules.replay(ref, rule)
         c = row.get("coarse")
         if c is not None:  # the rule replayed on the coarse run's history (it may have run under another rule)
-            v = stop_rules.replay({**c, "Cd": c["Cd"]}, replace(rule, controls=replace(rule.controls, max_iter=c["iterations"])))
+            v = stop_rules.replay(c, replace(rule, controls=replace(rule.controls, max_iter=c["iterations"])))
             c = {**c, "iterations": v["iterations"], "wall_s": v["wall_s"], "cd": v["cd"], "status": v["verdict"]}
         wall = row["half"]["wall_s"] + (c["wall_s"] if c else 0.0)
         table.append({"shape": row["name"].split("|")[0], "reference_Cd": round(cd_ref, 6),
@@ -163,7 +123,7 @@ def write_report(rows: list[dict], refs: dict[str, dict], args: list[str]) -> No
                       "sequenced_err_%": round(100 * (c["cd"] - cd_ref) / cd_ref, 3) if c and c["cd"] else "-",
                       "wall_ratio": round(wall / direct["wall_s"], 3)})  # fmt: skip
     OUT.parent.joinpath("sequencing.json").write_text(json.dumps({"rule": rule.name, "rows": table}, indent=2) + "\n")
-    naca = _load(OUT / "naca0012-half.json.gz") or {}
+    naca = cfd_cost.read_gz(OUT / "naca0012-half.json.gz") or {}
     cols = list(table[0]) if table else []
     lines = ["# Grid sequencing of the Euler runs", "",
              f"Command: `.venv/bin/python benchmarks/sequencing.py {' '.join(args)}`; machine: {platform.machine()}, "

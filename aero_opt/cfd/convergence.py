@@ -21,7 +21,8 @@ The runner asks :func:`assess` at every poll. A run is
   ``converged`` otherwise;
 - still running otherwise, and ``max_iter`` (capped) when the cap comes first.
 
-Cd and Cl of a settled run are the means over the window, not the last iteration's values.
+Cd of a settled run is the verdict's (the window's mean, a limit cycle's mean over whole cycles, or the
+trend's projection, :attr:`Assessment.basis`), not the last iteration's value.
 """
 
 from __future__ import annotations
@@ -51,7 +52,7 @@ class Assessment:
 
     Attributes:
         verdict: ``converged``, ``oscillating`` or ``running``.
-        cd: Mean Cd over the window (NaN before a window is full).
+        cd: Its Cd (see ``basis``; NaN before a window is full).
         band: Cd's range over the window.
         drift: Change of the mean between the window's halves (of a projection: its uncertainty).
         basis: What ``cd`` is: ``window`` (the window's mean), ``cycles`` (the mean over whole cycles) or
@@ -128,7 +129,6 @@ def cycle_means(x: np.ndarray, min_cycles: int = 4) -> tuple[float, float, float
         return None
     k = len(up) // 2
     return float(np.mean(x[up[0] : up[-1]])), float(np.mean(x[up[0] : up[k]])), float(np.mean(x[up[k] : up[-1]]))
-
 
 
 def fixed_point(x: np.ndarray, order: int = TREND_ORDER) -> float | None:
