@@ -181,8 +181,9 @@ def _in_region(ctx: StudyContext, problem, start: torch.Tensor):
 
 
 def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder: Path, progress: bool):
-    """The study's optimiser from the initial code and from every extra start (``starts`` in the YAML; the
-    saved designs of ``starts: {from: FILE, region: 0}`` are evaluated as they are, not optimised).
+    """The study's optimiser from the initial code (unless ``starts.initial`` is false) and from every extra
+    start (``starts`` in the YAML; the saved designs of ``starts: {from: FILE, region: 0}`` are evaluated as
+    they are, not optimised).
 
     Returns ``(result, winner, rows, histories)``: the feasible result with the lowest objective (the least
     violating one when none is feasible), its start's name, one summary row per start and each start's
@@ -192,7 +193,7 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
     from aero_opt.optimize import evaluate, minimize
     from aero_opt.study.starts import start_codes
 
-    codes = [("initial", z0.detach().cpu().numpy())]
+    codes = [("initial", z0.detach().cpu().numpy())] if ctx.cfg.starts.initial else []
     codes += start_codes(ctx, spec, z0, folder, progress=progress, surface_fn=problem.surface_fn)
     keep = folder / "starts"
     keep.mkdir(exist_ok=True)

@@ -171,7 +171,7 @@ def _batch_totals(rows: list[dict]) -> list[str]:
 
 def _starts_origin(st) -> str:
     """Where a multi-start study's starts come from, in words."""
-    parts = ["the initial airfoil"]
+    parts = ["the initial airfoil"] if st.initial else []
     if st.doe is not None:
         parts.append(f"a {st.doe} design of experiments around it (start1, ...)")
     if st.path is not None:

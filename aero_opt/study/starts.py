@@ -16,6 +16,7 @@ Study YAML::
     starts: {from: benchmarks/results/sbo/NAME/incumbent_z.npy}     # only the saved design(s)
     starts: {from: FILE.npy, region: 0.001}   # each saved design optimised within 0.001 c of its own surface
     starts: {from: FILE.npy, region: 0}       # each saved design taken as it is (the surrogate only evaluates it)
+    starts: {from: FILE.npy, region: 0, initial: false}  # only the saved design(s): the initial airfoil is no start
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from aero_opt.config_utils import is_number
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
 
-STARTS_KEYS = ("doe", "samples", "height", "centres", "radius", "from", "region")
+STARTS_KEYS = ("doe", "samples", "height", "centres", "radius", "from", "region", "initial")
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,9 @@ class StartsSpec:
             chords from its own (a trust region: e.g. an SBO loop's last radius, where its surrogate was
             checked by CFD); 0: each saved start is taken as it is (only the surrogate evaluates it, e.g. an
             SBO loop's CFD-verified incumbent where the loop's last rounds found nothing better); None: free.
+        initial: Whether the initial airfoil is a start too (True); False only with ``from``: the study's
+            optimum is one of the saved designs (e.g. an SBO loop's incumbent re-meshed and verified, not an
+            optimum of its surrogate from the initial airfoil, where the loop's data do not reach).
     """
 
     doe: str | None = "bumps"
@@ -58,6 +62,7 @@ class StartsSpec:
     radius: float = 0.1
     path: str | None = None
     region: float | None = None
+    initial: bool = True
 
 
 def parse_starts(raw, where: str) -> StartsSpec | None:
@@ -88,8 +93,12 @@ def parse_starts(raw, where: str) -> StartsSpec | None:
     if region is not None and (path is None or not is_number(region) or not 0 <= region <= 0.1):
         raise ConfigError(f"{where}.region: expected a radius in [0, 0.1] chords for the starts of 'from', 0 "
                           f"taking them as they are (got {region!r}{'' if path is not None else ' without from'})")  # fmt: skip
+    initial = raw.get("initial", True)
+    if not isinstance(initial, bool) or (not initial and path is None):
+        raise ConfigError(f"{where}.initial: expected true or false, false only with 'from' (a study needs a start; "
+                          f"got {initial!r}{'' if path is not None else ' without from'})")  # fmt: skip
     return StartsSpec(doe, n, h, c, float(r), None if path is None else str(path),
-                      None if region is None else float(region))  # fmt: skip
+                      None if region is None else float(region), initial)  # fmt: skip
 
 
 def load_start_file(path, where: str, dims: tuple[int, ...] = ()) -> np.ndarray:

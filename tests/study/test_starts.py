@@ -109,6 +109,11 @@ def test_bad_start_files_are_explained(tmp_path):
         parse_starts({"region": 0.001}, "s")
     with pytest.raises(ConfigError, match=r"s.region: expected a radius in \[0, 0.1\] chords .* \(got -1\)"):
         parse_starts({"from": str(ok), "region": -1}, "s")
+    assert parse_starts({"from": str(ok), "initial": False}, "s").initial is False
+    with pytest.raises(ConfigError, match=r"s.initial: expected true or false, false only with 'from' \(a study needs a start; got False without from\)"):
+        parse_starts({"initial": False}, "s")
+    with pytest.raises(ConfigError, match=r"s.initial: expected true or false.*got 'no'\)"):
+        parse_starts({"from": str(ok), "initial": "no"}, "s")
 
 
 def test_a_study_continues_from_a_saved_design(tmp_path, gcnn_checkpoint):  # noqa: F811
@@ -142,3 +147,10 @@ def test_a_study_continues_from_a_saved_design(tmp_path, gcnn_checkpoint):  # no
     assert kept["cd"] == pytest.approx(first["cd_optimized"], rel=1e-5)
     np.testing.assert_allclose(np.load(tmp_path / "d" / "out" / "latent_optimized.npy"), z, atol=1e-6)
     assert "each taken as it is" in (tmp_path / "d" / "out" / "summary.md").read_text()
+
+    # initial: false: the saved design is the only start, so it is the optimum whatever the initial gives
+    raw_e = {**raw_b, "out": str(tmp_path / "e" / "out"), "starts": {**raw_d["starts"], "initial": False}}
+    e = json.loads((run_study(parse_study(raw_e, "test"), progress=False) / "summary.json").read_text())
+    assert [r["start"] for r in e["starts"]] == ["from1"] and e["start"] == "from1"
+    np.testing.assert_allclose(np.load(tmp_path / "e" / "out" / "latent_optimized.npy"), z, atol=1e-6)
+    assert "the initial airfoil" not in (tmp_path / "e" / "out" / "summary.md").read_text().split("starts (")[1].split(")")[0]
