@@ -1,5 +1,6 @@
-"""The paper's constraint studies (Eq. 24-26) in the flagship's design space, verified by OpenFOAM: one table
-and one figure (shapes and OpenFOAM Cp, Fig. 20/21) from the finished study folders.
+"""The paper's constraint studies (Eq. 24-26) in the flagship's design space, their SBO loops' optima verified by
+OpenFOAM on both templates: one table and one figure (shapes and OpenFOAM Cp, Fig. 20/21) from the finished study
+folders.
 
 Command: `.venv/bin/python benchmarks/constraint_studies.py` (after `.venv/bin/python benchmarks/studies.py
 naca0012-max-thickness-bumps naca0012-area-bumps naca0012-area-symmetry-bumps`, which run the studies into
@@ -113,12 +114,12 @@ def main() -> None:
     lines = ["# The paper's constraint studies, verified by OpenFOAM", "",
              "Command: `.venv/bin/python benchmarks/constraint_studies.py` (after `.venv/bin/python benchmarks/studies.py "
              + " ".join(STUDIES) + "`).", "",
-             "NACA 0012, Mach 0.85, alpha 0, Euler. Each study optimises the flagship's design space (broad latent code + "
-             "20 Hicks-Henne modes) with the bounding SBO loop's last fine-tuned GCNN, from NACA 0012 and from that loop's "
-             "incumbent within its last trust radius, and OpenFOAM runs the initial and the optimised shape on `coarse` and, "
-             "re-meshed, on `default`. One surrogate optimisation each, verified: not yet iterated by the SBO loop. "
-             "Thickness and area ratios are against the true NACA 0012 outline; asymmetry is max | |y+| - |y-| | over "
-             "101 chord stations.", "",
+             "NACA 0012, Mach 0.85, alpha 0, Euler, in the flagship's design space (broad latent code + 20 Hicks-Henne "
+             "modes). Each study takes the optimum of its trust-region SBO loop (`studies/sbo-tr-naca0012-*.yaml`, whose "
+             "rounds ran in OpenFOAM on `coarse`; `starts: {from: its incumbent_z.npy, region: 0, initial: false}`, with "
+             "the loop's last fine-tuned GCNN), and OpenFOAM runs NACA 0012 and that optimum again on `coarse` and, "
+             "re-meshed, on `default`. Thickness and area ratios are against the true NACA 0012 outline; asymmetry is "
+             "max | |y+| - |y-| | over 101 chord stations.", "",
              "| study | constraints | start | Cd surrogate | Cd OpenFOAM `coarse`: initial -> optimum | change | "
              "Cd OpenFOAM `default`: initial -> optimum | change | Cl optimum (`coarse`) | max thickness / NACA 0012 | "
              "area / NACA 0012 | asymmetry (c) | constraints hold |",
