@@ -28,7 +28,8 @@ from md_table import table_lines  # noqa: E402  (benchmarks/md_table.py)
 LOOPS = {"sbo-tr-naca0012-bounding-bumps": "contains NACA 0012 (bounding, Eq. 23)",
          "sbo-tr-naca0012-max-thickness": "max thickness >= NACA 0012's (Eq. 24)",
          "sbo-tr-naca0012-area": "area >= NACA 0012's (Eq. 25)",
-         "sbo-tr-naca0012-area-symmetry": "area >= NACA 0012's, symmetric (Eq. 26)"}  # fmt: skip
+         "sbo-tr-naca0012-area-symmetry": "area >= NACA 0012's, symmetric (Eq. 26)",
+         "sbo-tr-naca0012-bounding-symmetry": "contains NACA 0012, symmetric (Eq. 23 + 26)"}  # fmt: skip
 KEPT = ROOT / "benchmarks" / "results" / "sbo"
 OUT = ROOT / "benchmarks" / "results" / "sbo_constraints"
 
