@@ -173,7 +173,7 @@ def _starts_origin(st) -> str:
     """Where a multi-start study's starts come from, in words."""
     parts = ["the initial airfoil"] if st.initial else []
     if st.doe is not None:
-        parts.append(f"a {st.doe} design of experiments around it (start1, ...)")
+        parts.append(f"a {st.doe} design of experiments around {'it' if st.initial else 'the initial airfoil'} (start1, ...)")
     if st.path is not None:
         within = (", each taken as it is" if st.region == 0 else
                   f", each optimised within {st.region:g} c of its own surface" if st.region else "")

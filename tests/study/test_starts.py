@@ -154,3 +154,8 @@ def test_a_study_continues_from_a_saved_design(tmp_path, gcnn_checkpoint):  # no
     assert [r["start"] for r in e["starts"]] == ["from1"] and e["start"] == "from1"
     np.testing.assert_allclose(np.load(tmp_path / "e" / "out" / "latent_optimized.npy"), z, atol=1e-6)
     assert "the initial airfoil" not in (tmp_path / "e" / "out" / "summary.md").read_text().split("starts (")[1].split(")")[0]
+    from aero_opt.study.report import _starts_origin
+
+    with_doe = StartsSpec(doe="bumps", path="z.npy", region=0.0, initial=False)
+    assert _starts_origin(with_doe) == ("a bumps design of experiments around the initial airfoil (start1, ...), "
+                                        "the design vectors of `z.npy` (from1, ..., each taken as it is)")
