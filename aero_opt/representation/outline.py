@@ -203,16 +203,24 @@ class DesignSurface:
         residual: ``(S, 2)`` added to every decoded surface (``None``: the latent-only design).
         basis: ``(K, S, 2)`` surface modes (``None``: no modes).
         latent_dim: ``d`` (needed with ``basis``).
+        prefixes: The mode counts a shorter design vector may carry (its missing coefficients are 0):
+            ``(0, K)`` by default; a stack of bump sets gives each set's running total.
     """
 
     def __init__(self, surface_fn, residual: torch.Tensor | None = None, basis: torch.Tensor | None = None,
-                 latent_dim: int | None = None) -> None:  # fmt: skip
+                 latent_dim: int | None = None, prefixes: tuple[int, ...] | None = None) -> None:  # fmt: skip
         if basis is not None and latent_dim is None:
             raise ValueError("surface modes need the latent dimension")
         self.surface_fn = surface_fn
         self.residual = residual
         self.basis = None if basis is None else torch.as_tensor(basis, dtype=torch.float64)
         self.latent_dim = latent_dim
+        self.prefixes = tuple(prefixes) if prefixes is not None else (0, self.n_modes)
+
+    @property
+    def lengths(self) -> tuple[int, ...]:
+        """The lengths :meth:`start` accepts: ``d`` plus each of :attr:`prefixes`."""
+        return tuple((self.latent_dim or 0) + p for p in self.prefixes) if self.basis is not None else ()
 
     @property
     def n_modes(self) -> int:
@@ -220,14 +228,16 @@ class DesignSurface:
         return 0 if self.basis is None else len(self.basis)
 
     def start(self, z: torch.Tensor) -> torch.Tensor:
-        """``z`` as a design vector ``(d + K,)``: a latent code ``(d,)`` gets zero mode coefficients."""
+        """``z`` as a design vector ``(d + K,)``: a latent code ``(d,)`` gets zero mode coefficients, and a
+        design vector of the first bump sets of a stack (a length in :attr:`lengths`) zeros for the rest."""
         z = torch.as_tensor(z)
         if self.basis is None or z.shape[-1] == self.latent_dim + self.n_modes:
             return z
-        if z.shape[-1] != self.latent_dim:
+        if z.shape[-1] not in self.lengths:
             raise ValueError(f"expected a latent code of {self.latent_dim} or a design vector of "
-                             f"{self.latent_dim + self.n_modes} numbers (got {z.shape[-1]})")  # fmt: skip
-        return torch.cat([z, z.new_zeros(z.shape[:-1] + (self.n_modes,))], dim=-1)
+                             f"{' or '.join(str(n) for n in self.lengths[1:])} numbers (got {z.shape[-1]})")  # fmt: skip
+        pad = self.latent_dim + self.n_modes - z.shape[-1]
+        return torch.cat([z, z.new_zeros(z.shape[:-1] + (pad,))], dim=-1)
 
     def __call__(self, z: torch.Tensor) -> torch.Tensor:
         b = None
@@ -243,13 +253,14 @@ class DesignSurface:
     @classmethod
     def on_outline(cls, model, z0: torch.Tensor, outline: np.ndarray, modes=None) -> "DesignSurface":
         """The design space through the exact outline ``(S, 2)`` at ``z0``, with the surface modes of
-        ``modes`` (a :class:`~aero_opt.representation.surface_modes.BumpModes`) when given."""
+        ``modes`` (a :class:`~aero_opt.representation.surface_modes.BumpModes` or ``BumpStack``) when given."""
         with torch.no_grad():
             s0 = model.surface(z0.reshape(1, -1)).reshape(-1, 2).double().cpu()
-        basis = None
+        basis = prefixes = None
         if modes is not None:
-            from aero_opt.representation.surface_modes import bump_basis
+            from aero_opt.representation.surface_modes import bump_basis, mode_prefixes
 
             basis = torch.as_tensor(bump_basis(outline, template_leading_edge(model.template), modes))
+            prefixes = mode_prefixes(modes)
         return cls(model.surface, torch.as_tensor(outline, dtype=torch.float64) - s0, basis=basis,
-                   latent_dim=int(z0.numel()) if modes is not None else None)  # fmt: skip
+                   latent_dim=int(z0.numel()) if modes is not None else None, prefixes=prefixes)  # fmt: skip

@@ -13,6 +13,12 @@ ADODG case 1's published optima (e.g. SU2: 20 bumps) on top of the learned one.
 Study YAML::
 
     representation: {model: broad, template: coarse, bumps: {count: 10, centres: [0.05, 0.95], scale: 0.02}}
+
+A list of such mappings stacks bump sets (:class:`BumpStack`): their coefficients follow one another in
+the list's order, so a design saved with the first sets starts a study with more at zero coefficients
+for the added ones (e.g. broad, smooth bumps on top of a loop's narrow ones)::
+
+    bumps: [{count: 10, centres: [0.05, 0.95], scale: 0.02}, {count: 5, centres: [0.5, 0.9], width: 1.0}]
 """
 
 from __future__ import annotations
@@ -77,14 +83,59 @@ class BumpModes:
         return {"count": self.count, "centres": list(self.centres), "width": self.width, "scale": self.scale}
 
 
-def bump_basis(outline: np.ndarray, leading_edge: int, modes: BumpModes) -> np.ndarray:
+@dataclass(frozen=True)
+class BumpStack:
+    """A list of bump sets (``representation.bumps: [{...}, {...}]``), their coefficients in list order.
+
+    Attributes:
+        sets: The :class:`BumpModes` of each set.
+    """
+
+    sets: tuple[BumpModes, ...]
+
+    @property
+    def n_modes(self) -> int:
+        return sum(m.n_modes for m in self.sets)
+
+    @property
+    def prefixes(self) -> tuple[int, ...]:
+        """The coefficient counts of the first 0, 1, ... all sets: the lengths a saved design may have."""
+        return tuple(int(v) for v in np.cumsum([0] + [m.n_modes for m in self.sets]))
+
+    def record(self) -> list[dict]:
+        return [m.record() for m in self.sets]
+
+
+def parse_bumps(raw, where: str) -> "BumpModes | BumpStack":
+    """``representation.bumps``: one mapping (a :class:`BumpModes`) or a list of them (a :class:`BumpStack`)."""
+    if isinstance(raw, list):
+        if not raw:
+            raise ConfigError(f"{where}: expected a mapping or a non-empty list of mappings (got [])")
+        sets = tuple(BumpModes.from_mapping(r, f"{where}[{i}]") for i, r in enumerate(raw))
+        if sum(m.n_modes for m in sets) > 200:
+            raise ConfigError(f"{where}: expected at most 100 bumps per side in all (got {sum(m.count for m in sets)})")
+        return BumpStack(sets)
+    return BumpModes.from_mapping(raw, where)
+
+
+def mode_prefixes(modes) -> tuple[int, ...]:
+    """The coefficient counts a saved design may carry for ``modes`` (a set, a stack or ``None``)."""
+    if modes is None:
+        return (0,)
+    return modes.prefixes if isinstance(modes, BumpStack) else (0, modes.n_modes)
+
+
+def bump_basis(outline: np.ndarray, leading_edge: int, modes: "BumpModes | BumpStack") -> np.ndarray:
     """The bump modes on a surface in template order, ``(2 * count, S, 2)``.
 
     ``outline`` ``(S, 2)``: the initial surface (vertex 0 at the trailing edge, the upper side up to the
     leading-edge vertex ``leading_edge``, then the lower side back). Mode ``j < count`` moves the upper
     side up by ``scale * b(x)`` (bump ``j``), mode ``count + j`` the lower side; both vanish at the
-    leading and trailing edges, so the two sides stay joined there.
+    leading and trailing edges, so the two sides stay joined there. A :class:`BumpStack` gives its sets'
+    bases one after the other, ``(n_modes, S, 2)``.
     """
+    if isinstance(modes, BumpStack):
+        return np.concatenate([bump_basis(outline, leading_edge, m) for m in modes.sets], axis=0)
     from aero_opt.airfoils.perturb import hicks_henne
 
     outline = np.asarray(outline, dtype=float)

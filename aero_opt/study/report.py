@@ -51,9 +51,10 @@ def _design_space(cfg: StudyConfig) -> str:
     base = f"representation `{cfg.model}` on `{cfg.template}` ({cfg.baseline} baseline)"
     if cfg.bumps is None:
         return base
-    b = cfg.bumps
-    return (f"{base} plus {b.n_modes} Hicks-Henne bump modes ({b.count} per side, centres {b.centres[0]:g}-{b.centres[1]:g} "
-            f"x/c, {b.scale:g} c per unit)")  # fmt: skip
+    sets = getattr(cfg.bumps, "sets", (cfg.bumps,))
+    each = "; ".join(f"{b.count} per side, centres {b.centres[0]:g}-{b.centres[1]:g} x/c, width {b.width:g}, "
+                     f"{b.scale:g} c per unit" for b in sets)  # fmt: skip
+    return f"{base} plus {cfg.bumps.n_modes} Hicks-Henne bump modes ({each})"
 
 
 def _reused(c: dict) -> str:

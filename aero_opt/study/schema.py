@@ -71,7 +71,7 @@ class StudyConfig:
     model: str = DEFAULT
     template: str = "coarse"
     baseline: str = "outline"
-    bumps: object = None  # aero_opt.representation.surface_modes.BumpModes, or None: the latent code alone
+    bumps: object = None  # aero_opt.representation.surface_modes.BumpModes or BumpStack, or None: the latent code alone
     surrogate: str = "gcnn"
     surrogate_options: dict = field(default_factory=dict)
     conditions: FlowConditions = FlowConditions()
@@ -147,7 +147,7 @@ def _parse_representation(raw: dict, w: str) -> tuple[str, str, str, object]:
     from aero_opt.mesh.templates import template_names
     from aero_opt.representation.outline import BASELINES
     from aero_opt.representation.registry import resolve_model
-    from aero_opt.representation.surface_modes import BumpModes
+    from aero_opt.representation.surface_modes import parse_bumps
 
     rep = _mapping(raw, "representation", w, {"model", "template", "baseline", "bumps"})
     model = rep.get("model", DEFAULT)
@@ -159,7 +159,7 @@ def _parse_representation(raw: dict, w: str) -> tuple[str, str, str, object]:
     _expect(baseline in BASELINES, f"{w}representation.baseline", f"one of {BASELINES}", baseline)
     bumps = rep.get("bumps")
     if bumps is not None:
-        bumps = BumpModes.from_mapping(bumps, f"{w}representation.bumps")
+        bumps = parse_bumps(bumps, f"{w}representation.bumps")
         _expect(baseline == "outline", f"{w}representation.baseline",
                 "outline with representation.bumps (the bumps move the outline mesh's surface)", baseline)  # fmt: skip
     return model, template, baseline, bumps

@@ -150,8 +150,10 @@ def start_codes(ctx, spec: str, z0: torch.Tensor, folder: Path, progress: bool =
     named = [(f"start{i + 1}", np.asarray(z, dtype=np.float32).reshape(-1)) for i, z in enumerate(zs)]
     if st.path is not None:  # a latent code alone or a whole design vector (code + surface modes)
         d = int(z0.numel())
-        dims = (d, d + getattr(surface_fn, "n_modes", 0))
+        dims = getattr(surface_fn, "lengths", ()) or (d, d + getattr(surface_fn, "n_modes", 0))
         saved = load_start_file(st.path, f"{ctx.cfg.source}: starts.from", dims)
+        if hasattr(surface_fn, "start"):  # a design of fewer bump sets: zeros for the added ones
+            saved = [surface_fn.start(torch.as_tensor(z)).numpy() if len(z) > d else z for z in saved]
         named += [(f"from{i + 1}", z) for i, z in enumerate(saved)]
     arr = np.array([z for _, z in named], dtype=np.float32).reshape(len(named), -1)
     atomic_write(path, lambda tmp: np.savez(open(tmp, "wb"), z=arr, names=np.array([n for n, _ in named])))

@@ -8,7 +8,7 @@ from aero_opt.airfoils import load_airfoil
 from aero_opt.airfoils.perturb import bumped
 from aero_opt.errors import ConfigError
 from aero_opt.representation.outline import DesignSurface, distance_to_loop, surface_on_outline, template_leading_edge
-from aero_opt.representation.surface_modes import BumpModes, bump_basis
+from aero_opt.representation.surface_modes import BumpModes, BumpStack, bump_basis, parse_bumps
 
 
 class Linear:  # a stand-in representation: surface(z) = template surface + z-scaled ramp
@@ -109,3 +109,41 @@ def test_study_with_bumps_needs_the_outline_baseline():
     raw["representation"]["baseline"] = "latent"
     with pytest.raises(ConfigError, match=r"s.yaml: representation.baseline: expected outline with representation.bumps"):
         parse_study(raw, "s.yaml")
+
+
+def test_a_stack_of_bump_sets_adds_their_modes_and_starts_from_a_design_of_its_first_sets(templates):
+    """A list under ``bumps`` stacks the sets' bases in order; a design vector saved with the first set
+    only starts the stacked design at the same surface (the added coefficients 0)."""
+    t = templates["coarse"]
+    model = Linear(t)
+    outline = surface_on_outline(load_airfoil("naca:0012"), t)
+    le = template_leading_edge(t)
+    narrow, broad = BumpModes(count=3, centres=(0.3, 0.9), scale=0.01), BumpModes(count=2, centres=(0.5, 0.8), width=1.0)
+    stack = parse_bumps([narrow.record(), broad.record()], "s.yaml: representation.bumps")
+    assert stack == BumpStack((narrow, broad)) and stack.n_modes == 10 and stack.prefixes == (0, 6, 10)
+    np.testing.assert_array_equal(bump_basis(outline, le, stack),
+                                  np.concatenate([bump_basis(outline, le, narrow), bump_basis(outline, le, broad)]))
+    z0 = torch.tensor([0.3, -0.2])
+    one = DesignSurface.on_outline(model, z0, outline, modes=narrow)
+    both = DesignSurface.on_outline(model, z0, outline, modes=stack)
+    assert both.lengths == (2, 8, 12)
+    saved = torch.cat([z0, torch.tensor([1.0, 0.0, 2.0, 0.0, -1.5, 0.0])])
+    x = both.start(saved)
+    assert x.shape == (12,) and torch.all(x[8:] == 0)
+    torch.testing.assert_close(both(x), one(saved))
+    x[9] = 1.0  # the second set's second upper bump: width 1 is broader than the first set's width 3
+    moved = (both(x) - one(saved)).reshape(-1, 2)[:, 1].numpy()
+    assert moved.max() == pytest.approx(0.02, abs=3e-4) and (moved > 0.01).sum() > (one.basis[1, :, 1] > 0.005).sum()
+    with pytest.raises(ValueError, match="expected a latent code of 2 or a design vector of 8 or 12 numbers"):
+        both.start(torch.zeros(5))
+
+
+@pytest.mark.parametrize(("raw", "message"), [
+    ([], "bumps: expected a mapping or a non-empty list of mappings"),
+    ([{"count": 4}, {"count": 0}], "bumps[1].count: expected an integer from 1 to 50"),
+    ([{"count": 50}, {"count": 50}, {"count": 1}], "bumps: expected at most 100 bumps per side in all"),
+])  # fmt: skip
+def test_bump_stacks_are_validated(raw, message):
+    with pytest.raises(ConfigError) as e:
+        parse_bumps(raw, "s.yaml: representation.bumps")
+    assert message in str(e.value) and str(e.value).startswith("s.yaml: representation.bumps")
