@@ -159,3 +159,27 @@ def test_a_study_continues_from_a_saved_design(tmp_path, gcnn_checkpoint):  # no
     with_doe = StartsSpec(doe="bumps", path="z.npy", region=0.0, initial=False)
     assert _starts_origin(with_doe) == ("a bumps design of experiments around the initial airfoil (start1, ...), "
                                         "the design vectors of `z.npy` (from1, ..., each taken as it is)")
+
+
+def test_a_design_of_fewer_bump_sets_starts_a_stacked_study(tmp_path, gcnn_checkpoint):  # noqa: F811
+    """A design saved by a study with one bump set starts a study that stacks a second set on it: taken
+    as it is, it is the same surface (the added coefficients 0), so the surrogate gives the same Cd."""
+    from aero_opt.study.runner import run_study
+
+    one = {"count": 2, "centres": [0.3, 0.8], "scale": 0.01}
+    raw = _study(tmp_path / "a", gcnn_checkpoint, representation={"model": "default", "template": "coarse", "bumps": one})
+    raw["optimizer"]["max_iter"] = 5
+    first = json.loads((run_study(parse_study(raw, "test"), progress=False) / "summary.json").read_text())
+    z = np.load(tmp_path / "a" / "out" / "latent_optimized.npy")
+    assert z.shape[-1] == 256 + 4
+    np.save(tmp_path / "z.npy", z)
+    stacked = {**raw["representation"], "bumps": [one, {"count": 1, "centres": [0.95, 0.95], "scale": 0.01}]}
+    raw_b = {**raw, "out": str(tmp_path / "b" / "out"), "representation": stacked,
+             "starts": {"from": str(tmp_path / "z.npy"), "region": 0, "initial": False}}  # fmt: skip
+    s = json.loads((run_study(parse_study(raw_b, "test"), progress=False) / "summary.json").read_text())
+    zb = np.load(tmp_path / "b" / "out" / "latent_optimized.npy").reshape(-1)
+    assert zb.shape == (256 + 6,) and np.all(zb[-2:] == 0)
+    np.testing.assert_allclose(zb[:-2], z.reshape(-1), atol=1e-6)
+    assert s["cd_optimized"] == pytest.approx(first["cd_optimized"], rel=1e-5)
+    assert "2 per side, centres 0.3-0.8 x/c, width 3, 0.01 c per unit; 1 per side, centres 0.95-0.95" in \
+        (tmp_path / "b" / "out" / "summary.md").read_text()
