@@ -42,6 +42,21 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
     return finish_airfoil(ctx, folder, stage, runs)
 
 
+def settings_stamp(cfg: StudyConfig) -> str:
+    """The study's settings as the JSON that marks its ``.partial`` folder: an interrupted run resumes only
+    under the same stamp. Resources (CFD workers, the run store) and the YAML's location are left out, and
+    so is a key at the default it had before it existed, so a run begun before the key resumes."""
+    settings = dataclasses.asdict(cfg)
+    settings["verify"] = {k: settings["verify"][k] for k in ("solver", "controls")}  # not its workers or store
+    settings["conditions"] = conditions_record(cfg.conditions)
+    settings.pop("source", None)  # where the YAML lies is no setting: a copy of it resumes the same run
+    if settings.get("starts") is None:
+        settings.pop("starts", None)  # a single-start study keeps the stamp it had before the key existed
+    elif settings["starts"].get("initial") is True:
+        del settings["starts"]["initial"]  # likewise the default of starts.initial, added later
+    return json.dumps(settings, sort_keys=True, default=str)
+
+
 def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> Path:
     """Run every initial airfoil of the study; returns the output folder."""
     from aero_opt.study.plots import plot_batch
@@ -58,14 +73,7 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
         # one, but not yet its table, would fail to read it.
         with SampleStore(cfg.verify.store):
             pass
-    # resources, not results: how many CFD runs at once, and the store runs are reused from and kept in
-    settings = dataclasses.asdict(cfg)
-    settings["verify"] = {k: settings["verify"][k] for k in ("solver", "controls")}
-    settings["conditions"] = conditions_record(cfg.conditions)
-    settings.pop("source", None)  # where the YAML lies is no setting: a copy of it resumes the same run
-    if settings.get("starts") is None:
-        settings.pop("starts", None)  # a single-start study keeps the stamp it had before the key existed
-    stamp = json.dumps(settings, sort_keys=True, default=str)
+    stamp = settings_stamp(cfg)
     marker = work / "study.json"
     if work.exists() and marker.is_file() and marker.read_text() != stamp:
         raise ConfigError(f"{work} holds an interrupted run of another configuration; remove it to start afresh")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import yaml
 import pytest
 
 from aero_opt.errors import ConfigError
@@ -183,3 +184,16 @@ def test_a_design_of_fewer_bump_sets_starts_a_stacked_study(tmp_path, gcnn_check
     assert s["cd_optimized"] == pytest.approx(first["cd_optimized"], rel=1e-5)
     assert "2 per side, centres 0.3-0.8 x/c, width 3, 0.01 c per unit; 1 per side, centres 0.95-0.95" in \
         (tmp_path / "b" / "out" / "summary.md").read_text()
+
+
+def test_a_run_begun_before_starts_initial_existed_resumes(tmp_path):
+    """The ``.partial`` folder's stamp leaves ``starts.initial`` out at its default (true), so a run stamped
+    before the key existed resumes; ``initial: false`` is a different configuration."""
+    from aero_opt.study.runner import settings_stamp
+
+    raw = yaml.safe_load(open("studies/batch-bounding.yaml").read())
+    before = json.loads(settings_stamp(parse_study(raw, "s.yaml")))
+    assert "initial" not in before["starts"] and before["starts"]["doe"] == "bumps"
+    np.save(tmp_path / "z.npy", np.zeros(256 + 20, dtype=np.float32))
+    raw["starts"] = {**raw["starts"], "from": str(tmp_path / "z.npy"), "initial": False}
+    assert json.loads(settings_stamp(parse_study(raw, "s.yaml")))["starts"]["initial"] is False
