@@ -185,8 +185,8 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
     start (``starts`` in the YAML; the saved designs of ``starts: {from: FILE, region: 0}`` are evaluated as
     they are, not optimised).
 
-    Returns ``(result, winner, rows, histories)``: the feasible result with the lowest objective (the least
-    violating one when none is feasible), its start's name, one summary row per start and each start's
+    Returns ``(result, winner, rows, histories)``: the feasible result with the lowest objective whose CFD mesh
+    passes the mesh checks (:func:`pick_start`), its start's name, one summary row per start and each start's
     optimiser history by name. Each
     finished start is kept in ``folder/starts/NAME.pt``, so a resumed run skips it.
     """
@@ -215,9 +215,30 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
     rows = [{"start": n, "objective": r.objective, "cd": r.cd, "cl": r.cl, "feasible": r.feasible,
              "max_violation": max((c["max_value"] for c in r.constraints.values()), default=0.0),
              "iterations": r.iterations, "seconds": r.seconds} for n, r in results]  # fmt: skip
-    feasible = [i for i, row in enumerate(rows) if row["feasible"]]
-    if feasible:
-        i = min(feasible, key=lambda i: rows[i]["objective"])
-    else:
-        i = min(range(len(rows)), key=lambda i: rows[i]["max_violation"])
+    def mesh_ok(i: int) -> bool:
+        from aero_opt.mesh.quality import mesh_quality
+        from aero_opt.study.context import design_mesh
+
+        z = torch.as_tensor(results[i][1].z, dtype=torch.float32).to(ctx.model.device)
+        with torch.no_grad():
+            surface = problem.surface(z).cpu().double().numpy()
+        return mesh_quality(design_mesh(ctx, surface, z)).ok
+
+    i = pick_start(rows, mesh_ok)
     return results[i][1], rows[i]["start"], rows, {n: r.history for n, r in results}
+
+
+def pick_start(rows: list[dict], mesh_ok) -> int:
+    """The index of the winning start among ``rows`` (each with ``feasible``, ``objective``, ``max_violation``):
+    the feasible one with the lowest objective whose CFD mesh passes the mesh checks (``mesh_ok(i)``, tried
+    in the order of the objective, each result noted in the row as ``mesh_ok``), else the best feasible
+    one, else the least violating one. An optimum whose mesh fails checkMesh cannot be verified, so a
+    valid runner-up wins over it."""
+    feasible = sorted((i for i, row in enumerate(rows) if row["feasible"]), key=lambda i: rows[i]["objective"])
+    if not feasible:
+        return min(range(len(rows)), key=lambda i: rows[i]["max_violation"])
+    for i in feasible:
+        rows[i]["mesh_ok"] = bool(mesh_ok(i))
+        if rows[i]["mesh_ok"]:
+            return i
+    return feasible[0]

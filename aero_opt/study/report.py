@@ -57,6 +57,13 @@ def _design_space(cfg: StudyConfig) -> str:
     return f"{base} plus {cfg.bumps.n_modes} Hicks-Henne bump modes ({each})"
 
 
+def _feasible(r: dict) -> str:
+    """A start's ``feasible`` cell: ``no (mesh)`` for a feasible optimum whose CFD mesh fails the mesh checks."""
+    if not r["feasible"]:
+        return "no"
+    return "no (mesh fails checkMesh)" if r.get("mesh_ok") is False else "yes"
+
+
 def _reused(c: dict) -> str:
     """`` (read from STORE)`` for a CFD run that ``verify.store`` gave back (its wall time is the stored run's)."""
     from aero_opt.study.verify import REUSED
@@ -111,7 +118,7 @@ def airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
         for r in row["starts"]:
             mark = "**" if r["start"] == row["start"] else ""
             lines.append(f"| {mark}{r['start']}{mark} | {r['objective']:.5f} | {r['cd']:.5f} | {r['max_violation']:.2e} "
-                         f"| {'yes' if r['feasible'] else 'no'} | {r['seconds']:.1f} |")  # fmt: skip
+                         f"| {_feasible(r)} | {r['seconds']:.1f} |")  # fmt: skip
         lines.append("")
     return "\n".join(lines)
 

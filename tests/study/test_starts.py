@@ -197,3 +197,27 @@ def test_a_run_begun_before_starts_initial_existed_resumes(tmp_path):
     np.save(tmp_path / "z.npy", np.zeros(256 + 20, dtype=np.float32))
     raw["starts"] = {**raw["starts"], "from": str(tmp_path / "z.npy"), "initial": False}
     assert json.loads(settings_stamp(parse_study(raw, "s.yaml")))["starts"]["initial"] is False
+
+
+def test_the_best_start_whose_mesh_fails_the_checks_is_passed_over():
+    """pick_start: the feasible start with the lowest objective wins unless its CFD mesh fails the mesh
+    checks (as two bounding-batch optima did in checkMesh); then the next valid one does. With no valid
+    mesh the best feasible start is kept; with none feasible the least violating one."""
+    from aero_opt.study.optimise import pick_start
+    from aero_opt.study.report import _feasible
+
+    def rows():
+        return [{"start": "initial", "objective": 0.03, "feasible": True, "max_violation": 0.0},
+                {"start": "start1", "objective": 0.01, "feasible": True, "max_violation": 0.0},
+                {"start": "start2", "objective": 0.005, "feasible": False, "max_violation": 0.1},
+                {"start": "start3", "objective": 0.02, "feasible": True, "max_violation": 0.0}]  # fmt: skip
+
+    r = rows()
+    checked = []
+    assert pick_start(r, lambda i: checked.append(i) or i != 1) == 3
+    assert checked == [1, 3] and r[1]["mesh_ok"] is False and r[3]["mesh_ok"] is True and "mesh_ok" not in r[0]
+    assert [_feasible(x) for x in r] == ["yes", "no (mesh fails checkMesh)", "no", "yes"]
+    assert pick_start(rows(), lambda i: True) == 1
+    assert pick_start(rows(), lambda i: False) == 1
+    none = [{**x, "feasible": False, "max_violation": v} for x, v in zip(rows(), (0.3, 0.2, 0.1, 0.05))]
+    assert pick_start(none, lambda i: True) == 3
