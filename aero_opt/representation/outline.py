@@ -258,9 +258,9 @@ class DesignSurface:
             s0 = model.surface(z0.reshape(1, -1)).reshape(-1, 2).double().cpu()
         basis = prefixes = None
         if modes is not None:
-            from aero_opt.representation.surface_modes import bump_basis, mode_prefixes
+            from aero_opt.representation.surface_modes import bump_basis
 
             basis = torch.as_tensor(bump_basis(outline, template_leading_edge(model.template), modes))
-            prefixes = mode_prefixes(modes)
+            prefixes = modes.prefixes
         return cls(model.surface, torch.as_tensor(outline, dtype=torch.float64) - s0, basis=basis,
                    latent_dim=int(z0.numel()) if modes is not None else None, prefixes=prefixes)  # fmt: skip

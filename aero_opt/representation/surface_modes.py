@@ -54,6 +54,16 @@ class BumpModes:
     def n_modes(self) -> int:
         return 2 * self.count
 
+    @property
+    def sets(self) -> tuple["BumpModes", ...]:
+        """This set alone (a :class:`BumpStack` has several): callers treat both alike."""
+        return (self,)
+
+    @property
+    def prefixes(self) -> tuple[int, ...]:
+        """The coefficient counts a saved design may carry: none (a latent code) or all."""
+        return (0, self.n_modes)
+
     @classmethod
     def from_mapping(cls, raw, where: str) -> "BumpModes":
         """Validate ``raw`` (a mapping with some of :data:`BUMP_KEYS`); errors name ``where`` and the field."""
@@ -118,13 +128,6 @@ def parse_bumps(raw, where: str) -> "BumpModes | BumpStack":
     return BumpModes.from_mapping(raw, where)
 
 
-def mode_prefixes(modes) -> tuple[int, ...]:
-    """The coefficient counts a saved design may carry for ``modes`` (a set, a stack or ``None``)."""
-    if modes is None:
-        return (0,)
-    return modes.prefixes if isinstance(modes, BumpStack) else (0, modes.n_modes)
-
-
 def bump_basis(outline: np.ndarray, leading_edge: int, modes: "BumpModes | BumpStack") -> np.ndarray:
     """The bump modes on a surface in template order, ``(2 * count, S, 2)``.
 
@@ -134,7 +137,7 @@ def bump_basis(outline: np.ndarray, leading_edge: int, modes: "BumpModes | BumpS
     leading and trailing edges, so the two sides stay joined there. A :class:`BumpStack` gives its sets'
     bases one after the other, ``(n_modes, S, 2)``.
     """
-    if isinstance(modes, BumpStack):
+    if len(modes.sets) > 1:
         return np.concatenate([bump_basis(outline, leading_edge, m) for m in modes.sets], axis=0)
     from aero_opt.airfoils.perturb import hicks_henne
 

@@ -51,14 +51,14 @@ def _design_space(cfg: StudyConfig) -> str:
     base = f"representation `{cfg.model}` on `{cfg.template}` ({cfg.baseline} baseline)"
     if cfg.bumps is None:
         return base
-    sets = getattr(cfg.bumps, "sets", (cfg.bumps,))
     each = "; ".join(f"{b.count} per side, centres {b.centres[0]:g}-{b.centres[1]:g} x/c, width {b.width:g}, "
-                     f"{b.scale:g} c per unit" for b in sets)  # fmt: skip
+                     f"{b.scale:g} c per unit" for b in cfg.bumps.sets)  # fmt: skip
     return f"{base} plus {cfg.bumps.n_modes} Hicks-Henne bump modes ({each})"
 
 
 def _feasible(r: dict) -> str:
-    """A start's ``feasible`` cell: ``no (mesh)`` for a feasible optimum whose CFD mesh fails the mesh checks."""
+    """A start's ``feasible`` cell: ``no (mesh fails checkMesh)`` for a feasible optimum whose CFD mesh fails
+    the mesh checks."""
     if not r["feasible"]:
         return "no"
     return "no (mesh fails checkMesh)" if r.get("mesh_ok") is False else "yes"
