@@ -82,10 +82,8 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
     with torch.no_grad():
         s0 = problem.surface(problem.z0).cpu().double().numpy()
         s1 = problem.surface(z_opt.to(ctx.model.device)).cpu().double().numpy()
-    repaired, dense = s1, _dense_outline(spec)
-    if cfg.baseline == "outline":  # the mesh follows the surface: constraints may repair it (bounding's contain)
-        for t in ctx.terms:
-            repaired = t.constraint.repair(repaired, dense)
+    dense = _dense_outline(spec)
+    repaired = repaired_surface(ctx, s1, dense)
     repair_move = float(np.linalg.norm(repaired - s1, axis=1).max())
     s1 = repaired
     with torch.no_grad():
@@ -135,6 +133,16 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
     atomic_write_text(record, json.dumps(stage, indent=2) + "\n")  # written last: it marks the stage done
     state_path.unlink(missing_ok=True)
     return {**stage, "s0": s0, "s1": s1, "cp0": cp0, "cp1": cp1}
+
+
+def repaired_surface(ctx: StudyContext, surface: np.ndarray, outline: np.ndarray) -> np.ndarray:
+    """The optimised ``surface`` ``(S, 2)`` after each constraint's repair (:meth:`Constraint.repair`, e.g.
+    bounding's ``contain`` pushing it out to the dense ``outline`` ``(P, 2)``): what the CFD mesh is built on.
+    Only where the mesh follows the surface (``baseline: outline``); otherwise ``surface`` as it is."""
+    if ctx.cfg.baseline == "outline":
+        for t in ctx.terms:
+            surface = t.constraint.repair(surface, outline)
+    return surface
 
 
 def _with_constraints_on(result, problem, surface: np.ndarray, prediction, tol: float):
@@ -215,14 +223,16 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
     rows = [{"start": n, "objective": r.objective, "cd": r.cd, "cl": r.cl, "feasible": r.feasible,
              "max_violation": max((c["max_value"] for c in r.constraints.values()), default=0.0),
              "iterations": r.iterations, "seconds": r.seconds} for n, r in results]  # fmt: skip
-    def mesh_ok(i: int) -> bool:
+    outline = _dense_outline(spec)
+
+    def mesh_ok(i: int) -> bool:  # the mesh the CFD run would get: on the repaired surface
         from aero_opt.mesh.quality import mesh_quality
         from aero_opt.study.context import design_mesh
 
         z = torch.as_tensor(results[i][1].z, dtype=torch.float32).to(ctx.model.device)
         with torch.no_grad():
             surface = problem.surface(z).cpu().double().numpy()
-        return mesh_quality(design_mesh(ctx, surface, z)).ok
+        return mesh_quality(design_mesh(ctx, repaired_surface(ctx, surface, outline), z)).ok
 
     i = pick_start(rows, mesh_ok)
     return results[i][1], rows[i]["start"], rows, {n: r.history for n, r in results}

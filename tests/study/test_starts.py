@@ -221,3 +221,28 @@ def test_the_best_start_whose_mesh_fails_the_checks_is_passed_over():
     assert pick_start(rows(), lambda i: False) == 1
     none = [{**x, "feasible": False, "max_violation": v} for x, v in zip(rows(), (0.3, 0.2, 0.1, 0.05))]
     assert pick_start(none, lambda i: True) == 3
+
+
+def test_the_mesh_checked_for_a_start_is_built_on_the_repaired_surface():
+    """repaired_surface: with the mesh on the outline (baseline outline), bounding's contain pushes a surface
+    that dips inside the initial outline back out onto it (what the CFD mesh and the start's mesh check
+    use); a constraint without a repair, or the decoded baseline, leaves it as it is."""
+    from types import SimpleNamespace
+
+    from aero_opt.airfoils.naca import naca
+    from aero_opt.mesh.loops import protrusion
+    from aero_opt.optimize.problem import ConstraintTerm
+    from aero_opt.study.optimise import _dense_outline, repaired_surface
+    from constraints import build_constraint
+
+    outline = _dense_outline("naca:0012")
+    surface = naca("0012", n_points=81).coords[:-1] * np.array([1.0, 0.97])  # 3 % thinner: inside the outline
+    assert protrusion(outline, surface).max() > 1e-3
+    contain = [ConstraintTerm(build_constraint("bounding", contain=True))]
+    ctx = SimpleNamespace(cfg=SimpleNamespace(baseline="outline"), terms=contain)
+    fixed = repaired_surface(ctx, surface, outline)
+    assert protrusion(outline, fixed).max() <= 1e-6
+    loose = SimpleNamespace(cfg=SimpleNamespace(baseline="outline"), terms=[ConstraintTerm(build_constraint("bounding"))])
+    assert repaired_surface(loose, surface, outline) is surface
+    decoded = SimpleNamespace(cfg=SimpleNamespace(baseline="latent"), terms=contain)
+    assert repaired_surface(decoded, surface, outline) is surface
