@@ -31,8 +31,10 @@ sys.path.insert(0, str(ROOT))
 CACHE = ROOT / "benchmarks" / "results" / "gradient_check"
 
 
-def _run(task: dict) -> dict:
-    """One CFD run of a design surface (a worker process); its summary as a dict."""
+def run_task(task: dict) -> dict:
+    """One CFD run of a design surface (a worker process); its summary as a dict. ``task``: ``template``,
+    ``surface`` ``(S, 2)``, ``conditions``, ``controls``, ``fields`` (a warm start ``.npz`` or ""), and
+    optionally ``save_fields`` (a path for the final fields)."""
     import torch
 
     from aero_opt.cfd.conditions import SolverControls, make_conditions
@@ -46,8 +48,14 @@ def _run(task: dict) -> dict:
     if task["fields"]:
         with np.load(task["fields"]) as f:
             init = {k: f[k].astype(float) for k in f.files}
+    keep = task.get("save_fields")  # where to keep the final cell fields (a later run's warm start)
     r = run_cfd(mesh, make_conditions("euler", **task["conditions"]), SolverControls(**task["controls"]),
-                keep_case="never", initial_fields=init)  # fmt: skip
+                keep_case="never", initial_fields=init, return_fields=bool(keep))  # fmt: skip
+    if keep and r.cell_fields:
+        Path(keep).parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(keep).with_suffix(".tmp.npz")
+        np.savez_compressed(tmp, **{k: np.asarray(v, dtype=np.float32) for k, v in r.cell_fields.items()})
+        tmp.replace(keep)
     return {"status": r.status.value, "cd": r.cd, "cl": r.cl, "iterations": r.iterations, "wall_s": r.wall_time,
             "cd_band": getattr(r, "cd_band", float("nan")), "reason": r.reason}  # fmt: skip
 
@@ -130,7 +138,7 @@ def main() -> int:
     if tasks:
         print(f"{len(tasks)} OpenFOAM runs, {args.jobs} at a time ...", flush=True)
         with ProcessPoolExecutor(args.jobs) as pool:
-            for name, res in zip(tasks, pool.map(_run, tasks.values())):
+            for name, res in zip(tasks, pool.map(run_task, tasks.values())):
                 cache[name] = res
                 cache_file.write_text(json.dumps(cache, indent=2) + "\n")  # after every run: resumable
                 print(f"{name.rsplit('|', 2)[-2:]}: {res['status']} Cd {res['cd']:.5f} ({res['iterations']} it)", flush=True)

@@ -113,3 +113,28 @@ def test_sequencing_half_template_is_a_quarter_of_coarse():
     half, coarse = _script("sequencing").half_template(), build_template("coarse")
     assert len(half.surface) == len(coarse.surface) // 2 and 0.2 < half.n_cells / coarse.n_cells < 0.3
     assert np.abs(half.vertices[:, :2]).max() == pytest.approx(np.abs(coarse.vertices[:, :2]).max(), rel=0.02)
+
+
+def test_cfd_descent_moves_mirrored_bump_pairs_that_thicken_both_sides():
+    """benchmarks/cfd_descent.py: one unit direction per bump pair of every stacked set, the latent code
+    fixed; on a symmetric outline the pair's surface move is mirror-symmetric and thickens both sides."""
+    from types import SimpleNamespace
+
+    from aero_opt.airfoils.naca import naca
+    from aero_opt.representation.surface_modes import bump_basis, parse_bumps
+
+    directions = _script("cfd_descent").symmetric_directions
+    stack = parse_bumps([{"count": 3, "centres": [0.2, 0.8]}, {"count": 2, "centres": [0.96, 0.99], "scale": 0.01}], "b")
+    design = SimpleNamespace(latent_dim=4, n_modes=stack.n_modes)
+    dirs, names = directions(design, stack.sets)
+    assert len(dirs) == 5 and names[0] == "set 1 x=0.200" and names[4] == "set 2 x=0.990"
+    for d in dirs:
+        assert d.shape == (4 + 10,) and np.linalg.norm(d) == pytest.approx(1.0) and not d[:4].any()
+    assert dirs[1][4 + 1] > 0 > dirs[1][4 + 3 + 1] and dirs[4][4 + 6 + 1] > 0 > dirs[4][4 + 6 + 2 + 1]
+    upper = naca("0012", n_points=101).coords[:51][::-1]  # trailing edge to leading edge
+    outline = np.concatenate([upper, upper[-2:0:-1] * [1.0, -1.0]])  # then the mirrored lower side back
+    basis = bump_basis(outline, 50, stack)  # (modes, S, 2)
+    for d in dirs:
+        move = np.tensordot(d[4:], basis, axes=1)[:, 1]  # (S,) y moves
+        up, low = move[1:50], move[51:][::-1]  # the same x stations, trailing edge first
+        assert np.allclose(up, -low) and up.max() > 0 and (up >= 0).all()

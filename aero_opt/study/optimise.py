@@ -82,7 +82,7 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
     with torch.no_grad():
         s0 = problem.surface(problem.z0).cpu().double().numpy()
         s1 = problem.surface(z_opt.to(ctx.model.device)).cpu().double().numpy()
-    dense = _dense_outline(spec)
+    dense = dense_outline(spec)
     repaired = repaired_surface(ctx, s1, dense)
     repair_move = float(np.linalg.norm(repaired - s1, axis=1).max())
     s1 = repaired
@@ -162,7 +162,7 @@ def _with_constraints_on(result, problem, surface: np.ndarray, prediction, tol: 
     return dataclasses.replace(result, constraints=report)
 
 
-def _dense_outline(spec: str, n: int = 2000) -> np.ndarray:
+def dense_outline(spec: str, n: int = 2000) -> np.ndarray:
     """``n`` points ``(n, 2)`` evenly along a spline through the outline of ``spec``: what the outline-protrusion
     check and a constraint's repair measure the design against (not only its vertices)."""
     from aero_opt.airfoils.spec import load_airfoil
@@ -223,7 +223,7 @@ def multi_start(ctx: StudyContext, problem, spec: str, z0: torch.Tensor, folder:
     rows = [{"start": n, "objective": r.objective, "cd": r.cd, "cl": r.cl, "feasible": r.feasible,
              "max_violation": max((c["max_value"] for c in r.constraints.values()), default=0.0),
              "iterations": r.iterations, "seconds": r.seconds} for n, r in results]  # fmt: skip
-    outline = _dense_outline(spec)
+    outline = dense_outline(spec)
 
     def mesh_ok(i: int) -> bool:  # the mesh the CFD run would get: on the repaired surface
         from aero_opt.mesh.quality import mesh_quality

@@ -232,10 +232,10 @@ def test_the_mesh_checked_for_a_start_is_built_on_the_repaired_surface():
     from aero_opt.airfoils.naca import naca
     from aero_opt.mesh.loops import protrusion
     from aero_opt.optimize.problem import ConstraintTerm
-    from aero_opt.study.optimise import _dense_outline, repaired_surface
+    from aero_opt.study.optimise import dense_outline, repaired_surface
     from constraints import build_constraint
 
-    outline = _dense_outline("naca:0012")
+    outline = dense_outline("naca:0012")
     surface = naca("0012", n_points=81).coords[:-1] * np.array([1.0, 0.97])  # 3 % thinner: inside the outline
     assert protrusion(outline, surface).max() > 1e-3
     contain = [ConstraintTerm(build_constraint("bounding", contain=True))]

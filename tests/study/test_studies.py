@@ -116,10 +116,10 @@ def test_bounding_contain_puts_the_whole_initial_outline_inside_the_optimum(tmp_
     assert s["outline_protrusion"] == 0.0 and s["constraints"]["bounding"]["holds"]
     assert 0.0 <= s["repair_max_move"] < 1e-3
     surface = np.load(out / "surface_optimized.npy")
-    from aero_opt.study.optimise import _dense_outline
+    from aero_opt.study.optimise import dense_outline
     from aero_opt.mesh.loops import protrusion
 
-    assert float(protrusion(_dense_outline("naca:0012"), surface).max()) == 0.0  # what the CFD mesh is built on
+    assert float(protrusion(dense_outline("naca:0012"), surface).max()) == 0.0  # what the CFD mesh is built on
 
 
 def test_interrupted_study_resumes_to_the_same_result(tmp_path, gcnn_checkpoint, monkeypatch):

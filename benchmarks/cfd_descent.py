@@ -1,0 +1,272 @@
+"""Steepest descent on OpenFOAM itself from an SBO incumbent: forward differences of the CFD Cd over the
+symmetric surface modes, then a line search, where the surrogate's error is larger than the gains left.
+
+    .venv/bin/python benchmarks/cfd_descent.py [--config studies/sbo-tr-naca0012-bounding-edge-bumps.yaml]
+        [--state benchmarks/results/sbo/sbo-tr-naca0012-bounding-edge-bumps/state] [--iterations 3]
+        [--step 0.002] [--jobs 2]
+
+The trust-region loops end where each step the GCNN promises is noise to CFD (its error near the
+incumbent is 10-45 counts, the gains left a few). This takes the loop's incumbent and its design space
+(the latent code plus the study's Hicks-Henne surface modes) and moves only the modes, in mirrored pairs
+(an upper bump and the lower bump at the same x, both thickening: the flow is symmetric at alpha 0). Each
+iteration: the incumbent's Cd under the same procedure as the differences (the first iteration runs the
+loop's incumbent once more from its converged fields, a later one has the accepted line-search run), each pair is stepped so that the surface moves ``--step`` chords and run from the
+incumbent's fields (forward differences); the line search then runs the steps of 1 and 3 ``--step``
+along the negative gradient, ``--jobs`` at a time, and the best run below the incumbent becomes the next
+incumbent (its fields the next start); with none below, the step halves. Every surface is the repaired
+one (the study's constraints' repair: bounding with ``contain`` keeps the whole initial outline inside),
+so every run is of a feasible design. The study's stop rule (the loop's controls) settles each run; a
+limit cycle's Cd is its mean over whole cycles.
+
+Every finished run is cached under ``benchmarks/results/cfd_descent/`` (resumable; the cache, the
+incumbent's design vector ``incumbent_z.npy`` and its surface are committed, the fields are not).
+Writes benchmarks/results/cfd_descent.{md,json} and cfd_descent.png (Cd per iteration, the gradient).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import hashlib
+import json
+import platform
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+OUT = ROOT / "benchmarks" / "results" / "cfd_descent"
+FIELDS = ROOT / "runs" / "cfd_descent" / "fields"  # warm starts: large, rebuilt by the runs, not committed
+LINE_STEPS = (1.0, 3.0)  # one round of two runs
+
+
+def symmetric_directions(design, mode_sets) -> tuple[list[np.ndarray], list[str]]:
+    """Unit design-vector directions ``(D,)``, one per mirrored bump pair of every set: the upper bump up and
+    the lower bump at the same place down (both thicken), the latent code fixed; with their names."""
+    dirs, names = [], []
+    offset = design.latent_dim or 0
+    for k, m in enumerate(mode_sets):
+        centres = np.linspace(m.centres[0], m.centres[1], m.count)
+        for j in range(m.count):
+            d = np.zeros(design.latent_dim + design.n_modes)
+            d[offset + j], d[offset + m.count + j] = 1.0, -1.0
+            dirs.append(d / np.sqrt(2.0))
+            names.append(f"set {k + 1} x={centres[j]:.3f}")
+        offset += m.n_modes
+    return dirs, names
+
+
+def nearest_fields(state_dir: Path, surface: np.ndarray, cond: dict) -> Path:
+    """The converged fields of the stored sample of ``state_dir/dataset.sqlite`` whose surface is nearest to
+    ``surface`` ``(S, 2)`` (largest vertex distance), among those whose fields are kept."""
+    import sqlite3
+
+    from aero_opt.samples.build import _field_file
+
+    con = sqlite3.connect(f"file:{state_dir / 'dataset.sqlite'}?mode=ro", uri=True)
+    rows = con.execute("SELECT key, surface FROM samples WHERE surface IS NOT NULL").fetchall()
+    con.close()
+    best, dist = None, np.inf
+    for key, blob in rows:
+        path = _field_file(state_dir / "dataset.fields", key)
+        s = np.frombuffer(blob, dtype=np.float64).reshape(-1, 2)
+        if path.is_file() and s.shape == surface.shape:
+            d = float(np.abs(s - surface).max())
+            if d < dist:
+                best, dist = path, d
+    if best is None:
+        sys.exit(f"{state_dir}: no stored sample with kept fields to start from")
+    return best
+
+
+def surface_key(surface: np.ndarray) -> str:
+    return hashlib.sha1(np.round(np.asarray(surface, dtype=float), 9).tobytes()).hexdigest()[:16]
+
+
+def main() -> int:
+    import torch
+
+    from aero_opt.cfd.conditions import SolverControls, make_conditions
+    from aero_opt.samples.build import _field_file, sample_key
+    from aero_opt.sbo.loop import load_sbo
+    from aero_opt.study.context import encode_initial, initial_design, prepare
+    from aero_opt.study.optimise import dense_outline, repaired_surface
+    from aero_opt.study.schema import VerifySpec, load_study
+    from gradient_check import run_task
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default="studies/sbo-tr-naca0012-bounding-edge-bumps.yaml", help="the SBO YAML")
+    ap.add_argument("--state", default="benchmarks/results/sbo/sbo-tr-naca0012-bounding-edge-bumps/state",
+                    help="its state folder (state.json, dataset.sqlite and its fields)")  # fmt: skip
+    ap.add_argument("--surrogate", default="benchmarks/results/sbo/sbo-tr-naca0012-bounding-edge-bumps/surrogate.pt",
+                    help="the loop's last GCNN (its predictions are listed beside the CFD's)")  # fmt: skip
+    ap.add_argument("--iterations", type=int, default=3)
+    ap.add_argument("--step", type=float, default=0.002, help="surface displacement of each difference (chords)")
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args()
+    torch.set_num_threads(1)
+    cfg = load_sbo(args.config)
+    study = load_study(cfg.study)
+    if study.bumps is None:
+        sys.exit(f"{cfg.study}: the descent moves the surface modes; the study has no representation.bumps")
+    state_dir = Path(args.state)
+    state = json.loads((state_dir / "state.json").read_text())
+    inc = state["trust_region"]["incumbent"]
+    spec = cfg.initial[0]
+    ctx = prepare(dataclasses.replace(study, surrogate="gcnn", device="cpu", verify=VerifySpec(),
+                                      surrogate_options={"checkpoint": args.surrogate}))  # fmt: skip
+    OUT.mkdir(parents=True, exist_ok=True)
+    z0 = encode_initial(ctx, spec, FIELDS.parent / "initial")
+    design = initial_design(ctx, spec, z0, FIELDS.parent / "initial")
+    outline = dense_outline(spec)
+    dirs, names = symmetric_directions(design, study.bumps.sets)
+    cond = {"mach": study.conditions.mach, "alpha": study.conditions.alpha}
+    controls = {**dataclasses.asdict(make_conditions("euler").default_controls()), **cfg.controls}
+    SolverControls(**controls)  # validated before any run
+    cache_file = OUT / "runs.json"
+    cache = json.loads(cache_file.read_text()) if cache_file.is_file() else {}
+    log_file = OUT / "descent.json"
+    log = json.loads(log_file.read_text()) if log_file.is_file() else {"start": inc["name"], "iterations": []}
+
+    def surface_of(z: np.ndarray) -> np.ndarray:
+        with torch.no_grad():
+            s = design(torch.as_tensor(z, dtype=torch.float32)).reshape(-1, 2).double().numpy()
+        return repaired_surface(ctx, s, outline)
+
+    def predicted(surface: np.ndarray) -> float:
+        with torch.no_grad():
+            return float(ctx.surrogate.predict(torch.as_tensor(surface), ctx.conditions).cd[0])
+
+    def run_all(surfaces: dict[str, np.ndarray], fields: Path, keep_fields: bool) -> dict[str, dict]:
+        """CFD of each surface (cached by its key), all from ``fields``; ``keep_fields``: their final fields."""
+        tasks = {}
+        for label, s in surfaces.items():
+            key = surface_key(s)
+            if key not in cache:
+                tasks[key] = {"template": study.template, "surface": s.tolist(), "conditions": cond, "controls": controls,
+                              "fields": str(fields), **({"save_fields": str(FIELDS / f"{key}.npz")} if keep_fields else {})}  # fmt: skip
+        if tasks:
+            print(f"{len(tasks)} OpenFOAM runs, {args.jobs} at a time ...", flush=True)
+            with ProcessPoolExecutor(args.jobs) as pool:
+                for key, res in zip(tasks, pool.map(run_task, tasks.values())):
+                    cache[key] = res
+                    cache_file.write_text(json.dumps(cache, indent=1) + "\n")  # after every run: resumable
+                    print(f"  {key}: {res['status']} Cd {res['cd']:.5f} ({res['iterations']} it, {res['wall_s']:.0f} s)", flush=True)
+        return {label: cache[surface_key(s)] for label, s in surfaces.items()}
+
+    z = np.asarray(design.start(torch.tensor(inc["z"], dtype=torch.float32)).numpy(), dtype=np.float64)
+    fields = _field_file(state_dir / "dataset.fields", sample_key(inc["name"], cond))
+    if not fields.is_file():  # a kept state may hold the base dataset's fields only: the nearest surface's
+        fields = nearest_fields(state_dir, surface_of(z), cond)
+        print(f"the incumbent's fields are not in {state_dir}: its first run starts from {fields.name}", flush=True)
+    step = args.step
+    for it in log["iterations"]:  # resume: replay the accepted moves
+        z, step = np.asarray(it["z_next"]), it["step_next"]
+        if it.get("fields_next"):
+            fields = Path(it["fields_next"])
+    for _ in range(len(log["iterations"]), args.iterations):
+        s_inc = surface_of(z)
+        base = run_all({"incumbent": s_inc}, fields, keep_fields=True)["incumbent"]
+        cd0 = base["cd"]
+        if not np.isfinite(cd0):
+            sys.exit(f"the incumbent's run failed ({base['status']}: {base['reason']})")
+        if (FIELDS / f"{surface_key(s_inc)}.npz").is_file():
+            fields = FIELDS / f"{surface_key(s_inc)}.npz"  # the differences start from the incumbent's own run
+        h = []
+        for d in dirs:
+            per_unit = np.abs(surface_of(z + 1e-2 * d) - s_inc).max() / 1e-2
+            h.append(step / max(per_unit, 1e-12))
+        probes = {n: surface_of(z + hk * d) for n, hk, d in zip(names, h, dirs)}
+        res = run_all(probes, fields, keep_fields=False)
+        g = np.array([(res[n]["cd"] - cd0) / step for n in names])  # dCd per chord of surface move, per pair
+        ok = np.isfinite(g)
+        move = -sum(gk * hk * d for gk, hk, d, o in zip(g, h, dirs, ok) if o)
+        unit = np.abs(surface_of(z + 1e-2 * move / np.linalg.norm(move)) - s_inc).max() / 1e-2
+        move = move / np.linalg.norm(move) / max(unit, 1e-12)  # one unit of it moves the surface one chord
+        trials = {f"{a:g} steps": surface_of(z + a * step * move) for a in LINE_STEPS}
+        tres = run_all(trials, fields, keep_fields=True)
+        best = min(trials, key=lambda n: tres[n]["cd"] if np.isfinite(tres[n]["cd"]) else np.inf)
+        a_best = float(best.split()[0])
+        accept = np.isfinite(tres[best]["cd"]) and tres[best]["cd"] < cd0
+        z_next = z + a_best * step * move if accept else z
+        row = {"cd": cd0, "cd_band": base["cd_band"], "status": base["status"], "step": step,
+               "predicted": predicted(s_inc),
+               "gradient": {n: (float(gk) if np.isfinite(gk) else None) for n, gk in zip(names, g)},
+               "probes": {n: {"cd": res[n]["cd"], "status": res[n]["status"]} for n in names},
+               "line": {n: {"cd": tres[n]["cd"], "status": tres[n]["status"], "cd_band": tres[n]["cd_band"],
+                            "predicted": predicted(trials[n])} for n in trials},
+               "accepted": best if accept else None, "z_next": z_next.tolist(),
+               "step_next": step if accept else step / 2,
+               "fields_next": str(FIELDS / f"{surface_key(trials[best])}.npz") if accept else str(fields)}  # fmt: skip
+        log["iterations"].append(row)
+        log_file.write_text(json.dumps(log, indent=1) + "\n")
+        print(f"iteration {len(log['iterations'])}: Cd {cd0:.5f} -> " + ", ".join(
+            f"{n} {tres[n]['cd']:.5f}" for n in trials) + f"; {'accepted ' + best if accept else 'none lower: step halves'}", flush=True)
+        z, step = z_next, row["step_next"]
+        fields = Path(row["fields_next"]) if Path(row["fields_next"]).is_file() else fields
+    np.save(OUT / "incumbent_z.npy", z.astype(np.float32))
+    np.save(OUT / "incumbent_surface.npy", surface_of(z))
+    report(log, args, names)
+    return 0
+
+
+def report(log: dict, args, names: list[str]) -> None:
+    """cfd_descent.md / .json / .png from the descent's log."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = log["iterations"]
+    res = ROOT / "benchmarks" / "results"
+    (res / "cfd_descent.json").write_text(json.dumps({"start": log["start"], "step": args.step, "iterations": [
+        {k: v for k, v in r.items() if k != "z_next"} for r in rows]}, indent=1) + "\n")  # fmt: skip
+    first = rows[0]["cd"] if rows else float("nan")
+    lines = ["# Steepest descent on OpenFOAM over the symmetric surface modes", "",
+             f"Command: `.venv/bin/python benchmarks/cfd_descent.py --config {args.config} --iterations {args.iterations} "
+             f"--step {args.step}`; machine: {platform.machine()}, Python {platform.python_version()}.", "",
+             f"From the loop's incumbent `{log['start']}`: each iteration takes the incumbent's CFD Cd (the first run again from the loop's fields, later the accepted line-search run), "
+             f"{len(names)} forward differences (one mirrored bump pair each, the surface moved `step` chords), and a "
+             f"line search of {', '.join(f'{a:g}' for a in LINE_STEPS)} steps along the negative gradient; every surface "
+             "is repaired to contain the initial outline. `GCNN`: the loop's last surrogate on the same surface.", "",
+             "| iteration | incumbent Cd (CFD) | status | band | GCNN | step (c) | line search: Cd (CFD) / GCNN | accepted |",
+             "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for i, r in enumerate(rows, 1):
+        ls = "; ".join(f"{n}: {v['cd']:.5f} / {v['predicted']:.5f}" for n, v in r["line"].items())
+        lines.append(f"| {i} | {r['cd']:.5f} | {r['status']} | {r['cd_band']:.1e} | {r['predicted']:.5f} | {r['step']:g} | "
+                     f"{ls} | {r['accepted'] or 'none (step halves)'} |")  # fmt: skip
+    best = min([first] + [v["cd"] for r in rows for v in r["line"].values() if np.isfinite(v["cd"])])
+    if rows:
+        lines += ["", f"Incumbent Cd {first:.5f} -> best run {best:.5f} ({100 * (best / first - 1):+.1f} %)."]
+        lines += ["", "Gradient (dCd per chord of surface move) of each mirrored pair, per iteration:", "",
+                  "| pair | " + " | ".join(f"it {i}" for i in range(1, len(rows) + 1)) + " |",
+                  "|---|" + "---|" * len(rows)]  # fmt: skip
+        for n in names:
+            lines.append(f"| {n} | " + " | ".join(f"{r['gradient'][n]:.3f}" if r["gradient"].get(n) is not None else "-"
+                                                   for r in rows) + " |")  # fmt: skip
+    (res / "cfd_descent.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    if rows:
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+        a1.plot(range(1, len(rows) + 1), [r["cd"] for r in rows], "o-", label="incumbent (CFD)")
+        for i, r in enumerate(rows, 1):
+            a1.scatter([i] * len(r["line"]), [v["cd"] for v in r["line"].values()], marker="x", color="C1",
+                       label="line search (CFD)" if i == 1 else None)  # fmt: skip
+        a1.set_xlabel("iteration"), a1.set_ylabel("Cd"), a1.legend(), a1.grid(alpha=0.3)
+        for i, r in enumerate(rows, 1):
+            a2.plot(range(len(names)), [r["gradient"][n] if r["gradient"].get(n) is not None else np.nan for n in names],
+                    "o-", label=f"iteration {i}")  # fmt: skip
+        a2.set_xticks(range(len(names)), names, rotation=90, fontsize=7)
+        a2.set_ylabel("dCd / d(surface move, c)"), a2.axhline(0, color="k", lw=0.5), a2.legend(), a2.grid(alpha=0.3)
+        fig.suptitle("OpenFOAM steepest descent over mirrored bump pairs")
+        fig.tight_layout()
+        fig.savefig(res / "cfd_descent.png", dpi=110)
+        plt.close(fig)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
