@@ -4,7 +4,8 @@
 # the airfoil itself and 4 thickened feasible variants, the shipped GCNN (the flagship's fine-tuned one
 # learned NACA 0012's neighbourhood only), verified with OpenFOAM before and after. 40 Euler runs plus
 # 100 Adam runs: about 1.5 h on 2 cores. Every finished run is added to data/batch-bounding.sqlite
-# (add_runs), which is committed, so the batch resumes across machines from the store.
+# (add_runs) with each airfoil's optimisation, and the store is committed, so the batch resumes across
+# machines from it (float32 Adam is not bit-reproducible across machines: the optimisation is not redone).
 name: batch-bounding
 initial:
   - naca:35021

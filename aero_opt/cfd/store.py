@@ -40,6 +40,15 @@ CREATE TABLE IF NOT EXISTS samples (
     result TEXT
 )
 """
+# An optimisation a study made before its CFD runs, kept so a study resumed on another machine verifies the
+# same design (float32 Adam is not bit-reproducible across machines, and near-equal starts flip).
+_DESIGNS = """
+CREATE TABLE IF NOT EXISTS designs (
+    name TEXT PRIMARY KEY,
+    record TEXT NOT NULL,
+    finished_at REAL NOT NULL
+)
+"""
 _COLUMNS = ("key", "spec", "source", "status", "reason", "cd", "cl", "iterations", "wall_time", "openfoam", "conditions",
             "template", "n_vertices", "surface", "cp", "p", "latent", "finished_at", "result")  # fmt: skip
 
@@ -129,6 +138,7 @@ class SampleStore:
                 self._db.execute("PRAGMA journal_mode=WAL")
                 self._db.execute("PRAGMA synchronous=FULL")
                 self._db.execute(_SCHEMA)
+                self._db.execute(_DESIGNS)
                 self._migrate()
                 self._db.commit()
             self._db.execute("SELECT count(*) FROM samples").fetchone()
@@ -190,6 +200,20 @@ class SampleStore:
         except sqlite3.OperationalError:  # a file of the older layout, opened read-only: no whole results in it
             return None
         return CFDResult.from_json(row[0]) if row and row[0] else None
+
+    def put_design(self, name: str, record: dict) -> None:
+        """Keep a study's optimisation (a JSON-able record) under ``name``, replacing an older one."""
+        with self._db:
+            self._db.execute("INSERT OR REPLACE INTO designs (name, record, finished_at) VALUES (?, ?, ?)",
+                             (name, json.dumps(record), time.time()))  # fmt: skip
+
+    def design(self, name: str) -> dict | None:
+        """The optimisation record kept under ``name``; ``None`` when there is none (or the file predates them)."""
+        try:
+            row = self._db.execute("SELECT record FROM designs WHERE name = ?", (name,)).fetchone()
+        except sqlite3.OperationalError:  # an older file opened read-only: no designs table
+            return None
+        return json.loads(row[0]) if row else None
 
     def templates(self) -> list[str]:
         """The CFD templates the stored runs were made on, sorted."""

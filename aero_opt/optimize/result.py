@@ -56,6 +56,18 @@ class OptimizationResult:
             rows.append(f"{name:<26}{c['max_value']:>12.3e}{c['penalty']:>12.3e}  {'yes' if c['holds'] else 'NO'}")
         return "\n".join(rows)
 
+    def to_record(self) -> dict:
+        """Everything, as JSON-able values (:meth:`from_record` gives it back)."""
+        return {**self.summary(), "z": np.asarray(self.z, dtype=float).tolist(), "history": self.history,
+                "snapshots": {str(k): np.asarray(v, dtype=float).tolist() for k, v in self.snapshots.items()}}  # fmt: skip
+
+    @classmethod
+    def from_record(cls, rec: dict) -> OptimizationResult:
+        return cls(status=OptimizationStatus(rec["status"]), algorithm=rec["algorithm"], iterations=rec["iterations"],
+                   z=np.asarray(rec["z"], dtype=np.float32), objective=rec["objective"], cd=rec["cd"], cl=rec["cl"],
+                   constraints=rec["constraints"], message=rec["message"], seconds=rec["seconds"],
+                   history=rec["history"], snapshots={int(k): np.asarray(v) for k, v in rec["snapshots"].items()})  # fmt: skip
+
     def summary(self) -> dict:
         return {"status": self.status.value, "algorithm": self.algorithm, "iterations": self.iterations,
                 "objective": self.objective, "cd": self.cd, "cl": self.cl, "constraints": self.constraints,

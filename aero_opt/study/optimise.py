@@ -14,8 +14,9 @@ from tqdm.auto import tqdm
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.io_utils import atomic_write, atomic_write_text
 from aero_opt.mesh.loops import protrusion
-from aero_opt.optimize.result import OptimizationStatus
+from aero_opt.optimize.result import OptimizationResult, OptimizationStatus
 from aero_opt.study.context import StudyContext, design_mesh, encode_initial, initial_design, selig
+from aero_opt.study.schema import settings_stamp
 
 STATE_EVERY = 25
 REGION_WEIGHT = 1e6  # penalty weight of starts.region (the trust-region loop's default, TrustRegionSpec.weight)
@@ -31,6 +32,41 @@ def write_history(history: list[dict], path: Path) -> None:
             w.writerows(history)
 
     atomic_write(path, write)
+
+
+def design_name(ctx: StudyContext, spec: str) -> str:
+    """What names an airfoil's optimisation in the run store: the study's settings (its ``.partial`` stamp),
+    the representation's weights and the surrogate's trained state, hashed, and the airfoil."""
+    import hashlib
+
+    h = hashlib.sha1(settings_stamp(ctx.cfg).encode())
+    h.update(hashlib.sha1(Path(ctx.cfg.model_path()).read_bytes()).digest())
+    h.update(str(ctx.surrogate.checkpoint_id()).encode())
+    return f"{h.hexdigest()[:16]}:{spec}"
+
+
+def kept_design(ctx: StudyContext, name: str) -> dict | None:
+    """The optimisation record kept under ``name`` in the study's run store (``verify.store`` with
+    ``add_runs``), or ``None``."""
+    v = ctx.cfg.verify
+    if not (v.store and v.add_runs and Path(v.store).is_file()):
+        return None
+    from aero_opt.cfd.store import SampleStore
+
+    with SampleStore(v.store) as store:
+        return store.design(name)
+
+
+def keep_design(ctx: StudyContext, name: str, record: dict) -> None:
+    """Keep an airfoil's optimisation in the study's run store, which is committed with the study's runs,
+    so that a resume elsewhere verifies the same design instead of optimising again (float32 Adam is not
+    bit-reproducible across machines)."""
+    v = ctx.cfg.verify
+    if v.store and v.add_runs:
+        from aero_opt.cfd.store import SampleStore
+
+        with SampleStore(v.store) as store:
+            store.put_design(name, record)
 
 
 def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) -> dict:
@@ -71,13 +107,21 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
         return False
 
     start_rows, winner, histories = None, "initial", {}
+    name = design_name(ctx, spec)
+    kept = kept_design(ctx, name)
     try:
-        if cfg.starts is not None:
+        if kept is not None:  # optimised before, perhaps on another machine: verify that very design
+            result, winner = OptimizationResult.from_record(kept["result"]), kept["winner"]
+            start_rows, histories = kept["starts"], kept["histories"]
+        elif cfg.starts is not None:
             result, winner, start_rows, histories = multi_start(ctx, problem, spec, z0, folder, progress)
         else:
             result = minimize(problem, ctx.settings, callback=callback, resume=state)
     finally:
         bar.close()
+    if kept is None:
+        keep_design(ctx, name, {"result": result.to_record(), "winner": winner, "starts": start_rows,
+                                "histories": histories})  # fmt: skip
     z_opt = torch.as_tensor(result.z, dtype=torch.float32)
     with torch.no_grad():
         s0 = problem.surface(problem.z0).cpu().double().numpy()

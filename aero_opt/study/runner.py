@@ -5,12 +5,13 @@
 The work happens in ``OUT.partial`` and is renamed to ``OUT`` at the end, so ``OUT`` is either a
 complete study or absent. Rerunning an interrupted study resumes: each airfoil's encoding, the
 optimiser's resume state (saved every 25 iterations), each optimised airfoil still waiting for its CFD
-(``optimized.json``) and each finished CFD run are kept in ``OUT.partial``.
+(``optimized.json``) and each finished CFD run are kept in ``OUT.partial``; with ``verify.add_runs`` each
+airfoil's optimisation and CFD runs are kept in the run store too, so a resume on another machine verifies
+the same designs.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import shutil
 from concurrent.futures import ThreadPoolExecutor
@@ -22,7 +23,7 @@ from aero_opt.study import optimise, verify
 from aero_opt.study.batch import run_batch_verified
 from aero_opt.study.context import StudyContext, prepare, slug
 from aero_opt.study.report import batch_markdown, finish_airfoil
-from aero_opt.study.schema import StudyConfig, conditions_record
+from aero_opt.study.schema import StudyConfig, settings_stamp
 
 
 def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool = True) -> dict:
@@ -40,21 +41,6 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
             others = verify.verify_on_templates(pool, ctx, folder, spec, bars=progress) if ctx.cfg.verify.templates else {}
         return finish_airfoil(ctx, folder, stage, runs, others)
     return finish_airfoil(ctx, folder, stage, runs)
-
-
-def settings_stamp(cfg: StudyConfig) -> str:
-    """The study's settings as the JSON that marks its ``.partial`` folder: an interrupted run resumes only
-    under the same stamp. Resources (CFD workers, the run store) and the YAML's location are left out, and
-    so is a key at the default it had before it existed, so a run begun before the key resumes."""
-    settings = dataclasses.asdict(cfg)
-    settings["verify"] = {k: settings["verify"][k] for k in ("solver", "controls")}  # not its workers or store
-    settings["conditions"] = conditions_record(cfg.conditions)
-    settings.pop("source", None)  # where the YAML lies is no setting: a copy of it resumes the same run
-    if settings.get("starts") is None:
-        settings.pop("starts", None)  # a single-start study keeps the stamp it had before the key existed
-    elif settings["starts"].get("initial") is True:
-        del settings["starts"]["initial"]  # likewise the default of starts.initial, added later
-    return json.dumps(settings, sort_keys=True, default=str)
 
 
 def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> Path:

@@ -7,6 +7,8 @@ a positive integer (got -3)``).
 
 from __future__ import annotations
 
+import dataclasses
+import json
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -340,3 +342,18 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
 def load_study(path: str | Path) -> StudyConfig:
     """Read and validate a study YAML file."""
     return parse_study(read_yaml_mapping(path), source=str(path))
+
+
+def settings_stamp(cfg: StudyConfig) -> str:
+    """The study's settings as the JSON that marks its ``.partial`` folder: an interrupted run resumes only
+    under the same stamp. Resources (CFD workers, the run store) and the YAML's location are left out, and
+    so is a key at the default it had before it existed, so a run begun before the key resumes."""
+    settings = dataclasses.asdict(cfg)
+    settings["verify"] = {k: settings["verify"][k] for k in ("solver", "controls")}  # not its workers or store
+    settings["conditions"] = conditions_record(cfg.conditions)
+    settings.pop("source", None)  # where the YAML lies is no setting: a copy of it resumes the same run
+    if settings.get("starts") is None:
+        settings.pop("starts", None)  # a single-start study keeps the stamp it had before the key existed
+    elif settings["starts"].get("initial") is True:
+        del settings["starts"]["initial"]  # likewise the default of starts.initial, added later
+    return json.dumps(settings, sort_keys=True, default=str)

@@ -246,3 +246,36 @@ def test_the_mesh_checked_for_a_start_is_built_on_the_repaired_surface():
     assert repaired_surface(loose, surface, outline) is surface
     decoded = SimpleNamespace(cfg=SimpleNamespace(baseline="latent"), terms=contain)
     assert repaired_surface(decoded, surface, outline) is surface
+
+
+def test_an_optimisation_kept_in_the_run_store_is_verified_elsewhere_without_optimising_again(tmp_path, gcnn_checkpoint, monkeypatch):  # noqa: F811
+    import dataclasses
+
+    import aero_opt.optimize as optimize
+    from aero_opt.cfd.store import SampleStore
+    from aero_opt.study import optimise
+    from aero_opt.study.context import prepare
+
+    raw = _study(tmp_path, gcnn_checkpoint)
+    raw["optimizer"]["max_iter"] = 5
+    cfg = parse_study(raw, "test")
+    store = tmp_path / "runs.sqlite"
+    cfg = dataclasses.replace(cfg, verify=dataclasses.replace(cfg.verify, store=str(store), add_runs=True))
+    ctx = prepare(cfg)
+    spec = cfg.initial[0]
+    a = optimise.optimise_design(ctx, spec, tmp_path / "a", progress=False)
+    with SampleStore(store, readonly=True) as s:
+        assert s.design(optimise.design_name(ctx, spec))["result"]["iterations"] == a["row"]["iterations"]
+
+    # Another machine: a fresh folder, the store only. Its optimiser would not give these bits again.
+    monkeypatch.setattr(optimize, "minimize", lambda *a, **k: pytest.fail("optimised again"))
+    b = optimise.optimise_design(ctx, spec, tmp_path / "b", progress=False)
+    np.testing.assert_array_equal(a["s1"], b["s1"])
+    assert b["row"]["cd_optimized"] == a["row"]["cd_optimized"] and b["row"]["iterations"] == a["row"]["iterations"]
+    assert (tmp_path / "b" / "history.csv").read_text() == (tmp_path / "a" / "history.csv").read_text()
+
+    # Other settings name another design: it is optimised, not taken from the store.
+    other = prepare(dataclasses.replace(cfg, seed=cfg.seed + 1))
+    assert optimise.design_name(other, spec) != optimise.design_name(ctx, spec)
+    with pytest.raises(pytest.fail.Exception, match="optimised again"):
+        optimise.optimise_design(other, spec, tmp_path / "c", progress=False)
