@@ -1,5 +1,6 @@
 """Steepest descent on OpenFOAM itself from an SBO incumbent: forward differences of the CFD Cd over the
-symmetric surface modes, then a line search, where the surrogate's error is larger than the gains left.
+symmetric surface modes (central where the containment leaves room to thin), then a line search along the
+projected negative gradient, where the surrogate's error is larger than the gains left.
 
     .venv/bin/python benchmarks/cfd_descent.py [--config studies/sbo-tr-naca0012-bounding-edge-bumps.yaml]
         [--state benchmarks/results/sbo/sbo-tr-naca0012-bounding-edge-bumps/state] [--iterations 3]
@@ -10,13 +11,17 @@ incumbent is 10-45 counts, the gains left a few). This takes the loop's incumben
 (the latent code plus the study's Hicks-Henne surface modes) and moves only the modes, in mirrored pairs
 (an upper bump and the lower bump at the same x, both thickening: the flow is symmetric at alpha 0). Each
 iteration: the incumbent's Cd under the same procedure as the differences (the first iteration runs the
-loop's incumbent once more from its converged fields, a later one has the accepted line-search run), each pair is stepped so that the surface moves ``--step`` chords and run from the
-incumbent's fields (forward differences); the line search then runs the steps of 1 and 3 ``--step``
-along the negative gradient, ``--jobs`` at a time, and the best run below the incumbent becomes the next
-incumbent (its fields the next start); with none below, the step halves. Every surface is the repaired
-one (the study's constraints' repair: bounding with ``contain`` keeps the whole initial outline inside),
-so every run is of a feasible design. The study's stop rule (the loop's controls) settles each run; a
-limit cycle's Cd is its mean over whole cycles.
+loop's incumbent once more, a later one has the accepted line-search run); each pair is stepped so that
+the surface moves ``--step`` chords outwards (thickening) and, where the repaired surface can move at least
+half a step inwards (the pair is *slack*: the incumbent is thicker than the initial outline there), inwards
+too; all from the same fields. A slack pair's derivative is the central difference over the two measured
+moves, a blocked pair's the forward one. The line search then runs the steps of 1 and 3 ``--step`` along the
+projected negative gradient (a blocked pair only thickens, where that lowers Cd), ``--jobs`` at a time, and
+the best run below the incumbent becomes the next incumbent (its fields the next start); with none below,
+the step halves. Every surface is the repaired one (the study's constraints' repair: bounding with
+``contain`` keeps the whole initial outline inside), so every run is of a feasible design, and every run's
+largest surface move from the incumbent is measured on that repaired surface. The study's stop rule (the
+loop's controls) settles each run; a limit cycle's Cd is its mean over whole cycles.
 
 Every finished run is cached under ``benchmarks/results/cfd_descent/`` (resumable; the cache, the
 incumbent's design vector ``incumbent_z.npy`` and its surface are committed, the fields are not).
@@ -58,6 +63,25 @@ def symmetric_directions(design, mode_sets) -> tuple[list[np.ndarray], list[str]
             names.append(f"set {k + 1} x={centres[j]:.3f}")
         offset += m.n_modes
     return dirs, names
+
+
+def pair_gradient(cd0: float, plus: tuple[float, float], minus: tuple[float, float] | None) -> float:
+    """dCd per chord of surface move of one pair: central over the measured outward and inward moves
+    ``(cd, move)`` where the pair is slack (``minus``), else forward from the incumbent's ``cd0``."""
+    (cd_p, m_p) = plus
+    if minus is None:
+        return (cd_p - cd0) / m_p
+    cd_m, m_m = minus
+    return (cd_p - cd_m) / (m_p + m_m)
+
+
+def projected_components(g: np.ndarray, slack: np.ndarray) -> np.ndarray:
+    """The descent step's component along each pair ``(P,)`` (positive thickens): ``-g`` where the pair is
+    slack, where it is blocked (the surface sits on the initial outline) only a thickening that lowers Cd;
+    a pair without a gradient (a failed run) does not move."""
+    g = np.asarray(g, dtype=float)
+    c = np.where(slack, -g, np.maximum(-g, 0.0))
+    return np.where(np.isfinite(c), c, 0.0)
 
 
 def nearest_fields(state_dir: Path, surface: np.ndarray, cond: dict) -> Path:
@@ -176,16 +200,27 @@ def main() -> int:
             sys.exit(f"the incumbent's run failed ({base['status']}: {base['reason']})")
         if (FIELDS / f"{surface_key(s_inc)}.npz").is_file():
             fields = FIELDS / f"{surface_key(s_inc)}.npz"  # the differences start from the incumbent's own run
-        h = []
-        for d in dirs:
+        h, plus, minus = [], {}, {}
+        for n, d in zip(names, dirs):
             per_unit = np.abs(surface_of(z + 1e-2 * d) - s_inc).max() / 1e-2
             h.append(step / max(per_unit, 1e-12))
-        probes = {n: surface_of(z + hk * d) for n, hk, d in zip(names, h, dirs)}
-        res = run_all(probes, fields, keep_fields=False)
-        g = np.array([(res[n]["cd"] - cd0) / step for n in names])  # dCd per chord of surface move, per pair
-        ok = np.isfinite(g)
-        move = -sum(gk * hk * d for gk, hk, d, o in zip(g, h, dirs, ok) if o)
-        unit = np.abs(surface_of(z + 1e-2 * move / np.linalg.norm(move)) - s_inc).max() / 1e-2
+            plus[n] = surface_of(z + h[-1] * d)
+            inward = surface_of(z - h[-1] * d)
+            if np.abs(inward - s_inc).max() >= 0.5 * step:  # the containment leaves room to thin here
+                minus[n] = inward
+        moved = {n: float(np.abs(s - s_inc).max()) for n, s in plus.items()}
+        moved_in = {n: float(np.abs(s - s_inc).max()) for n, s in minus.items()}
+        res = run_all(plus, fields, keep_fields=False)
+        res_in = run_all({f"{n} inwards": s for n, s in minus.items()}, fields, keep_fields=False)
+        g = np.array([pair_gradient(cd0, (res[n]["cd"], moved[n]),
+                                    (res_in[f"{n} inwards"]["cd"], moved_in[n]) if n in minus else None)
+                      for n in names])  # fmt: skip
+        slack = np.array([n in minus for n in names])
+        comp = projected_components(g, slack)
+        move = sum(ck * hk * d for ck, hk, d in zip(comp, h, dirs))
+        if not np.any(comp):
+            sys.exit("no pair has a descent direction: every blocked pair's thickening raises Cd and no pair is slack")
+        unit = np.abs(surface_of(z + 1e-3 * move / np.linalg.norm(move)) - s_inc).max() / 1e-3
         move = move / np.linalg.norm(move) / max(unit, 1e-12)  # one unit of it moves the surface one chord
         trials = {f"{a:g} steps": surface_of(z + a * step * move) for a in LINE_STEPS}
         tres = run_all(trials, fields, keep_fields=True)
@@ -196,9 +231,13 @@ def main() -> int:
         row = {"cd": cd0, "cd_band": base["cd_band"], "status": base["status"], "step": step,
                "predicted": predicted(s_inc),
                "gradient": {n: (float(gk) if np.isfinite(gk) else None) for n, gk in zip(names, g)},
-               "probes": {n: {"cd": res[n]["cd"], "status": res[n]["status"]} for n in names},
+               "slack": {n: bool(sk) for n, sk in zip(names, slack)},
+               "probes": {n: {"cd": res[n]["cd"], "status": res[n]["status"], "moved": moved[n],
+                              **({"cd_inwards": res_in[f"{n} inwards"]["cd"], "status_inwards": res_in[f"{n} inwards"]["status"],
+                                  "moved_inwards": moved_in[n]} if n in minus else {})} for n in names},
                "line": {n: {"cd": tres[n]["cd"], "status": tres[n]["status"], "cd_band": tres[n]["cd_band"],
-                            "predicted": predicted(trials[n])} for n in trials},
+                            "moved": float(np.abs(trials[n] - s_inc).max()), "predicted": predicted(trials[n])}
+                        for n in trials},
                "accepted": best if accept else None, "z_next": z_next.tolist(),
                "step_next": step if accept else step / 2,
                "fields_next": str(FIELDS / f"{surface_key(trials[best])}.npz") if accept else str(fields)}  # fmt: skip
@@ -230,9 +269,11 @@ def report(log: dict, args, names: list[str]) -> None:
              f"Command: `.venv/bin/python benchmarks/cfd_descent.py --config {args.config} --iterations {args.iterations} "
              f"--step {args.step}`; machine: {platform.machine()}, Python {platform.python_version()}.", "",
              f"From the loop's incumbent `{log['start']}`: each iteration takes the incumbent's CFD Cd (the first run again from the loop's fields, later the accepted line-search run), "
-             f"{len(names)} forward differences (one mirrored bump pair each, the surface moved `step` chords), and a "
-             f"line search of {', '.join(f'{a:g}' for a in LINE_STEPS)} steps along the negative gradient; every surface "
-             "is repaired to contain the initial outline. `GCNN`: the loop's last surrogate on the same surface.", "",
+             f"{len(names)} mirrored bump pairs moved `step` chords outwards and, where the containment leaves room (slack), "
+             "inwards (central differences; forward ones where the pair is blocked), and a "
+             f"line search of {', '.join(f'{a:g}' for a in LINE_STEPS)} steps along the projected negative gradient; every surface "
+             "is repaired to contain the initial outline, and every move is measured on the repaired surface. "
+             "`GCNN`: the loop's last surrogate on the same surface.", "",
              "| iteration | incumbent Cd (CFD) | status | band | GCNN | step (c) | line search: Cd (CFD) / GCNN | accepted |",
              "|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for i, r in enumerate(rows, 1):
@@ -242,12 +283,20 @@ def report(log: dict, args, names: list[str]) -> None:
     best = min([first] + [v["cd"] for r in rows for v in r["line"].values() if np.isfinite(v["cd"])])
     if rows:
         lines += ["", f"Incumbent Cd {first:.5f} -> best run {best:.5f} ({100 * (best / first - 1):+.1f} %)."]
-        lines += ["", "Gradient (dCd per chord of surface move) of each mirrored pair, per iteration:", "",
-                  "| pair | " + " | ".join(f"it {i}" for i in range(1, len(rows) + 1)) + " |",
-                  "|---|" + "---|" * len(rows)]  # fmt: skip
+        lines += ["", "Per pair, each iteration: Cd outwards (its measured move) / inwards (where slack) and the derivative "
+                  "(dCd per chord of surface move; central where slack):", "",
+                  "| pair | " + " | ".join(f"it {i}: outwards | it {i}: inwards | it {i}: dCd/ds" for i in range(1, len(rows) + 1)) + " |",
+                  "|---|" + "---|---|---|" * len(rows)]  # fmt: skip
         for n in names:
-            lines.append(f"| {n} | " + " | ".join(f"{r['gradient'][n]:.3f}" if r["gradient"].get(n) is not None else "-"
-                                                   for r in rows) + " |")  # fmt: skip
+            cells = []
+            for r in rows:
+                pr, gk = r["probes"][n], r["gradient"].get(n)
+                cells += [f"{pr['cd']:.5f} ({pr.get('moved', r['step']):.4f} c)",
+                          f"{pr['cd_inwards']:.5f} ({pr['moved_inwards']:.4f} c)" if "cd_inwards" in pr else "blocked",
+                          f"{gk:.3f}" if gk is not None else "-"]  # fmt: skip
+            lines.append(f"| {n} | " + " | ".join(cells) + " |")
+        lines += ["", "Line-search runs' largest surface move from the incumbent: " + "; ".join(
+            f"it {i} {n}: {v['moved']:.4f} c" for i, r in enumerate(rows, 1) for n, v in r["line"].items() if "moved" in v) + "."]
     (res / "cfd_descent.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     if rows:

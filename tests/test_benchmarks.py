@@ -138,3 +138,14 @@ def test_cfd_descent_moves_mirrored_bump_pairs_that_thicken_both_sides():
         move = np.tensordot(d[4:], basis, axes=1)[:, 1]  # (S,) y moves
         up, low = move[1:50], move[51:][::-1]  # the same x stations, trailing edge first
         assert np.allclose(up, -low) and up.max() > 0 and (up >= 0).all()
+
+
+def test_cfd_descent_central_where_slack_and_projected_where_blocked():
+    """benchmarks/cfd_descent.py: a slack pair's derivative is the central difference over the two measured
+    moves, a blocked pair's the forward one; the step thins only slack pairs and thickens a blocked pair only
+    where that lowers Cd; a failed run's pair does not move."""
+    m = _script("cfd_descent")
+    assert m.pair_gradient(0.02, (0.024, 0.002), (0.018, 0.001)) == pytest.approx(0.006 / 0.003)
+    assert m.pair_gradient(0.02, (0.024, 0.002), None) == pytest.approx(2.0)
+    c = m.projected_components([2.0, 2.0, -1.0, -1.0, np.nan], [True, False, True, False, True])
+    assert c.tolist() == [-2.0, 0.0, 1.0, 1.0, 0.0]
