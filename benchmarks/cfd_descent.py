@@ -75,6 +75,17 @@ def pair_gradient(cd0: float, plus: tuple[float, float], minus: tuple[float, flo
     return (cd_p - cd_m) / (m_p + m_m)
 
 
+def pair_verdict(cd0: float, half_band: float, probe: dict) -> str:
+    """What one pair's runs say about the incumbent's Cd ``cd0``: ``minimum`` (every move of the pair raises Cd
+    by more than ``half_band``), ``descent`` (a move lowers it by more), else ``within band``."""
+    cds = [v for v in (probe["cd"], probe.get("cd_inwards")) if v is not None and np.isfinite(v)]
+    if cds and min(cds) < cd0 - half_band:
+        return "descent"
+    if cds and min(cds) > cd0 + half_band:
+        return "minimum"
+    return "within band"
+
+
 def projected_components(g: np.ndarray, slack: np.ndarray) -> np.ndarray:
     """The descent step's component along each pair ``(P,)`` (positive thickens): ``-g`` where the pair is
     slack, where it is blocked (the surface sits on the initial outline) only a thickening that lowers Cd;
@@ -282,11 +293,20 @@ def report(log: dict, args, names: list[str]) -> None:
                      f"{ls} | {r['accepted'] or 'none (step halves)'} |")  # fmt: skip
     best = min([first] + [v["cd"] for r in rows for v in r["line"].values() if np.isfinite(v["cd"])])
     if rows:
-        lines += ["", f"Incumbent Cd {first:.5f} -> best run {best:.5f} ({100 * (best / first - 1):+.1f} %)."]
+        lines += ["", f"Incumbent Cd {first:.5f} -> best line-search run {best:.5f} ({100 * (best / first - 1):+.1f} %)."]
+        for i, r in enumerate(rows, 1):
+            half = r["cd_band"] / 2
+            kinds = [pair_verdict(r["cd"], half, r["probes"][n]) for n in names]
+            low = min((v for pr in r["probes"].values() for v in (pr["cd"], pr.get("cd_inwards", np.inf)) if np.isfinite(v)),
+                      default=np.nan)  # fmt: skip
+            lines += ["", f"Iteration {i}: of the {len(names)} pairs, {kinds.count('minimum')} have both moves above the "
+                      f"incumbent by more than half its band (+-{half:.1e}: the incumbent is a minimum along them), "
+                      f"{kinds.count('within band')} stay within it, {kinds.count('descent')} have a move below it; "
+                      f"lowest probe {low:.5f} ({100 * (low / r['cd'] - 1):+.1f} %)."]  # fmt: skip
         lines += ["", "Per pair, each iteration: Cd outwards (its measured move) / inwards (where slack) and the derivative "
                   "(dCd per chord of surface move; central where slack):", "",
-                  "| pair | " + " | ".join(f"it {i}: outwards | it {i}: inwards | it {i}: dCd/ds" for i in range(1, len(rows) + 1)) + " |",
-                  "|---|" + "---|---|---|" * len(rows)]  # fmt: skip
+                  "| pair | " + " | ".join(f"it {i}: outwards | it {i}: inwards | it {i}: dCd/ds" for i in range(1, len(rows) + 1))
+                  + f" | it {len(rows)}: along the pair |", "|---|" + "---|---|---|" * len(rows) + "---|"]  # fmt: skip
         for n in names:
             cells = []
             for r in rows:
@@ -294,7 +314,7 @@ def report(log: dict, args, names: list[str]) -> None:
                 cells += [f"{pr['cd']:.5f} ({pr.get('moved', r['step']):.4f} c)",
                           f"{pr['cd_inwards']:.5f} ({pr['moved_inwards']:.4f} c)" if "cd_inwards" in pr else "blocked",
                           f"{gk:.3f}" if gk is not None else "-"]  # fmt: skip
-            lines.append(f"| {n} | " + " | ".join(cells) + " |")
+            lines.append(f"| {n} | " + " | ".join(cells) + f" | {pair_verdict(rows[-1]['cd'], rows[-1]['cd_band'] / 2, rows[-1]['probes'][n])} |")
         lines += ["", "Line-search runs' largest surface move from the incumbent: " + "; ".join(
             f"it {i} {n}: {v['moved']:.4f} c" for i, r in enumerate(rows, 1) for n, v in r["line"].items() if "moved" in v) + "."]
     (res / "cfd_descent.md").write_text("\n".join(lines) + "\n")
@@ -305,12 +325,17 @@ def report(log: dict, args, names: list[str]) -> None:
         for i, r in enumerate(rows, 1):
             a1.scatter([i] * len(r["line"]), [v["cd"] for v in r["line"].values()], marker="x", color="C1",
                        label="line search (CFD)" if i == 1 else None)  # fmt: skip
+        a1.set_xticks(range(1, len(rows) + 1))
         a1.set_xlabel("iteration"), a1.set_ylabel("Cd"), a1.legend(), a1.grid(alpha=0.3)
-        for i, r in enumerate(rows, 1):
-            a2.plot(range(len(names)), [r["gradient"][n] if r["gradient"].get(n) is not None else np.nan for n in names],
-                    "o-", label=f"iteration {i}")  # fmt: skip
-        a2.set_xticks(range(len(names)), names, rotation=90, fontsize=7)
-        a2.set_ylabel("dCd / d(surface move, c)"), a2.axhline(0, color="k", lw=0.5), a2.legend(), a2.grid(alpha=0.3)
+        r = rows[-1]
+        x = np.arange(len(names))
+        a2.axhspan(r["cd"] - r["cd_band"] / 2, r["cd"] + r["cd_band"] / 2, color="C0", alpha=0.15,
+                   label=f"incumbent, iteration {len(rows)} (band)")  # fmt: skip
+        a2.axhline(r["cd"], color="C0", lw=1)
+        a2.plot(x, [r["probes"][n]["cd"] for n in names], "^", color="C3", label="pair moved outwards")
+        a2.plot(x, [r["probes"][n].get("cd_inwards", np.nan) for n in names], "v", color="C2", label="pair moved inwards")
+        a2.set_xticks(x, names, rotation=90, fontsize=7)
+        a2.set_ylabel(f"Cd (CFD), pair moved {r['step']:g} c"), a2.legend(fontsize=8), a2.grid(alpha=0.3)
         fig.suptitle("OpenFOAM steepest descent over mirrored bump pairs")
         fig.tight_layout()
         fig.savefig(res / "cfd_descent.png", dpi=110)

@@ -149,3 +149,13 @@ def test_cfd_descent_central_where_slack_and_projected_where_blocked():
     assert m.pair_gradient(0.02, (0.024, 0.002), None) == pytest.approx(2.0)
     c = m.projected_components([2.0, 2.0, -1.0, -1.0, np.nan], [True, False, True, False, True])
     assert c.tolist() == [-2.0, 0.0, 1.0, 1.0, 0.0]
+
+
+def test_cfd_descent_pair_verdicts():
+    """A pair whose every move raises Cd beyond half the incumbent's band is a minimum along it; a move below
+    it is a descent; anything else stays within the band (a failed inward run is left out)."""
+    v = _script("cfd_descent").pair_verdict
+    assert v(0.02, 0.0006, {"cd": 0.025, "cd_inwards": 0.03}) == "minimum"
+    assert v(0.02, 0.0006, {"cd": 0.025, "cd_inwards": 0.019}) == "descent"
+    assert v(0.02, 0.0006, {"cd": 0.0203, "cd_inwards": 0.0198}) == "within band"
+    assert v(0.02, 0.0006, {"cd": 0.025, "cd_inwards": float("nan")}) == "minimum"
