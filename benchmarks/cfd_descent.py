@@ -36,7 +36,6 @@ import hashlib
 import json
 import platform
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -131,7 +130,7 @@ def main() -> int:
     from aero_opt.study.context import encode_initial, initial_design, prepare
     from aero_opt.study.optimise import dense_outline, repaired_surface
     from aero_opt.study.schema import VerifySpec, load_study
-    from gradient_check import run_task
+    from gradient_check import run_cached
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", default="studies/sbo-tr-naca0012-bounding-edge-bumps.yaml", help="the SBO YAML")
@@ -184,13 +183,7 @@ def main() -> int:
             if key not in cache:
                 tasks[key] = {"template": study.template, "surface": s.tolist(), "conditions": cond, "controls": controls,
                               "fields": str(fields), **({"save_fields": str(FIELDS / f"{key}.npz")} if keep_fields else {})}  # fmt: skip
-        if tasks:
-            print(f"{len(tasks)} OpenFOAM runs, {args.jobs} at a time ...", flush=True)
-            with ProcessPoolExecutor(args.jobs) as pool:
-                for key, res in zip(tasks, pool.map(run_task, tasks.values())):
-                    cache[key] = res
-                    cache_file.write_text(json.dumps(cache, indent=1) + "\n")  # after every run: resumable
-                    print(f"  {key}: {res['status']} Cd {res['cd']:.5f} ({res['iterations']} it, {res['wall_s']:.0f} s)", flush=True)
+        run_cached(tasks, cache, cache_file, args.jobs, indent=1)
         return {label: cache[surface_key(s)] for label, s in surfaces.items()}
 
     z = np.asarray(design.start(torch.tensor(inc["z"], dtype=torch.float32)).numpy(), dtype=np.float64)

@@ -60,6 +60,21 @@ def run_task(task: dict) -> dict:
             "cd_band": getattr(r, "cd_band", float("nan")), "reason": r.reason}  # fmt: skip
 
 
+def run_cached(tasks: dict[str, dict], cache: dict, cache_file: Path, jobs: int, label=str, indent: int = 2) -> None:
+    """Run the CFD ``tasks`` (``{name: task}``, see :func:`run_task`) ``jobs`` at a time into ``cache``
+    (``{name: summary}``), writing ``cache_file`` after every run (a killed benchmark resumes); ``label``
+    names a run in the progress lines."""
+    if not tasks:
+        return
+    print(f"{len(tasks)} OpenFOAM runs, {jobs} at a time ...", flush=True)
+    with ProcessPoolExecutor(jobs) as pool:
+        for name, res in zip(tasks, pool.map(run_task, tasks.values())):
+            cache[name] = res
+            cache_file.write_text(json.dumps(cache, indent=indent) + "\n")  # after every run: resumable
+            print(f"  {label(name)}: {res['status']} Cd {res['cd']:.5f} ({res['iterations']} it, {res['wall_s']:.0f} s)",
+                  flush=True)  # fmt: skip
+
+
 def main() -> int:
     import torch
 
@@ -135,13 +150,7 @@ def main() -> int:
                                "conditions": cond,
                                "controls": controls, "fields": str(fields) if fields.is_file() else ""}  # fmt: skip
         rows.append(row)
-    if tasks:
-        print(f"{len(tasks)} OpenFOAM runs, {args.jobs} at a time ...", flush=True)
-        with ProcessPoolExecutor(args.jobs) as pool:
-            for name, res in zip(tasks, pool.map(run_task, tasks.values())):
-                cache[name] = res
-                cache_file.write_text(json.dumps(cache, indent=2) + "\n")  # after every run: resumable
-                print(f"{name.rsplit('|', 2)[-2:]}: {res['status']} Cd {res['cd']:.5f} ({res['iterations']} it)", flush=True)
+    run_cached(tasks, cache, cache_file, args.jobs, label=lambda name: name.rsplit("|", 2)[-2:])
     for i, row in enumerate(rows):
         p, m = cache[f"{key}|{i}|+1"], cache[f"{key}|{i}|-1"]
         row.update(cfd_cd_plus=p["cd"], cfd_cd_minus=m["cd"], cfd_status=f"{m['status']}/{p['status']}",

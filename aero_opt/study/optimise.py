@@ -108,18 +108,18 @@ def optimise_design(ctx: StudyContext, spec: str, folder: Path, progress: bool) 
 
     start_rows, winner, histories = None, "initial", {}
     name = design_name(ctx, spec)
-    kept = kept_design(ctx, name)
+    record_kept = kept_design(ctx, name)
     try:
-        if kept is not None:  # optimised before, perhaps on another machine: verify that very design
-            result, winner = OptimizationResult.from_record(kept["result"]), kept["winner"]
-            start_rows, histories = kept["starts"], kept["histories"]
+        if record_kept is not None:  # optimised before, perhaps on another machine: verify that very design
+            result, winner = OptimizationResult.from_record(record_kept["result"]), record_kept["winner"]
+            start_rows, histories = record_kept["starts"], record_kept["histories"]
         elif cfg.starts is not None:
             result, winner, start_rows, histories = multi_start(ctx, problem, spec, z0, folder, progress)
         else:
             result = minimize(problem, ctx.settings, callback=callback, resume=state)
     finally:
         bar.close()
-    if kept is None:
+    if record_kept is None:
         keep_design(ctx, name, {"result": result.to_record(), "winner": winner, "starts": start_rows,
                                 "histories": histories})  # fmt: skip
     z_opt = torch.as_tensor(result.z, dtype=torch.float32)
