@@ -12,6 +12,8 @@ from aero_opt.io_utils import atomic_write_text
 from aero_opt.study.context import StudyContext
 from aero_opt.study.schema import StudyConfig, conditions_record
 
+CONTAIN_TOL = 1e-4  # chords: an optimum "contains" an outline that leaves it by no more (ADODG case 1's tolerance)
+
 
 def finish_airfoil(ctx: StudyContext, folder: Path, stage: dict, runs: tuple | None, others: dict | None = None) -> dict:
     """Add the CFD runs ``(initial, optimised)`` (or none), and those on other templates ``{template: (initial,
@@ -125,8 +127,9 @@ def airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
 
 def batch_markdown(cfg: StudyConfig, rows: list[dict]) -> str:
     lines = [f"# {cfg.name}: {len(rows)} airfoils", "", _command(cfg), "",
-             "| airfoil | Cd init (sur.) | Cd opt (sur.) | change | Cd init (CFD) | Cd opt (CFD) | change | feasible | s |",
-             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+             "| airfoil | Cd init (sur.) | Cd opt (sur.) | change | Cd init (CFD) | Cd opt (CFD) | change | feasible "
+             "| outline out (c) | s |",
+             "|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
 
     def cfd(r: dict, which: str) -> str:
         v = r.get(f"cd_cfd_{which}")
@@ -136,13 +139,24 @@ def batch_markdown(cfg: StudyConfig, rows: list[dict]) -> str:
     for r in rows:
         lines.append(f"| {r['spec']} | {r['cd_initial']:.5f} | {r['cd_optimized']:.5f} | {_pct(r['cd_initial'], r['cd_optimized'])} "
                      f"| {cfd(r, 'initial')} | {cfd(r, 'optimized')} | {_pct(r.get('cd_cfd_initial'), r.get('cd_cfd_optimized'))} "
-                     f"| {'yes' if r['feasible'] else 'no'} | {r['seconds']:.1f} |")  # fmt: skip
+                     f"| {'yes' if r['feasible'] else 'no'} | {_protrusion(r)} | {r['seconds']:.1f} |")  # fmt: skip
     lines += ["", *_batch_totals(rows)]
     ids = sorted({str(r.get("surrogate_checkpoint")) for r in rows})
     if len(ids) > 1:  # resumed across a retrain of the shipped surrogate: say which rows used which
         lines += ["", "The rows used more than one surrogate checkpoint:", ""]
         lines += [f"- {i}: {', '.join(r['spec'] for r in rows if str(r.get('surrogate_checkpoint')) == i)}" for i in ids]
     return "\n".join(lines) + "\n"
+
+
+def _protrusion(row: dict) -> str:
+    """How far the initial outline leaves the row's optimum (chords), ``-`` where the study did not measure it."""
+    v = row.get("outline_protrusion")
+    return "-" if v is None else ("0" if v == 0 else f"{v:.1e}")
+
+
+def _settled(row: dict, which: str) -> bool:
+    """Whether the row's ``which`` CFD run gave a Cd that stands: converged, or a limit cycle (its mean)."""
+    return _status(row, which) in ("converged", "oscillating") and row.get(f"cd_cfd_{which}") is not None
 
 
 def _status(row: dict, which: str) -> str | None:
@@ -167,6 +181,19 @@ def _batch_totals(rows: list[dict]) -> list[str]:
         better = sum(c < 0 for c in cfd)
         out.append(f"Median Cd change, OpenFOAM: {100 * float(np.median(cfd)):+.1f} % over {len(both)} airfoils; "
                    f"OpenFOAM confirms a lower Cd for {better} of {len(both)}.")  # fmt: skip
+        settled = [r for r in both if _settled(r, "initial") and _settled(r, "optimized")]
+        if settled and len(settled) < len(both):
+            ver = [(r["cd_cfd_optimized"] - r["cd_cfd_initial"]) / r["cd_cfd_initial"] for r in settled]
+            out.append(f"Median Cd change, OpenFOAM, over the {len(settled)} airfoils whose two runs both settled "
+                       f"(converged or a limit cycle): {100 * float(np.median(ver)):+.1f} %.")  # fmt: skip
+    failed = [r["spec"] for r in rows if r.get("cfd") and (r.get("cd_cfd_initial") is None or r.get("cd_cfd_optimized") is None)]
+    if failed:
+        out.append(f"No OpenFOAM Cd for {len(failed)} airfoil(s) (a run failed): {', '.join(failed)}.")
+    measured = [r for r in rows if r.get("outline_protrusion") is not None]
+    if measured:
+        inside = sum(r["outline_protrusion"] <= CONTAIN_TOL for r in measured)
+        out.append(f"{inside} of {len(measured)} optima contain their initial outline within {CONTAIN_TOL:.0e} c "
+                   "(`outline out`: how far the outline's 2,000 points leave the optimum).")  # fmt: skip
     capped = sum(_capped(r, w) for r in rows for w in ("initial", "optimized"))
     if capped:
         out.append(f"`*` {capped} CFD run(s) reached the iteration cap without settling; their Cd is the last value.")

@@ -30,3 +30,17 @@ def test_batch_table_without_cfd_has_no_cfd_totals():
     rows[0].pop("cfd")
     text = _batch_markdown(cfg, rows)
     assert "Median Cd change, surrogate: -20.0 %" in text and "OpenFOAM" not in text.split("\n\n")[-1]
+
+
+def test_batch_table_gives_containment_and_the_median_over_settled_runs():
+    cfg = parse_study({"name": "b", "initial": ["naca:0012", "naca:2412"], "out": "o"}, source="t")
+    rows = [_row("naca:0012", 0.05, 0.04, 0.050, 0.045), _row("naca:2412", 0.06, 0.03, 0.060, 0.066, "max_iter"),
+            _row("naca:4412", 0.10, 0.09, 0.100, 0.080), _row("naca:6412", 0.10, 0.09, 0.100, None, "failed")]  # fmt: skip
+    for r, out in zip(rows, (0.0, 5e-5, 3e-4, 0.0)):
+        r["outline_protrusion"] = out
+    text = _batch_markdown(cfg, rows)
+    assert "| yes | 0 | 1.0 |" in text and "| yes | 3.0e-04 | 1.0 |" in text
+    # the capped naca:2412 (+10 %) drops out: the median of -10 % and -20 %
+    assert "over the 2 airfoils whose two runs both settled (converged or a limit cycle): -15.0 %." in text
+    assert "No OpenFOAM Cd for 1 airfoil(s) (a run failed): naca:6412." in text
+    assert "3 of 4 optima contain their initial outline within 1e-04 c" in text
