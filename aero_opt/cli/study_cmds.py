@@ -18,6 +18,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.no_verify and cfg.verify.enabled:
         print(f"{cfg.source}: verify: {cfg.verify.solver} skipped (--no-verify): the surrogate's numbers only")
         cfg = replace(cfg, verify=replace(cfg.verify, solver="none"))
+    if args.so_far:
+        from aero_opt.study.runner import report_so_far
+
+        print(f"wrote {report_so_far(cfg) / 'summary.md'}")
+        return 0
     out = run_study(cfg, force=args.force)
     import json
 
@@ -55,6 +60,8 @@ def add_parsers(sub) -> None:
     r.add_argument("--max-iter", type=int, default=None, help="override optimizer.max_iter")
     r.add_argument("--force", action="store_true", help="overwrite an existing output folder")
     r.add_argument("--no-verify", action="store_true", help="skip the study's CFD verification (e.g. without OpenFOAM)")
+    r.add_argument("--so-far", action="store_true",
+                   help="write the table of an interrupted batch's finished airfoils (OUT.partial/summary.md) and stop")  # fmt: skip
     r.set_defaults(func=_cmd_run)
 
     s = sub.add_parser("sbo", help="surrogate-based optimisation loop (paper Algorithm 1), resumable")

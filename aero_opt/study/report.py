@@ -125,8 +125,14 @@ def airfoil_markdown(cfg: StudyConfig, row: dict, constraint_table: str) -> str:
     return "\n".join(lines)
 
 
-def batch_markdown(cfg: StudyConfig, rows: list[dict]) -> str:
-    lines = [f"# {cfg.name}: {len(rows)} airfoils", "", _command(cfg), "",
+def batch_markdown(cfg: StudyConfig, rows: list[dict], total: int | None = None) -> str:
+    """The batch's table and totals; ``total``: the batch's size where ``rows`` are the airfoils finished so far."""
+    head = f"# {cfg.name}: {len(rows)} airfoils"
+    if total is not None and total != len(rows):
+        todo = [s for s in cfg.initial if s not in {r["spec"] for r in rows}]
+        head = (f"# {cfg.name}: {len(rows)} of {total} airfoils finished\n\nNot run yet: {', '.join(todo)} "
+                f"(rerunning the study resumes it).")  # fmt: skip
+    lines = [head, "", _command(cfg), "",
              "| airfoil | Cd init (sur.) | Cd opt (sur.) | change | Cd init (CFD) | Cd opt (CFD) | change | feasible "
              "| outline out (c) | s |",
              "|---|---|---|---|---|---|---|---|---|---|"]  # fmt: skip

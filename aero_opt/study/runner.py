@@ -43,6 +43,31 @@ def optimise_airfoil(ctx: StudyContext, spec: str, folder: Path, progress: bool 
     return finish_airfoil(ctx, folder, stage, runs)
 
 
+def report_so_far(cfg: StudyConfig) -> Path:
+    """Write the table of a batch study's airfoils finished so far (``summary.md``, ``summary.json`` and
+    ``batch.png`` in ``OUT.partial``, heading ``k of n airfoils finished``) without running any more of it;
+    returns that folder. A rerun of the study resumes it and replaces these files with the whole batch's."""
+    from aero_opt.study.plots import plot_batch
+
+    work = Path(cfg.out).with_name(Path(cfg.out).name + ".partial")
+    if len(cfg.initial) < 2:
+        raise ConfigError(f"{cfg.source}: initial: one airfoil; a table of the airfoils finished so far needs a batch")
+    if not (work / "study.json").is_file():
+        raise ConfigError(f"{work}: no interrupted run of this study to report on")
+    if (work / "study.json").read_text() != settings_stamp(cfg):
+        raise ConfigError(f"{work} holds an interrupted run of another configuration")
+    done = [work / slug(spec) / "summary.json" for spec in cfg.initial]
+    rows = [json.loads(f.read_text()) for f in done if f.is_file()]
+    if not rows:
+        raise ConfigError(f"{work}: no airfoil of the batch has finished yet")
+    title = f"{cfg.name}: {len(rows)} of {len(cfg.initial)} airfoils finished"
+    atomic_write_text(work / "summary.json", json.dumps({"study": cfg.name, "finished": len(rows),
+                                                         "airfoils": len(cfg.initial), "rows": rows}, indent=2) + "\n")  # fmt: skip
+    atomic_write_text(work / "summary.md", batch_markdown(cfg, rows, total=len(cfg.initial)))
+    plot_batch(rows, work / "batch.png", title=title)
+    return work
+
+
 def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> Path:
     """Run every initial airfoil of the study; returns the output folder."""
     from aero_opt.study.plots import plot_batch
