@@ -23,6 +23,24 @@ def sides(surface: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     return side_a, side_b
 
 
+def side_signs(surface: torch.Tensor) -> torch.Tensor:
+    """Which side each vertex of the loop ``(S, 2)`` lies on, ``(S,)`` in the loop's dtype: +1 upper, -1 lower,
+    0 for the leading- and trailing-edge vertices (smallest and largest x), as :func:`sides` splits the loop."""
+    n = surface.shape[0]
+    x = surface[:, 0].detach()
+    te, le = int(torch.argmax(x)), int(torch.argmin(x))
+    idx = torch.arange(n, device=surface.device)
+    a = ((idx - te) % n) < ((le - te) % n)  # from the trailing edge to the leading edge, one way round
+    a[te] = False
+    b = ~a
+    b[te] = b[le] = False
+    y = surface[:, 1].detach()
+    upper_a = float(y[a].mean()) >= float(y[b].mean())
+    sign = torch.zeros(n, dtype=surface.dtype, device=surface.device)
+    sign[a], sign[b] = (1.0, -1.0) if upper_a else (-1.0, 1.0)
+    return sign
+
+
 def _strictly_increasing(pts: torch.Tensor) -> torch.Tensor:
     keep = [0]
     xs = pts[:, 0].detach()

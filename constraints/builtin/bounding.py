@@ -7,12 +7,19 @@ import torch
 
 from aero_opt.constraint.base import Constraint, ConstraintContext
 from aero_opt.constraint.registry import register_constraint
-from constraints.geometry import stations, upper_lower
+from constraints.geometry import side_signs, stations, upper_lower
 
 
 @register_constraint("bounding")
 class Bounding(Constraint):
-    """|y_i^opt| >= |y_i^init| - margin for every surface vertex i (vertex-to-vertex, as Eq. 23).
+    """Every surface vertex i at least as far out as initially: y_i^opt >= y_i^init - margin on the upper
+    side, y_i^opt <= y_i^init + margin on the lower (vertex-to-vertex, as Eq. 23).
+
+    Eq. 23 compares |y|: the same wherever a vertex lies on its own side of the chord line, as on every
+    symmetric airfoil. On a cambered one the lower side can lie above the chord line (or the upper below):
+    there |y_opt| >= |y_init| would ask for the vertex to move *into* the airfoil, so each vertex is compared
+    on its side, taken from the initial loop (the leading- and trailing-edge vertices, on the chord line,
+    keep Eq. 23's |y|).
 
     The optimised airfoil contains the initial one: ADODG case 1's "thickness no less than the
     initial". (Eq. 23 as printed, max(|y_opt| - |y_init|, 0), would bound the shape from outside;
@@ -48,7 +55,10 @@ class Bounding(Constraint):
         return enclose(surface, outline)
 
     def values(self, ctx: ConstraintContext) -> torch.Tensor:
-        at_vertices = ctx.initial[:, 1].abs() - ctx.surface[:, 1].abs() - self.p["margin"]
+        side = side_signs(ctx.initial)
+        outward = torch.where(side == 0, ctx.initial[:, 1].abs() - ctx.surface[:, 1].abs(),
+                              side * (ctx.initial[:, 1] - ctx.surface[:, 1]))  # fmt: skip
+        at_vertices = outward - self.p["margin"]
         n = self.p["stations"]
         if not n:
             return at_vertices

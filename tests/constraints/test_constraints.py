@@ -167,3 +167,33 @@ def test_bounding_contain_repairs_a_slightly_infeasible_optimum_onto_the_whole_o
     assert float(np.linalg.norm(fixed - surface, axis=1).max()) < 3e-4
     with pytest.raises(ConfigError, match="expected true or false for contain"):
         build_constraint("bounding", contain=1)
+
+
+def test_bounding_compares_each_vertex_on_its_own_side_of_a_cambered_airfoil():
+    """NACA 35021's lower side lies above the chord line near the trailing edge: a design that moves those
+    vertices down (outward, thickening) holds, one that moves them up (into the airfoil) does not; Eq. 23's
+    |y| would say the opposite there. On a symmetric airfoil the values are Eq. 23's."""
+    from aero_opt.airfoils import load_airfoil
+    from constraints.geometry import side_signs
+
+    init = torch.tensor(resample(load_airfoil("naca:35021"), 121).coords[:-1], dtype=torch.float64)
+    side = side_signs(init)
+    assert int((side == 0).sum()) == 2 and min(int((side > 0).sum()), int((side < 0).sum())) >= 55
+    above = (side < 0) & (init[:, 1] > 1e-4)  # lower-side vertices above the chord line
+    assert int(above.sum()) >= 3
+    c = build_constraint("bounding")
+    for move, holds in ((-1e-3, True), (1e-3, False)):
+        design = init.clone()
+        design[above, 1] += move
+        v = c.values(ConstraintContext(surface=design, initial=init))
+        assert (float(v.max()) <= 0.0) is holds
+        eq23 = init[:, 1].abs() - design[:, 1].abs()
+        assert (float(eq23.max()) <= 0.0) is not holds  # Eq. 23's |y| gets both wrong here
+    sym = _loop("0012")
+    rng = np.random.default_rng(1)
+    design = sym + torch.tensor(rng.normal(0, 1e-3, sym.shape))
+    eq23 = sym[:, 1].abs() - design[:, 1].abs()
+    kept = side_signs(sym) * design[:, 1] >= 0  # all but a vertex or two next to the thin trailing edge
+    assert int(kept.sum()) >= len(sym) - 3
+    v = c.values(ConstraintContext(surface=design, initial=sym))
+    torch.testing.assert_close(v[kept], eq23[kept])
