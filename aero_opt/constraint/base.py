@@ -40,6 +40,9 @@ class Constraint(ABC):
     name: str = ""
     params: dict[str, Any] = {}
     needs_prediction: bool = False
+    #: Raised when the constraint's definition changes: it enters the settings stamp of every study that uses
+    #: the constraint (from 2 on), so neither an interrupted run nor a kept optimum of the former one resumes.
+    revision: int = 1
 
     def __init__(self, **params: Any) -> None:
         unknown = sorted(set(params) - set(self.params))

@@ -356,4 +356,10 @@ def settings_stamp(cfg: StudyConfig) -> str:
         settings.pop("starts", None)  # a single-start study keeps the stamp it had before the key existed
     elif settings["starts"].get("initial") is True:
         del settings["starts"]["initial"]  # likewise the default of starts.initial, added later
+    from aero_opt.constraint import constraint_class
+
+    revised = {c.name: constraint_class(c.name).revision for c in cfg.constraints}
+    revised = {k: v for k, v in revised.items() if v > 1}
+    if revised:  # a constraint whose definition changed: runs of the former definition do not resume
+        settings["constraint_revisions"] = revised
     return json.dumps(settings, sort_keys=True, default=str)

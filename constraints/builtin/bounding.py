@@ -38,6 +38,7 @@ class Bounding(Constraint):
     """
 
     params = {"margin": 0.0, "stations": 0, "contain": False}
+    revision = 2  # 2: each vertex on its own side (1: Eq. 23's |y| everywhere)
 
     def validate(self) -> None:
         from aero_opt.errors import ConfigError

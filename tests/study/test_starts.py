@@ -279,3 +279,16 @@ def test_an_optimisation_kept_in_the_run_store_is_verified_elsewhere_without_opt
     assert optimise.design_name(other, spec) != optimise.design_name(ctx, spec)
     with pytest.raises(pytest.fail.Exception, match="optimised again"):
         optimise.optimise_design(other, spec, tmp_path / "c", progress=False)
+
+
+def test_a_revised_constraint_enters_the_stamp_so_runs_of_its_former_definition_do_not_resume():
+    """``bounding`` is at revision 2 (each vertex on its own side): its studies' stamps name it, so neither
+    an interrupted run nor a kept optimum of the former definition is taken; unrevised ones add nothing."""
+    from aero_opt.constraint import constraint_class
+    from aero_opt.study.runner import settings_stamp
+
+    raw = yaml.safe_load(open("studies/batch-bounding.yaml").read())
+    assert constraint_class("bounding").revision == 2
+    assert json.loads(settings_stamp(parse_study(raw, "s.yaml")))["constraint_revisions"] == {"bounding": 2}
+    raw["constraints"] = [{"name": "area", "weight": 1e3}]
+    assert "constraint_revisions" not in json.loads(settings_stamp(parse_study(raw, "s.yaml")))
