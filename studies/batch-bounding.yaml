@@ -1,11 +1,12 @@
 # The flagship's design space and optimiser on airfoils nobody tuned them for: 10 NACA and 10 UIUC test
 # airfoils of batch-50 (every other one of each family), each made to contain its own initial outline
-# (bounding, Eq. 23, contain: true) over the broad latent code plus 20 Hicks-Henne surface modes, Adam from
-# the airfoil itself and 4 thickened feasible variants, the shipped GCNN (the flagship's fine-tuned one
-# learned NACA 0012's neighbourhood only), verified with OpenFOAM before and after. 40 Euler runs plus
-# 100 Adam runs: about 1.5 h on 2 cores. Every finished run is added to data/batch-bounding.sqlite
-# (add_runs) with each airfoil's optimisation, and the store is committed, so the batch resumes across
-# machines from it (float32 Adam is not bit-reproducible across machines: the optimisation is not redone).
+# (bounding, each vertex on its own side, contain: true) over the broad latent code plus 20 Hicks-Henne
+# surface modes, Adam from the airfoil itself and 4 thickened feasible variants, the shipped GCNN (the
+# flagship's fine-tuned one learned NACA 0012's neighbourhood only), verified with OpenFOAM before and after.
+# 40 Euler runs (a mean of 784 s each over the first 25, two side by side) plus 100 Adam runs: about 5 h on 2
+# cores. Every finished run is added to data/batch-bounding.sqlite (add_runs) with each airfoil's
+# optimisation, and the store is committed, so the batch resumes across machines from it (float32 Adam is not
+# bit-reproducible across machines: the optimisation is not redone).
 name: batch-bounding
 initial:
   - naca:35021
