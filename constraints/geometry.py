@@ -9,35 +9,31 @@ from __future__ import annotations
 import torch
 
 
-def sides(surface: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """Upper and lower sides ``(U, 2)``, ``(L, 2)``, each ordered by increasing x from the leading edge
-    (the vertex of smallest x) to the trailing edge (the vertex of largest x)."""
+def _split(surface: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Vertex indices of the upper and the lower side of the loop ``(S, 2)``, each from the leading edge (the
+    vertex of smallest x) to the trailing edge (the vertex of largest x), both ends included."""
     n = surface.shape[0]
     x = surface[:, 0].detach()
     te, le = int(torch.argmax(x)), int(torch.argmin(x))
-    a = torch.arange(te, te + ((le - te) % n) + 1, device=surface.device) % n
+    a = torch.arange(te, te + ((le - te) % n) + 1, device=surface.device).flip(0) % n
     b = torch.arange(le, le + ((te - le) % n) + 1, device=surface.device) % n
-    side_a, side_b = surface[a].flip(0), surface[b]  # both from LE to TE
-    if float(side_a[:, 1].detach().mean()) < float(side_b[:, 1].detach().mean()):
-        side_a, side_b = side_b, side_a
-    return side_a, side_b
+    y = surface[:, 1].detach()
+    return (a, b) if float(y[a].mean()) >= float(y[b].mean()) else (b, a)
+
+
+def sides(surface: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Upper and lower sides ``(U, 2)``, ``(L, 2)``, each ordered by increasing x from the leading edge
+    (the vertex of smallest x) to the trailing edge (the vertex of largest x)."""
+    up, lo = _split(surface)
+    return surface[up], surface[lo]
 
 
 def side_signs(surface: torch.Tensor) -> torch.Tensor:
     """Which side each vertex of the loop ``(S, 2)`` lies on, ``(S,)`` in the loop's dtype: +1 upper, -1 lower,
-    0 for the leading- and trailing-edge vertices (smallest and largest x), as :func:`sides` splits the loop."""
-    n = surface.shape[0]
-    x = surface[:, 0].detach()
-    te, le = int(torch.argmax(x)), int(torch.argmin(x))
-    idx = torch.arange(n, device=surface.device)
-    a = ((idx - te) % n) < ((le - te) % n)  # from the trailing edge to the leading edge, one way round
-    a[te] = False
-    b = ~a
-    b[te] = b[le] = False
-    y = surface[:, 1].detach()
-    upper_a = float(y[a].mean()) >= float(y[b].mean())
-    sign = torch.zeros(n, dtype=surface.dtype, device=surface.device)
-    sign[a], sign[b] = (1.0, -1.0) if upper_a else (-1.0, 1.0)
+    0 for the leading- and trailing-edge vertices, as :func:`sides` splits the loop."""
+    up, lo = _split(surface)
+    sign = torch.zeros(surface.shape[0], dtype=surface.dtype, device=surface.device)
+    sign[up[1:-1]], sign[lo[1:-1]] = 1.0, -1.0
     return sign
 
 
