@@ -47,8 +47,6 @@ def report_so_far(cfg: StudyConfig) -> Path:
     """Write the table of a batch study's airfoils finished so far (``summary.md``, ``summary.json`` and
     ``batch.png`` in ``OUT.partial``, heading ``k of n airfoils finished``) without running any more of it;
     returns that folder. A rerun of the study resumes it and replaces these files with the whole batch's."""
-    from aero_opt.study.plots import plot_batch
-
     work = Path(cfg.out).with_name(Path(cfg.out).name + ".partial")
     if len(cfg.initial) < 2:
         raise ConfigError(f"{cfg.source}: initial: one airfoil; a table of the airfoils finished so far needs a batch")
@@ -60,18 +58,26 @@ def report_so_far(cfg: StudyConfig) -> Path:
     rows = [json.loads(f.read_text()) for f in done if f.is_file()]
     if not rows:
         raise ConfigError(f"{work}: no airfoil of the batch has finished yet")
-    title = f"{cfg.name}: {len(rows)} of {len(cfg.initial)} airfoils finished"
-    atomic_write_text(work / "summary.json", json.dumps({"study": cfg.name, "finished": len(rows),
-                                                         "airfoils": len(cfg.initial), "rows": rows}, indent=2) + "\n")  # fmt: skip
+    write_batch_report(cfg, work, rows)
+    return work
+
+
+def write_batch_report(cfg: StudyConfig, work: Path, rows: list[dict]) -> None:
+    """A batch's ``summary.json``, ``summary.md`` and ``batch.png`` in ``work``; ``rows`` may be the airfoils
+    finished so far (the files then say how many of the batch's)."""
+    from aero_opt.study.plots import plot_batch
+
+    record, title = {"study": cfg.name, "rows": rows}, cfg.name
+    if len(rows) < len(cfg.initial):
+        record = {"study": cfg.name, "finished": len(rows), "airfoils": len(cfg.initial), "rows": rows}
+        title = f"{cfg.name}: {len(rows)} of {len(cfg.initial)} airfoils finished"
+    atomic_write_text(work / "summary.json", json.dumps(record, indent=2) + "\n")
     atomic_write_text(work / "summary.md", batch_markdown(cfg, rows, total=len(cfg.initial)))
     plot_batch(rows, work / "batch.png", title=title)
-    return work
 
 
 def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> Path:
     """Run every initial airfoil of the study; returns the output folder."""
-    from aero_opt.study.plots import plot_batch
-
     final = Path(cfg.out)
     work = final.with_name(final.name + ".partial")
     if final.exists() and not force:
@@ -97,9 +103,7 @@ def run_study(cfg: StudyConfig, force: bool = False, progress: bool = True) -> P
     else:
         rows = [optimise_airfoil(ctx, spec, folder, progress=progress) for spec, folder in folders]
     if batch:
-        atomic_write_text(work / "summary.json", json.dumps({"study": cfg.name, "rows": rows}, indent=2) + "\n")
-        atomic_write_text(work / "summary.md", batch_markdown(cfg, rows))
-        plot_batch(rows, work / "batch.png", title=cfg.name)
+        write_batch_report(cfg, work, rows)
     if final.exists():
         shutil.rmtree(final)
     work.rename(final)
