@@ -266,8 +266,10 @@ def write_procedures(rows: list[dict], args: list[str]) -> dict:
     table = []
     for r in rows:
         ref = stop_rules.reference(r)[0]
+        spread = stop_rules.reference_spread(r)
         row = {"shape": r["name"].split("|")[0], "half": halves.get(r["name"], "-"),
-               "dataset_status": r.get("status_r20", "-"), "reference_Cd": round(ref, 6)}
+               "dataset_status": r.get("status_r20", "-"), "reference_Cd": round(ref, 6),
+               "ref_spread_count": round(1e4 * spread, 2), "ref_known": spread <= stop_rules.target(ref)}
         for tag, rule in (("old", old), ("new", new)):
             v = stop_rules.replay(r, rule)
             row.update({f"{tag}_iterations": v["iterations"], f"{tag}_wall_s": v["wall_s"],
@@ -284,10 +286,13 @@ def write_procedures(rows: list[dict], args: list[str]) -> dict:
                "within_target_old": sum(row["old_within"] for row in table),
                "within_target_new": sum(row["new_within"] for row in table),
                "capped_old": sum(row["old_verdict"] == "capped" for row in table),
-               "capped_new": sum(row["new_verdict"] == "capped" for row in table)}  # fmt: skip
+               "capped_new": sum(row["new_verdict"] == "capped" for row in table),
+               "reference_not_known": [row["shape"] for row in table if not row["ref_known"]]}  # fmt: skip
     root = OUT.parent
     (root / "cfd_cost.json").write_text(json.dumps({"summary": summary, "runs": table}, indent=2) + "\n")
-    cols = [c for c in table[0] if not c.endswith("_within")]
+    cols = [c for c in table[0] if not c.endswith("_within") and c != "ref_known"]
+    unknown = summary["reference_not_known"]
+    known = [row for row in table if row["ref_known"]]
     cmd = " ".join(["benchmarks/cfd_cost.py", *args])
     lines = ["# Cost and accuracy of an Euler run: the former procedure against the shipped one", "",
              f"Command: `.venv/bin/python {cmd}`; machine: {platform.machine()}, OpenFOAM v1912 (Debian), "
@@ -306,7 +311,13 @@ def write_procedures(rows: list[dict], args: list[str]) -> dict:
              f"- within the target: {summary['within_target_old']}/{len(table)} former, "
              f"{summary['within_target_new']}/{len(table)} shipped; capped without a verdict: "
              f"{summary['capped_old']} former, {summary['capped_new']} shipped.",
-             f"- outside the target with the shipped rule: {_misses(table, 'new')}.", "",
+             f"- outside the target with the shipped rule: {_misses(table, 'new')}.",
+             f"- `ref_spread_count`: the range of the reference run's last four 9,000-iteration means (iterations "
+             f"64,000-100,000), in counts. Where it exceeds the target the reference itself is not known to it and "
+             f"the target cannot be judged: "
+             + (", ".join(unknown) if unknown else "none")
+             + f". On the other {len(known)} runs: within the target {sum(row['old_within'] for row in known)}/"
+             f"{len(known)} former, {sum(row['new_within'] for row in known)}/{len(known)} shipped.", "",
              *table_lines(table, cols)]  # fmt: skip
     (root / "cfd_cost.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

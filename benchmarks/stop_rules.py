@@ -38,6 +38,7 @@ from aero_opt.cfd.convergence import assess  # noqa: E402
 
 RUNS = ROOT / "benchmarks" / "results" / "cfd_cost" / "histories"
 TOL_REL, TOL_ABS = 0.005, 0.5e-4  # the issue's accuracy target: 0.5 % or 0.5 count, whichever is larger
+SPREAD_WINDOWS = 4  # the reference's own spread: its last four 9,000-iteration means (iterations 64,000-100,000)
 
 
 @dataclass(frozen=True)
@@ -125,8 +126,26 @@ def reference(row: dict) -> tuple[float, float]:
     return float(np.mean(tail)), float(np.ptp(tail))
 
 
+def reference_spread(row: dict, windows: int = SPREAD_WINDOWS) -> float:
+    """How well the run knows its own reference: the range of the means of its last ``windows`` 9,000-iteration
+    windows (0 for a history shorter than that). A settled run's windows agree to a fraction of the target;
+    a run still in an irregular cycle at 100,000 iterations moves its 9,000-iteration mean by more than it,
+    and no stop rule can be judged against that reference to the target."""
+    cd = np.asarray(row["Cd"], dtype=float)
+    w = 9000 // row["stride"]
+    if len(cd) < windows * w:
+        return 0.0
+    means = [float(np.mean(cd[len(cd) - (j + 1) * w : len(cd) - j * w])) for j in range(windows)]
+    return float(np.ptp(means))
+
+
+def target(ref: float) -> float:
+    """The largest error counted as within the target: 0.5 % of the reference or 0.5 count."""
+    return max(TOL_REL * abs(ref), TOL_ABS)
+
+
 def within(cd: float, ref: float) -> bool:
-    return abs(cd - ref) <= max(TOL_REL * abs(ref), TOL_ABS)
+    return abs(cd - ref) <= target(ref)
 
 
 def main() -> None:
@@ -169,12 +188,16 @@ def main() -> None:
              f"Shipped (the dataset's rule): **{SHIPPED}**, for the most `choice` runs within the target, then the "
              "lowest median wall time there.", "",
              *table_lines(table, cols)]  # fmt: skip
-    lines += ["", "Per run: iterations at the stop, verdict and Cd error against the reference.", "",
-              "| run | half | reference Cd | band last 9k | " + " | ".join(f"rule {i + 1}" for i in range(len(RULES)))
-              + " |", "|---|---|---|---|" + "---|" * len(RULES)]  # fmt: skip
+    lines += ["", "Per run: iterations at the stop, verdict and Cd error against the reference. `ref spread`: the range of "
+              "the run's last four 9,000-iteration means (iterations 64,000-100,000); where it exceeds the target (0.5 % "
+              "or 0.5 count) the reference itself is not known to the target.", "",
+              "| run | half | reference Cd | band last 9k | ref spread (count) | "
+              + " | ".join(f"rule {i + 1}" for i in range(len(RULES))) + " |",
+              "|---|---|---|---|---|" + "---|" * len(RULES)]  # fmt: skip
     for h in hists:
         cells = [f"{per[h]['iterations']} {per[h]['verdict'][:4]} ({per[h]['err_%']:+.2f} %)" for per in replays]
         lines.append(f"| {h.split('|')[0]} | {halves.get(h, '-')} | {refs[h][0]:.5f} | {refs[h][1]:.1e} | "
+                     f"{1e4 * reference_spread(hists[h]):.2f} | "
                      + " | ".join(cells) + " |")  # fmt: skip
     lines += ["", "Rules: " + "; ".join(f"{i + 1}. {r.name}" for i, r in enumerate(RULES)) + "."]
     (out / "stop_rules.md").write_text("\n".join(lines) + "\n")

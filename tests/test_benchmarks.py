@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import sys
 
 import numpy as np
 import pytest
@@ -16,6 +17,7 @@ from tests.paths import ROOT
 def _script(name: str):
     spec = importlib.util.spec_from_file_location(name, ROOT / "benchmarks" / f"{name}.py")
     mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault(name, mod)  # a dataclass in the script looks its module up there
     spec.loader.exec_module(mod)
     return mod
 
@@ -159,3 +161,18 @@ def test_cfd_descent_pair_verdicts():
     assert v(0.02, 0.0006, {"cd": 0.025, "cd_inwards": 0.019}) == "descent"
     assert v(0.02, 0.0006, {"cd": 0.0203, "cd_inwards": 0.0198}) == "within band"
     assert v(0.02, 0.0006, {"cd": 0.025, "cd_inwards": float("nan")}) == "minimum"
+
+
+def test_reference_spread_is_the_range_of_the_last_four_window_means():
+    """A run that settles has no spread; one whose last four 9,000-iteration windows sit at 1.0, 1.1, 0.9 and
+    1.0 counts above a level has a spread of 0.2 count, beyond the target of a reference of 1 count."""
+    import numpy as np
+
+    stop_rules = _script("stop_rules")
+    flat = _history("flat", np.full(10_000, 0.05))
+    assert stop_rules.reference_spread(flat) == pytest.approx(0.0, abs=1e-12)
+    offsets = np.repeat([0.0, 1.0, 1.1, 0.9, 1.0], 900) * 1e-5  # the last four windows of 900 kept values each
+    stepped = _history("stepped", 1e-4 + offsets)
+    assert stop_rules.reference_spread(stepped) == pytest.approx(0.2e-5, rel=1e-6)
+    assert stop_rules.target(1e-4) == pytest.approx(0.5e-4) and stop_rules.target(0.05) == pytest.approx(2.5e-4)
+    assert stop_rules.reference_spread(_history("short", np.full(100, 0.05))) == 0.0
