@@ -164,8 +164,9 @@ def test_cfd_descent_pair_verdicts():
 
 
 def test_reference_spread_is_the_range_of_the_last_four_window_means():
-    """A run that settles has no spread; one whose last four 9,000-iteration windows sit at 1.0, 1.1, 0.9 and
-    1.0 counts above a level has a spread of 0.2 count, beyond the target of a reference of 1 count."""
+    """A run that settles has no spread; one whose last four 9,000-iteration windows sit 0.10, 0.11, 0.09 and
+    0.10 count above a level has a spread of 0.02 count (the windows' extremes). The target is 0.5 % of the
+    reference or 0.5 count, whichever is larger."""
     import numpy as np
 
     stop_rules = _script("stop_rules")

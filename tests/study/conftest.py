@@ -10,7 +10,6 @@ import hashlib
 
 import numpy as np
 import pytest
-import torch
 
 
 def _model_digest(model) -> str:
@@ -40,10 +39,7 @@ def encode_once_per_session():
         key = (held[1], np.asarray(points, dtype=float).tobytes(), repr(settings), str(self.device))
         if key not in memo:
             memo[key] = real(self, points, settings, progress)
-        out = copy.deepcopy(memo[key])
-        if isinstance(getattr(out, "z", None), torch.Tensor):
-            out.z = out.z.clone()
-        return out
+        return copy.deepcopy(memo[key])  # its tensors too: a caller may change them in place
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(AutoDecoder, "encode", encode)
