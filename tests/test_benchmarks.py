@@ -177,3 +177,18 @@ def test_reference_spread_is_the_range_of_the_last_four_window_means():
     assert stop_rules.reference_spread(stepped) == pytest.approx(0.2e-5, rel=1e-6)
     assert stop_rules.target(1e-4) == pytest.approx(0.5e-4) and stop_rules.target(0.05) == pytest.approx(2.5e-4)
     assert stop_rules.reference_spread(_history("short", np.full(100, 0.05))) == 0.0
+
+
+def test_surrogate_at_designs_scores_the_stored_optima_and_marks_what_trained_on_them():
+    """benchmarks/surrogate_at_designs.py on the shipped bounding-batch store: only settled runs of the study's
+    optimised shapes count; the fine-tuned GCNN trained on the first round's, the shipped one on none of them."""
+    mod = _script("surrogate_at_designs")
+    store = ROOT / "data" / "batch-bounding.sqlite"
+    samples = mod.design_samples(store, "batch-bounding")
+    assert samples and all("@batch-bounding-optimized-" in s.key and s.status in mod.SETTLED for s in samples)
+    assert not any("round2" in s.key for s in samples)
+    shipped, tuned = mod.errors("default", samples), mod.errors(str(ROOT / "surrogates/gcnn/weights/coarse.pt"), samples)
+    assert shipped["trained_on"] == 0 and tuned["trained_on"] == len(samples)
+    for e in (shipped, tuned):
+        err = 1e4 * (np.array(e["pred"]) - np.array([s.cd for s in samples]))
+        assert e["err_counts"] == pytest.approx(list(err)) and e["mae_counts"] == pytest.approx(np.mean(np.abs(err)))
