@@ -192,3 +192,25 @@ def test_surrogate_at_designs_scores_the_stored_optima_and_marks_what_trained_on
     for e in (shipped, tuned):
         err = 1e4 * (np.array(e["pred"]) - np.array([s.cd for s in samples]))
         assert e["err_counts"] == pytest.approx(list(err)) and e["mae_counts"] == pytest.approx(np.mean(np.abs(err)))
+
+
+def _batch_row(spec: str, initial: float, optimum: float, status: str = "converged", protrusion: float = 0.0) -> dict:
+    return {"spec": spec, "cd_cfd_initial": initial, "cd_cfd_optimized": optimum, "cd_optimized": optimum,
+            "feasible": True, "outline_protrusion": protrusion, "cfd": {"optimized": {"status": status}}}  # fmt: skip
+
+
+def test_batch_rounds_incumbent_is_the_best_valid_round_and_waits_for_every_round():
+    """benchmarks/batch_rounds.py: the incumbent keeps the lower valid optimum of the rounds; an optimum that
+    leaves its outline or whose run did not settle never counts; the incumbent's median waits for all rounds."""
+    mod = _script("batch_rounds")
+    r1 = [_batch_row("a", 0.1, 0.06), _batch_row("b", 0.2, 0.1), _batch_row("c", 0.1, 0.09)]
+    r2 = [_batch_row("a", 0.1, 0.05), _batch_row("b", 0.2, 0.05, protrusion=2e-4), _batch_row("c", 0.1, 0.01, status="max_iter")]
+    e = mod.combine([r1, r2])
+    assert [x["best_round"] for x in e] == [2, 1, 1]
+    assert [x["best_change"] for x in e] == pytest.approx([-0.5, -0.5, -0.1])
+    med = mod.medians(e, 2)
+    assert med["round 1"] == (pytest.approx(-0.4), 3) and med["round 2"] == (pytest.approx(-0.5), 1)
+    assert med["incumbent"] == (pytest.approx(-0.5), 3)
+    assert mod.medians(mod.combine([r1, r2[:2]]), 2)["incumbent"][0] is None  # round 2 has not finished "c"
+    with pytest.raises(ValueError, match="b: round 2's initial Cd"):
+        mod.combine([r1, [_batch_row("b", 0.3, 0.1)]])
