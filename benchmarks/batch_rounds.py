@@ -24,6 +24,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from aero_opt.io_utils import atomic_write_text  # noqa: E402
+from aero_opt.study.report import run_settled  # noqa: E402
 from md_table import table_lines  # noqa: E402  (benchmarks/md_table.py)
 
 COMMAND = ".venv/bin/python benchmarks/batch_rounds.py"
@@ -31,10 +32,9 @@ CONTAIN_TOL = 1e-4  # c: the bounding batch's containment tolerance
 
 
 def _valid(row: dict) -> bool:
-    """The round's optimum counts: it holds its constraints, contains its outline, and its CFD run settled."""
-    cfd = row.get("cfd", {}).get("optimized", {})
-    return (bool(row.get("feasible")) and float(row.get("outline_protrusion", 0.0)) <= CONTAIN_TOL
-            and cfd.get("status") in ("converged", "oscillating") and row.get("cd_cfd_optimized") is not None)  # fmt: skip
+    """The round's optimum counts: it holds its constraints, contains its outline, and its CFD run settled (the
+    batch report's own rule for the runs its median counts)."""
+    return bool(row.get("feasible")) and float(row.get("outline_protrusion", 0.0)) <= CONTAIN_TOL and run_settled(row, "optimized")
 
 
 def combine(rounds: list[list[dict]]) -> list[dict]:
@@ -56,11 +56,11 @@ def combine(rounds: list[list[dict]]) -> list[dict]:
                 continue
             if r["cd_cfd_initial"] is not None and abs(r["cd_cfd_initial"] - initial) > 1e-9:
                 raise ValueError(f"{spec}: round {k}'s initial Cd {r['cd_cfd_initial']} is not round 1's {initial}")
-            cfd = r["cfd"]["optimized"]
-            entry["rounds"].append({"cd_cfd": r["cd_cfd_optimized"], "cd_surrogate": r["cd_optimized"], "valid": _valid(r),
-                                    "oscillating": cfd.get("status") == "oscillating",
+            valid = _valid(r)
+            entry["rounds"].append({"cd_cfd": r["cd_cfd_optimized"], "cd_surrogate": r["cd_optimized"], "valid": valid,
+                                    "oscillating": r["cfd"]["optimized"].get("status") == "oscillating",
                                     "change": r["cd_cfd_optimized"] / initial - 1.0 if r["cd_cfd_optimized"] else None})  # fmt: skip
-            if _valid(r) and (entry["best"] is None or r["cd_cfd_optimized"] < entry["best"]):
+            if valid and (entry["best"] is None or r["cd_cfd_optimized"] < entry["best"]):
                 entry["best"], entry["best_round"] = r["cd_cfd_optimized"], k
         entry["best_change"] = entry["best"] / initial - 1.0 if entry["best"] is not None else None
         out.append(entry)

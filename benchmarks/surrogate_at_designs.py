@@ -31,7 +31,6 @@ from aero_opt.io_utils import atomic_write_text  # noqa: E402
 from aero_opt.surrogate.base import FlowConditions  # noqa: E402
 from md_table import table_lines  # noqa: E402  (benchmarks/md_table.py)
 from surrogates.gcnn.surrogate import GCNNSurrogate  # noqa: E402
-from surrogates.gcnn.training import DEFAULT_CHECKPOINT  # noqa: E402
 
 COMMAND = ".venv/bin/python benchmarks/surrogate_at_designs.py"
 SETTLED = ("converged", "oscillating")
@@ -45,12 +44,12 @@ def design_samples(store: Path, study: str) -> list:
 
 def errors(model: str, samples: list) -> dict:
     """``model``'s Cd predictions on ``samples`` and their error against the CFD Cd, in counts (1e-4)."""
-    path = DEFAULT_CHECKPOINT if model == "default" else Path(model)
-    seen = set(load_checkpoint(path, map_location="cpu").get("data", {}).get("train_keys", []))
-    sur = GCNNSurrogate(path, device="cpu")
+    sur = GCNNSurrogate(model, device="cpu")  # "default": the shipped checkpoint
+    seen = set(load_checkpoint(sur.path, map_location="cpu").get("data", {}).get("train_keys", []))
     surf = torch.as_tensor(np.stack([s.surface for s in samples]), dtype=torch.float32)
+    cond = FlowConditions(mach=float(samples[0].conditions["mach"]), alpha=float(samples[0].conditions["alpha"]))
     with torch.no_grad():
-        pred = sur.predict(surf, FlowConditions(mach=0.85, alpha=0.0)).cd.numpy().astype(float)
+        pred = sur.predict(surf, cond).cd.numpy().astype(float)
     err = 1e4 * (pred - np.array([s.cd for s in samples]))
     return {"pred": pred.tolist(), "err_counts": err.tolist(), "mae_counts": float(np.mean(np.abs(err))),
             "median_abs_counts": float(np.median(np.abs(err))), "bias_counts": float(np.mean(err)),

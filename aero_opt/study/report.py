@@ -160,7 +160,7 @@ def _protrusion(row: dict) -> str:
     return "-" if v is None else ("0" if v == 0 else f"{v:.1e}")
 
 
-def _settled(row: dict, which: str) -> bool:
+def run_settled(row: dict, which: str) -> bool:
     """Whether the row's ``which`` CFD run gave a Cd that stands: converged, or a limit cycle (its mean)."""
     return _status(row, which) in ("converged", "oscillating") and row.get(f"cd_cfd_{which}") is not None
 
@@ -187,7 +187,7 @@ def _batch_totals(rows: list[dict]) -> list[str]:
         better = sum(c < 0 for c in cfd)
         out.append(f"Median Cd change, OpenFOAM: {100 * float(np.median(cfd)):+.1f} % over {len(both)} airfoils; "
                    f"OpenFOAM confirms a lower Cd for {better} of {len(both)}.")  # fmt: skip
-        settled = [r for r in both if _settled(r, "initial") and _settled(r, "optimized")]
+        settled = [r for r in both if run_settled(r, "initial") and run_settled(r, "optimized")]
         if settled and len(settled) < len(both):
             ver = [(r["cd_cfd_optimized"] - r["cd_cfd_initial"]) / r["cd_cfd_initial"] for r in settled]
             out.append(f"Median Cd change, OpenFOAM, over the {len(settled)} airfoils whose two runs both settled "
