@@ -20,6 +20,7 @@ an interrupted run resumes and ``--report`` tabulates without OpenFOAM. The base
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import subprocess
@@ -67,8 +68,9 @@ def containment_violation(surface: np.ndarray) -> float:
     return float((thickness(x, 0.12) - np.abs(surface[:, 1])).max())
 
 
-def simulate(name: str, spec: str, init: dict | None):
-    """Encode ``spec`` on ``coarse`` with the CLI and run OpenFOAM; returns (result, surface, final fields)."""
+def simulate(name: str, spec: str, init: dict | None, controls=None):
+    """Encode ``spec`` on ``coarse`` with the CLI and run OpenFOAM (``controls``: a ``SolverControls``, default the
+    Euler case's own); returns (result, surface)."""
     from aero_opt.cfd.conditions import EulerConditions
     from aero_opt.cfd.runner import run_cfd
     from aero_opt.mesh.model import load_mesh
@@ -79,23 +81,26 @@ def simulate(name: str, spec: str, init: dict | None):
                         "--out", str(enc)], check=True)  # fmt: skip
         mesh = load_mesh(enc / "mesh.npz")
     print(f"OpenFOAM {name} ({'from the baseline' if init else 'uniform flow'}) ...", flush=True)
-    r = run_cfd(mesh, EulerConditions(mach=0.85, alpha=0.0), keep_case="never", initial_fields=init, return_fields=True)
+    r = run_cfd(mesh, EulerConditions(mach=0.85, alpha=0.0), controls, keep_case="never", initial_fields=init,
+                return_fields=True)  # fmt: skip
     print(f"{name}: {r.status.value} Cd={r.cd:.5f} it={r.iterations} {r.wall_time:.0f}s", flush=True)
     return r, mesh.vertices[mesh.surface]
 
 
-def run_one(name: str, spec: str, cache: Path, init: dict | None) -> dict:
+def run_one(name: str, spec: str, cache: Path, init: dict | None, controls=None) -> dict:
     from aero_opt.io_utils import atomic_write, atomic_write_text
 
     path = cache / f"{name}.json"
     if path.is_file():
         return json.loads(path.read_text())
-    r, surface = simulate(name, spec, init)
+    r, surface = simulate(name, spec, init, controls)
     if name == BASELINE and r.cell_fields:
         atomic_write(cache / f"{name}.fields.npz", lambda tmp: np.savez_compressed(open(tmp, "wb"), **r.cell_fields))
     rec = {"design": name, "status": r.status.value, "cd": r.cd, "cl": r.cl, "iterations": r.iterations,
            "wall_time": r.wall_time, "reason": r.reason, "start": "baseline fields" if init else "uniform",
            "surface": np.round(surface, 7).tolist()}  # fmt: skip
+    if controls is not None:
+        rec["controls"] = dataclasses.asdict(controls)
     atomic_write_text(path, json.dumps(rec) + "\n")
     return rec
 

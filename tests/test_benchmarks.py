@@ -214,3 +214,30 @@ def test_batch_rounds_incumbent_is_the_best_valid_round_and_waits_for_every_roun
     assert mod.medians(mod.combine([r1, r2[:2]]), 2)["incumbent"][0] is None  # round 2 has not finished "c"
     with pytest.raises(ValueError, match="b: round 2's initial Cd"):
         mod.combine([r1, [_batch_row("b", 0.3, 0.1)]])
+
+
+def test_containing_reach_designs_contain_naca0012_and_close_at_the_trailing_edge(tmp_path):
+    """benchmarks/containing_reach.py: every envelope design is feasible for ADODG case 1 by construction."""
+    from aero_opt.airfoils.naca import thickness
+
+    mod = _script("containing_reach")
+    x = 0.5 * (1 - np.cos(np.linspace(0, np.pi, 801)))
+    for name, params in mod.DESIGNS.items():
+        t = mod.half_thickness(x, *params)
+        assert np.all(t >= thickness(x, 0.12) - 1e-12), name
+        assert abs(t[-1]) < 1e-9 and abs(t[0]) < 1e-5, name
+        assert np.abs(np.diff(t)).max() < 2e-3, name  # continuous (801 points: no step)
+        x1, x2, h, _ = params
+        assert t[x < x1 - 0.05] == pytest.approx(thickness(x[x < x1 - 0.05], 0.12), abs=1e-3)  # NACA ahead of x1
+        assert float(np.interp(x2, x, t)) >= h  # the envelope's height at x2
+    mod.write_design("r0", mod.DESIGNS["r0"], tmp_path / "r0.dat")
+    pts = np.loadtxt(tmp_path / "r0.dat", skiprows=1)
+    assert pts.shape == (241, 2) and pts[0, 0] == pytest.approx(1.0) and pts[120, 0] == pytest.approx(0.0)
+    assert mod.containment_violation(pts) <= 1e-12  # the written outline itself contains NACA 0012
+    naca = thickness(x, 0.12)
+    for name, variant in mod.FLAGSHIP_VARIANTS.items():
+        t = mod.flagship_half_thickness(x, variant)
+        assert np.all(t >= naca) and t[0] == 0.0, name
+    mean, nole = (mod.flagship_half_thickness(x, mod.FLAGSHIP_VARIANTS[k]) for k in ("f-mean", "f-nole"))
+    assert np.array_equal(nole[x <= 0.15], naca[x <= 0.15]) and np.allclose(nole[x >= 0.25], mean[x >= 0.25], atol=1e-15)
+    assert mean[np.searchsorted(x, 0.01)] > naca[np.searchsorted(x, 0.01)] + 0.003  # the optimum's blunter nose
