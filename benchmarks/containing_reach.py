@@ -26,6 +26,7 @@ import argparse
 import dataclasses
 import json
 import math
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -58,6 +59,8 @@ FLAGSHIP_VARIANTS = {
     "f-le20": "mean, leading-edge addition x2",  # ... twice
     "f-le125": "mean, leading-edge addition x1.25",
     "fu-le15": "upper, leading-edge addition x1.5",  # the thinner side with the leading edge of f-le15
+    "f-le125-s05": "mean, leading-edge addition x1.25, aft smoothed 0.05 c",  # f-le125 without the aft wiggles
+    "f-le125-s10": "mean, leading-edge addition x1.25, aft smoothed 0.1 c",
 }
 FLAGSHIP_DAT = ROOT / "benchmarks" / "results" / "studies" / "naca0012-bounding" / "optimized.dat"
 COMMAND = ".venv/bin/python benchmarks/containing_reach.py"
@@ -99,9 +102,25 @@ def flagship_half_thickness(x: np.ndarray, variant: str, dat: Path = FLAGSHIP_DA
     if "ahead of" in variant:
         t = naca + aft * (t - naca)  # NACA 0012 ahead of 0.15 c, the optimum from 0.25 c
     elif "leading-edge addition x" in variant:
-        k = float(variant.rsplit("x", 1)[1])
+        k = float(variant.split("leading-edge addition x", 1)[1].split(",")[0])
         t = naca + (k + (1.0 - k) * aft) * (t - naca)  # the addition times k ahead of 0.15 c, unchanged from 0.25 c
+    if "aft smoothed" in variant:
+        width = float(variant.split("aft smoothed ", 1)[1].split(" ")[0])
+        t = naca + _smoothed_aft(x, t - naca, width)
     return np.maximum(t, naca)
+
+
+def _smoothed_aft(x: np.ndarray, add: np.ndarray, width: float) -> np.ndarray:
+    """The thickness addition ``add`` at ``x`` ``(P,)`` with its part aft of 0.4 c averaged over ``width`` chords
+    (a moving average, so it stays >= 0), tapered to 0 over the last 0.01 c so that the trailing edge stays closed."""
+    u = np.linspace(0.0, 1.0, 4001)
+    a = np.interp(u, x, add)
+    n = max(1, int(round(width / (u[1] - u[0]))) // 2)
+    padded = np.concatenate([a[n:0:-1], a, np.zeros(n)])  # mirrored at the leading edge, 0 beyond the trailing edge
+    smooth = np.convolve(padded, np.ones(2 * n + 1) / (2 * n + 1), mode="valid")
+    w = np.clip((u - 0.4) / 0.1, 0.0, 1.0)
+    out = (1.0 - w) * a + w * smooth * np.clip((1.0 - u) / 0.01, 0.0, 1.0)
+    return np.interp(x, u, out)
 
 
 def write_design(name: str, params: tuple[float, float, float, float] | str, path: Path) -> None:
@@ -146,6 +165,16 @@ def main() -> int:
     return report(cache, ROOT / "benchmarks" / "results" / "containing_reach")
 
 
+def _band(reason: str) -> float | None:
+    """The half-width of a run's Cd band from its verdict (``... Cd 0.0174 +- 6.2e-04 ...``, a limit cycle, or
+    ``... range over the last 9000 iterations 1.9e-04 ...``, a capped run); ``None`` for a settled run."""
+    m = re.search(r"\+- ([0-9.e+-]+)", reason)
+    if m:
+        return float(m.group(1))
+    m = re.search(r"range over the last \d+ iterations ([0-9.e+-]+)", reason)
+    return float(m.group(1)) / 2 if m else None
+
+
 def flagship_cds() -> tuple[float, float]:
     """OpenFOAM Cd of the true NACA 0012 and of the flagship optimum on ``coarse``, as the flagship study ran them."""
     summary = json.loads(FLAGSHIP_SUMMARY.read_text())
@@ -166,14 +195,15 @@ def report(cache: Path, out: Path) -> int:
         s = np.asarray(rec["surface"])
         shape = {"from": params} if isinstance(params, str) else dict(zip(("x1", "x2", "h", "q"), params))
         rows.append({"design": name, **shape, "cfd_cd": rec["cd"], "cl": rec["cl"],
-                     "status": rec["status"], "stop_rule": "flagship" if "controls" in rec else "dataset (60,000 cap)",
+                     "status": rec["status"], "band": _band(rec.get("reason", "")), "stop_rule": "flagship" if "controls" in rec else "dataset (60,000 cap)",
              "iterations": rec["iterations"], "wall_time": rec["wall_time"],
                      "change": (rec["cd"] - cd0) / cd0,
                      "containment_violation": containment_violation(s)})  # fmt: skip
     body = [{"design": r["design"], "shape": (f"flagship optimum: {r['from']}" if "from" in r else
                                               f"envelope x1 {r['x1']:.2f}, x2 {r['x2']:.2f}, h {r['h']:.3f} c, q {r['q']:.1f}"),
              "OpenFOAM Cd": f"{r['cfd_cd']:.5f}", "change": f"{100 * r['change']:+.1f} %",
-             "status": r["status"], "stop rule": r["stop_rule"], "iterations": f"{r['iterations']:,}", "Cl": f"{r['cl']:+.1e}",
+             "status": r["status"], "Cd band": f"+-{r['band']:.1e}" if r["band"] is not None else "-",
+             "stop rule": r["stop_rule"], "iterations": f"{r['iterations']:,}", "Cl": f"{r['cl']:+.1e}",
              "containment (c)": f"{r['containment_violation']:.1e}"} for r in rows]  # fmt: skip
     lines = ["# Containing NACA 0012 beyond the design spaces: Euler Cd (Mach 0.85, alpha 0, `coarse`)", "",
              f"Command: `{COMMAND}`", "",
@@ -183,7 +213,7 @@ def report(cache: Path, out: Path) -> int:
              "height h at x2, closing as h (1 - s^2)^q to the trailing edge (`envelope`); or made from the flagship "
              f"optimum's sides (`{FLAGSHIP_DAT.relative_to(ROOT)}`, asymmetric, OpenFOAM Cd {cd_opt:.5f} "
              f"({100 * (cd_opt / cd0 - 1):+.1f} %) in the same study). Status `oscillating` is a limit cycle counted at "
-             "its mean; `max_iter` a run capped without a verdict (its Cd is not a settled value). Containment: the "
+             "its mean (`Cd band`: half its range over the last 9,000 iterations); `max_iter` a run capped without a verdict (its Cd is not a settled value). Containment: the "
              "largest depth of a surface vertex inside the true NACA 0012 (at most 1e-4 c: contains it within ADODG's tolerance).", "",
              *(table_lines(body) if body else [])]  # fmt: skip
     settled = [r for r in rows if r["status"] in ("converged", "oscillating")]

@@ -241,3 +241,7 @@ def test_containing_reach_designs_contain_naca0012_and_close_at_the_trailing_edg
     mean, nole = (mod.flagship_half_thickness(x, mod.FLAGSHIP_VARIANTS[k]) for k in ("f-mean", "f-nole"))
     assert np.array_equal(nole[x <= 0.15], naca[x <= 0.15]) and np.allclose(nole[x >= 0.25], mean[x >= 0.25], atol=1e-15)
     assert mean[np.searchsorted(x, 0.01)] > naca[np.searchsorted(x, 0.01)] + 0.003  # the optimum's blunter nose
+    assert mod._band("limit cycle: Cd 0.01738 +- 6.17e-04 over the last 9000 iterations") == pytest.approx(6.17e-4)
+    assert mod._band("iteration cap reached (capped); Cd range over the last 9000 iterations 1.88e-04 (mean 0.0185)") \
+        == pytest.approx(0.94e-4)
+    assert mod._band("Cd settled: mean of the last 9000 iterations") is None
