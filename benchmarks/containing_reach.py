@@ -61,6 +61,8 @@ FLAGSHIP_VARIANTS = {
     "fu-le15": "upper, leading-edge addition x1.5",  # the thinner side with the leading edge of f-le15
     "f-le125-s05": "mean, leading-edge addition x1.25, aft smoothed 0.05 c",  # f-le125 without the aft wiggles
     "f-le125-s10": "mean, leading-edge addition x1.25, aft smoothed 0.1 c",
+    "f-le125-s05-a09": "mean, leading-edge addition x1.25, aft smoothed 0.05 c, aft addition x0.9",
+    "f-le125-s05-a11": "mean, leading-edge addition x1.25, aft smoothed 0.05 c, aft addition x1.1",
 }
 FLAGSHIP_DAT = ROOT / "benchmarks" / "results" / "studies" / "naca0012-bounding" / "optimized.dat"
 COMMAND = ".venv/bin/python benchmarks/containing_reach.py"
@@ -84,10 +86,25 @@ def half_thickness(x: np.ndarray, x1: float, x2: float, h: float, q: float) -> n
     return np.maximum(out, t)
 
 
+#: The x/c of every design's written points (121 cosine-spaced per side): the designs are defined there.
+DESIGN_X = 0.5 * (1 - np.cos(np.linspace(0, math.pi, 121)))
+
+
 def flagship_half_thickness(x: np.ndarray, variant: str, dat: Path = FLAGSHIP_DAT) -> np.ndarray:
-    """A symmetric half-thickness at ``x`` ``(P,)`` made from the flagship optimum's sides (``FLAGSHIP_VARIANTS``)."""
+    """A symmetric half-thickness at ``x`` ``(P,)`` made from the flagship optimum's sides (``FLAGSHIP_VARIANTS``).
+
+    The design is made at ``DESIGN_X`` (its written points; the smoothing resamples them) and interpolated to
+    ``x``, so it does not depend on where it is evaluated; never below NACA 0012 at ``x``."""
     from aero_opt.airfoils.naca import thickness
 
+    t = _flagship_at_design_points(variant, dat)
+    return np.maximum(np.interp(x, DESIGN_X, t), thickness(x, 0.12))
+
+
+def _flagship_at_design_points(variant: str, dat: Path) -> np.ndarray:
+    from aero_opt.airfoils.naca import thickness
+
+    x = DESIGN_X
     c = np.loadtxt(dat, skiprows=1)
     le = int(np.argmin(c[:, 0]))
     sides = []
@@ -107,6 +124,9 @@ def flagship_half_thickness(x: np.ndarray, variant: str, dat: Path = FLAGSHIP_DA
     if "aft smoothed" in variant:
         width = float(variant.split("aft smoothed ", 1)[1].split(" ")[0])
         t = naca + _smoothed_aft(x, t - naca, width)
+    if "aft addition x" in variant:
+        k = float(variant.split("aft addition x", 1)[1].split(",")[0])
+        t = naca + (1.0 + (k - 1.0) * aft) * (t - naca)  # the addition unchanged ahead of 0.15 c, times k from 0.25 c
     return np.maximum(t, naca)
 
 
@@ -125,7 +145,7 @@ def _smoothed_aft(x: np.ndarray, add: np.ndarray, width: float) -> np.ndarray:
 
 def write_design(name: str, params: tuple[float, float, float, float] | str, path: Path) -> None:
     """The symmetric design, 241 cosine-spaced points, closed trailing edge (Selig order)."""
-    x = 0.5 * (1 - np.cos(np.linspace(0, math.pi, 121)))
+    x = DESIGN_X
     t = flagship_half_thickness(x, params) if isinstance(params, str) else half_thickness(x, *params)
     t[0] = t[-1] = 0.0
     pts = np.concatenate([np.stack([x[::-1], t[::-1]], 1), np.stack([x[1:], -t[1:]], 1)])

@@ -245,3 +245,9 @@ def test_containing_reach_designs_contain_naca0012_and_close_at_the_trailing_edg
     assert mod._band("iteration cap reached (capped); Cd range over the last 9000 iterations 1.88e-04 (mean 0.0185)") \
         == pytest.approx(0.94e-4)
     assert mod._band("Cd settled: mean of the last 9000 iterations") is None
+    fine = np.sort(np.concatenate([mod.DESIGN_X, 0.5 * (mod.DESIGN_X[1:] + mod.DESIGN_X[:-1])]))
+    at_nodes = np.isin(fine, mod.DESIGN_X)
+    for name in ("f-le125-s05", "f-le125-s05-a11"):  # smoothed designs are the same wherever they are evaluated
+        variant = mod.FLAGSHIP_VARIANTS[name]
+        assert np.array_equal(mod.flagship_half_thickness(fine, variant)[at_nodes],
+                              mod.flagship_half_thickness(mod.DESIGN_X, variant)), name
