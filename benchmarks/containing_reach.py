@@ -5,7 +5,7 @@ design space (``cfd_descent.md``), while the ADODG case 1 target is -70 % (Cd <=
 asks whether a containing shape below that exists at all on the flagship's template, without any
 representation in the way: each design is a symmetric outline written as a .dat file, encoded on
 ``coarse`` with its mesh surface on the outline (``aero-opt encode FILE --points 200``, as the flagship
-encodes its airfoil) and run in OpenFOAM (Euler, Mach 0.85, alpha 0, the dataset's stop rule).
+encodes its airfoil) and run in OpenFOAM (Euler, Mach 0.85, alpha 0).
 
 A design is NACA 0012's half-thickness raised to an aft envelope: from ``x1`` a straight line runs to
 ``h`` at ``x2`` and closes to the trailing edge as ``h (1 - s^2)^q`` (``s = (x - x2) / (1 - x2)``),
@@ -175,13 +175,14 @@ def main() -> int:
     cache = ROOT / args.cache
     cache.mkdir(parents=True, exist_ok=True)
     if not args.report:
+        controls = flagship_controls()
         with tempfile.TemporaryDirectory(prefix="reach-dat-") as tmp:
             for name, params in designs.items():
                 if args.only and name not in args.only:
                     continue
                 dat = Path(tmp) / f"{name}.dat"
                 write_design(name, params, dat)
-                run_one(name, str(dat), cache, None, flagship_controls())
+                run_one(name, str(dat), cache, None, controls)
     return report(cache, ROOT / "benchmarks" / "results" / "containing_reach")
 
 
@@ -214,10 +215,10 @@ def report(cache: Path, out: Path) -> int:
         rec = json.loads(path.read_text())
         s = np.asarray(rec["surface"])
         shape = {"from": params} if isinstance(params, str) else dict(zip(("x1", "x2", "h", "q"), params))
-        rows.append({"design": name, **shape, "cfd_cd": rec["cd"], "cl": rec["cl"],
-                     "status": rec["status"], "band": _band(rec.get("reason", "")), "stop_rule": "flagship" if "controls" in rec else "dataset (60,000 cap)",
-             "iterations": rec["iterations"], "wall_time": rec["wall_time"],
-                     "change": (rec["cd"] - cd0) / cd0,
+        rows.append({"design": name, **shape, "cfd_cd": rec["cd"], "cl": rec["cl"], "status": rec["status"],
+                     "band": _band(rec.get("reason", "")),
+                     "stop_rule": "flagship" if "controls" in rec else "dataset (60,000 cap)",
+                     "iterations": rec["iterations"], "wall_time": rec["wall_time"], "change": (rec["cd"] - cd0) / cd0,
                      "containment_violation": containment_violation(s)})  # fmt: skip
     body = [{"design": r["design"], "shape": (f"flagship optimum: {r['from']}" if "from" in r else
                                               f"envelope x1 {r['x1']:.2f}, x2 {r['x2']:.2f}, h {r['h']:.3f} c, q {r['q']:.1f}"),
@@ -261,14 +262,15 @@ def plot(rows: list[dict], path: Path, cd0: float, cd_opt: float) -> None:
     from aero_opt.airfoils.naca import thickness
 
     x = 0.5 * (1 - np.cos(np.linspace(0, math.pi, 801)))
+    sides = {side: flagship_half_thickness(x, side) for side in ("upper", "lower")}
+    designs = [flagship_half_thickness(x, r["from"]) if "from" in r else half_thickness(x, r["x1"], r["x2"], r["h"], r["q"])
+               for r in rows]  # each curve made once, drawn on both panels
     fig, (ax, az) = plt.subplots(1, 2, figsize=(13, 5), gridspec_kw={"width_ratios": [2.2, 1]})
     for a in (ax, az):
         a.plot(x, thickness(x, 0.12), "k-", lw=2, label=f"NACA 0012 (Cd {cd0:.4f})")
-        for side, style in (("upper", ":"), ("lower", "--")):
-            a.plot(x, flagship_half_thickness(x, side), "k" + style, lw=1.2,
-                   label=f"flagship optimum, {side} side (Cd {cd_opt:.4f})")  # fmt: skip
-        for i, r in enumerate(rows):
-            t = flagship_half_thickness(x, r["from"]) if "from" in r else half_thickness(x, r["x1"], r["x2"], r["h"], r["q"])
+        for (side, t), style in zip(sides.items(), (":", "--")):
+            a.plot(x, t, "k" + style, lw=1.2, label=f"flagship optimum, {side} side (Cd {cd_opt:.4f})")
+        for i, (r, t) in enumerate(zip(rows, designs)):
             a.plot(x, t, lw=1, color=f"C{i % 10}", ls="-" if i < 10 else "-.",
                    label=f"{r['design']}: Cd {r['cfd_cd']:.4f} ({r['status']})")  # fmt: skip
         a.set_xlabel("x/c"), a.set_ylabel("half-thickness (c)"), a.grid(alpha=0.3)
