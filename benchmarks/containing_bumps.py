@@ -97,6 +97,7 @@ def run_one(name: str, spec: str, cache: Path, init: dict | None, controls=None)
     if name == BASELINE and r.cell_fields:
         atomic_write(cache / f"{name}.fields.npz", lambda tmp: np.savez_compressed(open(tmp, "wb"), **r.cell_fields))
     rec = {"design": name, "status": r.status.value, "cd": r.cd, "cl": r.cl, "iterations": r.iterations,
+           "cd_band": r.cd_band if np.isfinite(r.cd_band) else None,  # Cd range over the stop rule's last window
            "wall_time": r.wall_time, "reason": r.reason, "start": "baseline fields" if init else "uniform",
            "surface": np.round(surface, 7).tolist()}  # fmt: skip
     if controls is not None:

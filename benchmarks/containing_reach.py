@@ -186,9 +186,16 @@ def main() -> int:
     return report(cache, ROOT / "benchmarks" / "results" / "containing_reach")
 
 
-def _band(reason: str) -> float | None:
-    """The half-width of a run's Cd band from its verdict (``... Cd 0.0174 +- 6.2e-04 ...``, a limit cycle, or
-    ``... range over the last 9000 iterations 1.9e-04 ...``, a capped run); ``None`` for a settled run."""
+def _band(rec: dict) -> float | None:
+    """The half-width of a run's Cd band, ``None`` for a settled (``converged``) run: half the ``cd_band`` that
+    :func:`containing_bumps.run_one` stores (the range over the stop rule's last window), or for a record made
+    before it stored one, read from its verdict (``... Cd 0.0174 +- 6.2e-04 ...``, a limit cycle, or ``...
+    range over the last 9000 iterations 1.9e-04 ...``, a capped run)."""
+    if rec.get("status") == "converged":
+        return None
+    if rec.get("cd_band") is not None:
+        return rec["cd_band"] / 2
+    reason = rec.get("reason", "")
     m = re.search(r"\+- ([0-9.e+-]+)", reason)
     if m:
         return float(m.group(1))
@@ -216,7 +223,7 @@ def report(cache: Path, out: Path) -> int:
         s = np.asarray(rec["surface"])
         shape = {"from": params} if isinstance(params, str) else dict(zip(("x1", "x2", "h", "q"), params))
         rows.append({"design": name, **shape, "cfd_cd": rec["cd"], "cl": rec["cl"], "status": rec["status"],
-                     "band": _band(rec.get("reason", "")),
+                     "band": _band(rec),
                      "stop_rule": "flagship" if "controls" in rec else "dataset (60,000 cap)",
                      "iterations": rec["iterations"], "wall_time": rec["wall_time"], "change": (rec["cd"] - cd0) / cd0,
                      "containment_violation": containment_violation(s)})  # fmt: skip

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import json
 import sys
 
 import numpy as np
@@ -241,13 +242,37 @@ def test_containing_reach_designs_contain_naca0012_and_close_at_the_trailing_edg
     mean, nole = (mod.flagship_half_thickness(x, mod.FLAGSHIP_VARIANTS[k]) for k in ("f-mean", "f-nole"))
     assert np.array_equal(nole[x <= 0.15], naca[x <= 0.15]) and np.allclose(nole[x >= 0.25], mean[x >= 0.25], atol=1e-15)
     assert mean[np.searchsorted(x, 0.01)] > naca[np.searchsorted(x, 0.01)] + 0.003  # the optimum's blunter nose
-    assert mod._band("limit cycle: Cd 0.01738 +- 6.17e-04 over the last 9000 iterations") == pytest.approx(6.17e-4)
-    assert mod._band("iteration cap reached (capped); Cd range over the last 9000 iterations 1.88e-04 (mean 0.0185)") \
-        == pytest.approx(0.94e-4)
-    assert mod._band("Cd settled: mean of the last 9000 iterations") is None
+    cycle = {"status": "oscillating", "reason": "limit cycle: Cd 0.01738 +- 6.17e-04 over the last 9000 iterations"}
+    assert mod._band(cycle) == pytest.approx(6.17e-4)  # a record made before run_one stored its band
+    assert mod._band({**cycle, "cd_band": 1.3e-3}) == pytest.approx(6.5e-4)  # the stored range wins
+    capped = {"status": "max_iter", "reason": "iteration cap reached (capped); Cd range over the last 9000 iterations "
+                                              "1.88e-04 (mean 0.0185)"}  # fmt: skip
+    assert mod._band(capped) == pytest.approx(0.94e-4)
+    assert mod._band({"status": "converged", "cd_band": 2e-4, "reason": "Cd settled: mean of the last 9000 iterations"}) is None
     fine = np.sort(np.concatenate([mod.DESIGN_X, 0.5 * (mod.DESIGN_X[1:] + mod.DESIGN_X[:-1])]))
     at_nodes = np.isin(fine, mod.DESIGN_X)
     for name in ("f-le125-s05", "f-le125-s05-a11"):  # smoothed designs are the same wherever they are evaluated
         variant = mod.FLAGSHIP_VARIANTS[name]
         assert np.array_equal(mod.flagship_half_thickness(fine, variant)[at_nodes],
                               mod.flagship_half_thickness(mod.DESIGN_X, variant)), name
+
+
+def test_containing_bumps_run_one_keeps_the_band_and_reads_a_kept_run_back(tmp_path, monkeypatch):
+    """benchmarks/containing_bumps.py: a run's record holds its Cd band (the range over the stop rule's last
+    window), which containing_reach halves; a second call reads the record instead of running again."""
+    from aero_opt.cfd.result import CFDResult, CFDStatus
+
+    mod = _script("containing_bumps")
+    calls = []
+
+    def fake(name, spec, init, controls=None):
+        calls.append(name)
+        r = CFDResult(CFDStatus.OSCILLATING, "euler", {}, cd=0.0174, cl=1e-4, cd_band=1.24e-3, iterations=41_000,
+                      reason="limit cycle: Cd 0.01740 +- 6.20e-04 over the last 9000 iterations")  # fmt: skip
+        return r, np.zeros((4, 2))
+
+    monkeypatch.setattr(mod, "simulate", fake)
+    rec = mod.run_one("d", "naca:0012", tmp_path, None)
+    assert rec["cd_band"] == pytest.approx(1.24e-3) and json.loads((tmp_path / "d.json").read_text()) == rec
+    assert _script("containing_reach")._band(rec) == pytest.approx(6.2e-4)
+    assert mod.run_one("d", "naca:0012", tmp_path, None) == rec and calls == ["d"]

@@ -11,7 +11,9 @@ factorisation per template, differentiable), which gives a simulation-ready mesh
 
 A design built on a latent code ``z`` is ``surface(z) + r`` with the fixed residual ``r = outline -
 surface(z0)`` of the initial code ``z0`` (:class:`DesignSurface`): at ``z0`` it is the input airfoil, and
-constraints that refer to the initial shape see the true outline.
+constraints that refer to the initial shape see the true outline. With ``symmetric`` every design is made
+mirror-symmetric about the chord line (:func:`mirror_index`): for a symmetric airfoil at zero incidence
+(ADODG case 1) the design space holds only shapes the flow's own symmetry allows.
 """
 
 from __future__ import annotations
@@ -190,6 +192,29 @@ def remesh(surface: np.ndarray, template: Mesh, name: str | None = None) -> Mesh
     return surface_mesher(template).mesh(surface_on_outline(outline, template), name=name or f"{template.name}-remeshed")
 
 
+def mirror_index(template: Mesh, tol: float = 1e-9) -> np.ndarray:
+    """The mirror partner of each surface vertex of a symmetric template, ``(S,)``: vertex ``k`` (counted
+    from the trailing edge along the upper side) mirrors vertex ``(S - k) mod S`` about ``y = 0``.
+
+    Raises :class:`ConfigError` naming the template when its surface is not mirror-symmetric within ``tol``.
+    """
+    s = np.asarray(template.vertices, dtype=float)[template.surface]
+    m = (-np.arange(len(s))) % len(s)
+    gap = float(np.abs(s[m] * [1.0, -1.0] - s).max())
+    if gap > tol:
+        raise ConfigError(f"template '{template.name}': its surface is not mirror-symmetric (vertices {gap:.1e} c "
+                          f"off their mirror partners; at most {tol:g} expected for a symmetric design space)")  # fmt: skip
+    return m
+
+
+def symmetrised(surface: torch.Tensor, mirror: torch.Tensor) -> torch.Tensor:
+    """The mean of ``surface`` ``(..., S, 2)`` and its mirror image about ``y = 0`` (vertex ``k`` paired with
+    ``mirror[k]``, :func:`mirror_index`): exactly mirror-symmetric, differentiable, and ``surface`` itself
+    when that is symmetric already."""
+    flip = torch.tensor([1.0, -1.0], dtype=surface.dtype, device=surface.device)
+    return 0.5 * (surface + surface.index_select(-2, mirror.to(surface.device)) * flip)
+
+
 class DesignSurface:
     """The design surface of a design vector: the decoded surface of its latent code plus a fixed residual,
     plus (optionally) linear surface modes (:mod:`aero_opt.representation.surface_modes`).
@@ -205,10 +230,13 @@ class DesignSurface:
         latent_dim: ``d`` (needed with ``basis``).
         prefixes: The mode counts a shorter design vector may carry (its missing coefficients are 0):
             ``(0, K)`` by default; a stack of bump sets gives each set's running total.
+        mirror: ``(S,)`` mirror partners (:func:`mirror_index`): every surface is made symmetric
+            (:func:`symmetrised`) after the residual and the modes are added (``None``: as it is).
     """
 
     def __init__(self, surface_fn, residual: torch.Tensor | None = None, basis: torch.Tensor | None = None,
-                 latent_dim: int | None = None, prefixes: tuple[int, ...] | None = None) -> None:  # fmt: skip
+                 latent_dim: int | None = None, prefixes: tuple[int, ...] | None = None,
+                 mirror: np.ndarray | torch.Tensor | None = None) -> None:  # fmt: skip
         if basis is not None and latent_dim is None:
             raise ValueError("surface modes need the latent dimension")
         self.surface_fn = surface_fn
@@ -216,6 +244,7 @@ class DesignSurface:
         self.basis = None if basis is None else torch.as_tensor(basis, dtype=torch.float64)
         self.latent_dim = latent_dim
         self.prefixes = tuple(prefixes) if prefixes is not None else (0, self.n_modes)
+        self.mirror = None if mirror is None else torch.as_tensor(np.asarray(mirror), dtype=torch.long)
 
     @property
     def lengths(self) -> tuple[int, ...]:
@@ -248,12 +277,22 @@ class DesignSurface:
             s = s + self.residual.to(device=s.device, dtype=s.dtype)
         if b is not None:
             s = s + torch.einsum("...k,ksc->...sc", b.to(s.dtype), self.basis.to(device=s.device, dtype=s.dtype))
-        return s
+        return s if self.mirror is None else symmetrised(s, self.mirror)
 
     @classmethod
-    def on_outline(cls, model, z0: torch.Tensor, outline: np.ndarray, modes=None) -> "DesignSurface":
+    def on_outline(cls, model, z0: torch.Tensor, outline: np.ndarray, modes=None, symmetric: bool = False,
+                   name: str = "the initial airfoil") -> "DesignSurface":  # fmt: skip
         """The design space through the exact outline ``(S, 2)`` at ``z0``, with the surface modes of
-        ``modes`` (a :class:`~aero_opt.representation.surface_modes.BumpModes` or ``BumpStack``) when given."""
+        ``modes`` (a :class:`~aero_opt.representation.surface_modes.BumpModes` or ``BumpStack``) when given;
+        ``symmetric``: every design mirror-symmetric, which needs a symmetric template and a symmetric
+        ``outline`` (else :class:`ConfigError` naming ``name``: the design would not start at it)."""
+        mirror = None
+        if symmetric:
+            mirror = mirror_index(model.template)
+            gap = float(np.abs(outline[mirror] * [1.0, -1.0] - outline).max())
+            if gap > SYMMETRIC_TOL:
+                raise ConfigError(f"representation.symmetric: {name} is not symmetric (its sides differ by {gap:.1e} c, "
+                                  f"at most {SYMMETRIC_TOL:g} c expected); drop symmetric or start from a symmetric airfoil")  # fmt: skip
         with torch.no_grad():
             s0 = model.surface(z0.reshape(1, -1)).reshape(-1, 2).double().cpu()
         basis = prefixes = None
@@ -263,4 +302,7 @@ class DesignSurface:
             basis = torch.as_tensor(bump_basis(outline, template_leading_edge(model.template), modes))
             prefixes = modes.prefixes
         return cls(model.surface, torch.as_tensor(outline, dtype=torch.float64) - s0, basis=basis,
-                   latent_dim=int(z0.numel()) if modes is not None else None, prefixes=prefixes)  # fmt: skip
+                   latent_dim=int(z0.numel()) if modes is not None else None, prefixes=prefixes, mirror=mirror)  # fmt: skip
+
+
+SYMMETRIC_TOL = 1e-6  # chords: how far a symmetric design space's initial outline may be from its mirror image

@@ -98,14 +98,15 @@ def initial_design(ctx: StudyContext, spec: str, z0: torch.Tensor, folder: Path)
     With ``representation.baseline: outline`` (the default) it passes through the airfoil's own outline
     at the encoded code ``z0`` (the template's surface vertices on the outline, kept in
     ``folder/outline_initial.npy``); with ``latent`` it is the decoded surface (the paper's design space).
-    With ``representation.bumps`` its design vector carries the bump coefficients after the latent code.
+    With ``representation.bumps`` its design vector carries the bump coefficients after the latent code;
+    with ``representation.symmetric`` every design is mirror-symmetric (``spec`` must be symmetric).
     """
     from aero_opt.representation.outline import DesignSurface
 
     if ctx.cfg.baseline == "latent":
         return DesignSurface(ctx.model.surface)
     return DesignSurface.on_outline(ctx.model, z0.to(ctx.model.device), initial_outline(ctx, spec, folder),
-                                    modes=ctx.cfg.bumps)  # fmt: skip
+                                    modes=ctx.cfg.bumps, symmetric=ctx.cfg.symmetric, name=spec)  # fmt: skip
 
 
 def initial_outline(ctx: StudyContext, spec: str, folder: Path) -> np.ndarray:

@@ -50,7 +50,7 @@ def _pct(a, b) -> str:
 
 
 def _design_space(cfg: StudyConfig) -> str:
-    base = f"representation `{cfg.model}` on `{cfg.template}` ({cfg.baseline} baseline)"
+    base = f"representation `{cfg.model}` on `{cfg.template}` ({cfg.baseline} baseline" + (", symmetric)" if cfg.symmetric else ")")
     if cfg.bumps is None:
         return base
     each = "; ".join(f"{b.count} per side, centres {b.centres[0]:g}-{b.centres[1]:g} x/c, width {b.width:g}, "

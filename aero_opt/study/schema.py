@@ -74,6 +74,7 @@ class StudyConfig:
     template: str = "coarse"
     baseline: str = "outline"
     bumps: object = None  # aero_opt.representation.surface_modes.BumpModes or BumpStack, or None: the latent code alone
+    symmetric: bool = False  # every design mirror-symmetric about the chord line (a symmetric initial airfoil)
     surrogate: str = "gcnn"
     surrogate_options: dict = field(default_factory=dict)
     conditions: FlowConditions = FlowConditions()
@@ -145,13 +146,13 @@ def _parse_initial(raw: dict, w: str) -> tuple[str, tuple[str, ...], str, int]:
     return name, tuple(initial), raw["out"], points
 
 
-def _parse_representation(raw: dict, w: str) -> tuple[str, str, str, object]:
+def _parse_representation(raw: dict, w: str) -> tuple[str, str, str, object, bool]:
     from aero_opt.mesh.templates import template_names
     from aero_opt.representation.outline import BASELINES
     from aero_opt.representation.registry import resolve_model
     from aero_opt.representation.surface_modes import parse_bumps
 
-    rep = _mapping(raw, "representation", w, {"model", "template", "baseline", "bumps"})
+    rep = _mapping(raw, "representation", w, {"model", "template", "baseline", "bumps", "symmetric"})
     model = rep.get("model", DEFAULT)
     _expect(isinstance(model, str), f"{w}representation.model", "a shipped model's name or a model.pt path", model)
     resolve_model(model, f"{w}representation.model")
@@ -164,7 +165,12 @@ def _parse_representation(raw: dict, w: str) -> tuple[str, str, str, object]:
         bumps = parse_bumps(bumps, f"{w}representation.bumps")
         _expect(baseline == "outline", f"{w}representation.baseline",
                 "outline with representation.bumps (the bumps move the outline mesh's surface)", baseline)  # fmt: skip
-    return model, template, baseline, bumps
+    symmetric = rep.get("symmetric", False)
+    _expect(isinstance(symmetric, bool), f"{w}representation.symmetric", "true or false", symmetric)
+    if symmetric:
+        _expect(baseline == "outline", f"{w}representation.baseline",
+                "outline with representation.symmetric (the design is made symmetric on the outline mesh's surface)", baseline)  # fmt: skip
+    return model, template, baseline, bumps, symmetric
 
 
 def _parse_surrogate(raw: dict, w: str) -> tuple[str, dict]:
@@ -321,7 +327,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
         if key not in raw:
             raise ConfigError(f"{w}missing required key '{key}'")
     name, initial, out, points = _parse_initial(raw, w)
-    model, template, baseline, bumps = _parse_representation(raw, w)
+    model, template, baseline, bumps, symmetric = _parse_representation(raw, w)
     surrogate, surrogate_options = _parse_surrogate(raw, w)
     conditions = _parse_conditions(raw, w)
     objective = raw.get("objective", "cd")
@@ -334,7 +340,7 @@ def parse_study(raw: dict, source: str = "study") -> StudyConfig:
     _check_verify_templates(verify.templates, template, len(initial), w)
     device, threads, seed = _parse_run(raw, w)
     return StudyConfig(name=name, initial=initial, out=out, points=points, model=model, template=template,
-                       baseline=baseline, bumps=bumps, surrogate=surrogate, surrogate_options=surrogate_options, conditions=conditions,
+                       baseline=baseline, bumps=bumps, symmetric=symmetric, surrogate=surrogate, surrogate_options=surrogate_options, conditions=conditions,
                        objective=objective, constraints=constraints, optimizer=optimizer, latent_weight=float(lw),
                        starts=starts, verify=verify, device=device, threads=threads, seed=seed, source=source)  # fmt: skip
 
@@ -352,6 +358,8 @@ def settings_stamp(cfg: StudyConfig) -> str:
     settings["verify"] = {k: settings["verify"][k] for k in ("solver", "controls")}  # not its workers or store
     settings["conditions"] = conditions_record(cfg.conditions)
     settings.pop("source", None)  # where the YAML lies is no setting: a copy of it resumes the same run
+    if not settings.get("symmetric"):
+        settings.pop("symmetric", None)  # likewise representation.symmetric at its default
     if settings.get("starts") is None:
         settings.pop("starts", None)  # a single-start study keeps the stamp it had before the key existed
     elif settings["starts"].get("initial") is True:

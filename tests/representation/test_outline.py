@@ -11,6 +11,7 @@ from aero_opt.representation.outline import (
     DesignSurface,
     SurfaceMesher,
     distance_to_loop,
+    mirror_index,
     outline_of_points,
     surface_on_outline,
     template_leading_edge,
@@ -115,18 +116,22 @@ def test_mesher_gradient_matches_finite_differences(templates):
     assert float(s.grad[5, 1]) == pytest.approx(float(fd), rel=1e-6)
 
 
+class _Linear:
+    """A stand-in representation on template ``t``: surface(z) = template surface + z-scaled asymmetric ramp."""
+
+    def __init__(self, t):
+        self.template = t
+
+    def surface(self, z):
+        t = self.template
+        z = z.reshape(-1, 2)
+        base = torch.tensor(t.vertices[t.surface], dtype=torch.float32)
+        return base + 1e-2 * z[:, None, :] * torch.linspace(0, 1, len(t.surface))[None, :, None]
+
+
 def test_design_surface_passes_through_the_outline_at_z0(templates):
     t = templates["coarse"]
-
-    class Linear:  # a stand-in representation: surface(z) = template surface + z-scaled bump
-        template = t
-
-        def surface(self, z):
-            z = z.reshape(-1, 2)
-            base = torch.tensor(t.vertices[t.surface], dtype=torch.float32)
-            return base + 1e-2 * z[:, None, :] * torch.linspace(0, 1, len(t.surface))[None, :, None]
-
-    model = Linear()
+    model = _Linear(t)
     z0 = torch.tensor([0.3, -0.2])
     outline = surface_on_outline(load_airfoil("naca:2412"), t)
     design = DesignSurface.on_outline(model, z0, outline)
@@ -136,6 +141,69 @@ def test_design_surface_passes_through_the_outline_at_z0(templates):
     z2 = torch.tensor([0.5, 0.1], requires_grad=True)
     model.surface(z2).sum().backward()
     torch.testing.assert_close(z.grad, z2.grad)  # the residual is fixed: the same gradient
+
+
+def test_symmetric_design_surface_is_mirror_symmetric_and_starts_at_the_outline(templates):
+    from aero_opt.representation.surface_modes import BumpModes
+
+    t = templates["coarse"]
+    model, z0 = _Linear(t), torch.tensor([0.3, -0.2])
+    outline = surface_on_outline(load_airfoil("naca:0012"), t)
+    modes = BumpModes(count=4, centres=(0.2, 0.8))
+    design = DesignSurface.on_outline(model, z0.double(), outline, modes=modes, symmetric=True)
+    m = mirror_index(t)
+    np.testing.assert_allclose(design(design.start(z0.double())).numpy().reshape(-1, 2), outline, atol=1e-6)
+    x = torch.cat([torch.tensor([0.5, 0.1]), torch.linspace(-1, 1, 8)]).double()  # upper and lower bumps differ
+    s = design(x).reshape(-1, 2)
+    np.testing.assert_allclose(s[m].numpy() * [1, -1], s.numpy(), atol=1e-14)  # mirror-symmetric exactly
+    plain = DesignSurface.on_outline(model, z0.double(), outline, modes=modes)(x).reshape(-1, 2)
+    assert float((plain[m] * torch.tensor([1.0, -1.0], dtype=plain.dtype) - plain).abs().max()) > 1e-3  # it was not
+    np.testing.assert_allclose(s.numpy(), 0.5 * (plain + plain[m] * torch.tensor([1.0, -1.0], dtype=plain.dtype)).numpy(), atol=1e-14)
+    # an outward upper bump and its outward lower twin (a negative coefficient moves the lower side down)
+    # give the same symmetric shape: half of each side's own move on both
+    up, lo = torch.zeros(10, dtype=torch.float64), torch.zeros(10, dtype=torch.float64)
+    up[2 + 1], lo[2 + 4 + 1] = 1.0, -1.0
+    up[:2], lo[:2] = z0, z0
+    d_up = design(up).reshape(-1, 2) - torch.as_tensor(outline)
+    d_lo = design(lo).reshape(-1, 2) - torch.as_tensor(outline)
+    assert float(d_up[:, 1].abs().max()) == pytest.approx(0.5 * modes.scale, rel=0.05)
+    np.testing.assert_allclose(d_up.numpy(), d_lo.numpy(), atol=1e-14)
+    # differentiable: the gradient through the mirror matches central differences
+    w = torch.randn(len(t.surface), 2, dtype=torch.float64, generator=torch.Generator().manual_seed(1))
+    f = lambda v: (design(v).reshape(-1, 2) * w).sum()  # noqa: E731
+    xg = x.clone().requires_grad_(True)
+    f(xg).backward()
+    h = 1e-6
+    for k in (0, 4, 7):
+        e = torch.zeros_like(x)
+        e[k] = h
+        assert float(xg.grad[k]) == pytest.approx(float((f(x + e) - f(x - e)) / (2 * h)), rel=1e-6, abs=1e-9)
+
+
+def test_symmetric_design_space_rejects_an_asymmetric_airfoil_and_template(templates):
+    from aero_opt.errors import ConfigError
+
+    t = templates["coarse"]
+    outline = surface_on_outline(load_airfoil("naca:2412"), t)
+    with pytest.raises(ConfigError, match="naca:2412 is not symmetric"):
+        DesignSurface.on_outline(_Linear(t), torch.tensor([0.3, -0.2]), outline, symmetric=True, name="naca:2412")
+    bent = t.with_vertices(t.vertices + np.array([0.0, 1e-3]) * (t.vertices[:, :1] > 0.5), name="bent")
+    with pytest.raises(ConfigError, match="template 'bent': its surface is not mirror-symmetric"):
+        mirror_index(bent)
+
+
+def test_study_representation_symmetric_is_validated():
+    from aero_opt.errors import ConfigError
+    from aero_opt.study.schema import parse_study, settings_stamp
+
+    raw = {"name": "s", "initial": "naca:0012", "out": "runs/x", "representation": {"symmetric": True}}
+    cfg = parse_study(raw, "s.yaml")
+    assert cfg.symmetric and '"symmetric": true' in settings_stamp(cfg)
+    assert '"symmetric"' not in settings_stamp(parse_study({**raw, "representation": {}}, "s.yaml"))  # stamps kept
+    for rep, message in (({"symmetric": "yes"}, "representation.symmetric: expected true or false"),
+                         ({"symmetric": True, "baseline": "latent"}, "representation.baseline: expected outline with representation.symmetric")):  # fmt: skip
+        with pytest.raises(ConfigError, match=f"s.yaml: {message}"):
+            parse_study({**raw, "representation": rep}, "s.yaml")
 
 
 def test_outline_of_a_point_cloud(templates):
