@@ -12,7 +12,8 @@ incumbent. Round k:
    members' Cd (shapes predicted good that the members disagree on: where CFD teaches most), or, with
    ``explore: extrapolate``, first the optimum's step continued to the region's edge when it stopped short;
 4. move the incumbent to the best converged CFD result if it beats it, and grow or shrink the radius by
-   rho = actual / predicted improvement of that accepted step (without a move: of the optimum).
+   rho = actual / predicted improvement of that accepted step (without a move: of the optimum); a move
+   to a candidate the surrogate predicted no gain for keeps the radius.
 
 The loop stops after ``rounds`` rounds or when the radius falls below ``min_radius``. Every stage is
 recorded in ``state.json`` when it ends and every CFD run is committed as it ends, so a killed loop
@@ -208,7 +209,8 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         step = best if moved else cands[0]
         rho = (improvement_ratio(inc["cd"], step["cfd_cd"], pred_inc, step["predicted_cd"])
                if step["cfd_cd"] is not None else 0.0)  # fmt: skip
-        new_radius = next_radius(spec_tr, radius, rho, at_edge=step["displacement"] >= EDGE * radius)
+        unpredicted = moved and not pred_inc - step["predicted_cd"] > 0
+        new_radius = next_radius(spec_tr, radius, rho, at_edge=step["displacement"] >= EDGE * radius, unpredicted_gain=unpredicted)
         errs = [abs(c["predicted_cd"] - c["cfd_cd"]) for c in ok]
         row = {"round": k, "radius": radius, "next_radius": new_radius, "rho": rho, "rho_on": step["kind"],
                "incumbent_cd_before": inc["cd"], "predicted_incumbent_cd": pred_inc,
@@ -337,8 +339,9 @@ def rounds_markdown(name: str, spec: str, tr: dict, rows: list[dict]) -> str:
     lines += [f"\n{note}" for note in _incumbent_changes(rows)]
     lines += ["", "rho: the accepted step's actual CFD improvement over the incumbent divided by the surrogate's predicted "
               "one (the candidate the incumbent moved to, named in brackets when it is not the optimum; without a move, "
-              "the optimum's, 0 when its run gave no Cd); the radius shrinks below 0.25 and grows above 0.75 when that "
-              "step reached the region's edge. "
+              "the optimum's, 0 when its run gave no Cd or the surrogate predicted no gain); the radius shrinks below 0.25 "
+              "and grows above 0.75 when that step reached the region's edge, and stays when the incumbent moved to a "
+              "candidate the surrogate predicted no gain for. "
               "Candidates: `optimum` (the surrogate's, in the region), `bound K` (the optimum of the members' mean "
               "- K x their spread), `extrapolated` (the optimum's step continued to the region's edge, when it "
               "stopped short of it). CFD status `oscillating`: a limit cycle; with `trust_region.oscillating` its "

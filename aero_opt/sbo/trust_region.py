@@ -158,9 +158,14 @@ def improvement_ratio(cd_incumbent: float, cd_actual: float, pred_incumbent: flo
     return (cd_incumbent - cd_actual) / predicted
 
 
-def next_radius(spec: TrustRegionSpec, radius: float, rho: float, at_edge: bool) -> float:
+def next_radius(spec: TrustRegionSpec, radius: float, rho: float, at_edge: bool, unpredicted_gain: bool = False) -> float:
     """The classical update: shrink when rho < eta_low, grow when rho > eta_high and the step reached the
-    region's edge, else keep; clipped to ``max_radius``."""
+    region's edge, else keep; clipped to ``max_radius``. ``unpredicted_gain``: the incumbent moved to a
+    candidate that CFD found better though the surrogate predicted no gain for it (an exploring candidate;
+    rho is 0 then): the radius is kept, since the region held a better shape and it was the surrogate that
+    was wrong there (its next fine-tune sees the new sample), not the region that was too large."""
+    if unpredicted_gain:
+        return radius
     if rho < spec.eta_low:
         return radius * spec.shrink
     if rho > spec.eta_high and at_edge:

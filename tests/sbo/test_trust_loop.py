@@ -93,6 +93,8 @@ def test_trust_region_loop_resumes_after_sigkill(tmp_path):
         assert r["incumbent_cd"] <= r["incumbent_cd_before"]
         accepted = min(r["candidates"], key=lambda c: c["cfd_cd"]) if r["moved"] else opt  # rho is the accepted step's
         assert r["rho_on"] == accepted["kind"]
+        if r["moved"] and not r["predicted_incumbent_cd"] - accepted["predicted_cd"] > 0:
+            assert r["next_radius"] == r["radius"]  # a gain the surrogate did not predict keeps the region
     assert rounds["incumbent"]["cd"] <= rounds["initial_cd"]
     assert "| 1 |" in text and "| 2 |" in text and (out / "rounds.png").stat().st_size > 0
     # round 2 fine-tuned round 1's networks

@@ -92,6 +92,8 @@ def test_radius_update_and_ratio():
     assert next_radius(spec, 0.004, 0.9, at_edge=False) == pytest.approx(0.004)
     assert next_radius(spec, 0.004, 0.5, at_edge=True) == pytest.approx(0.004)
     assert next_radius(spec, 0.025, 0.9, at_edge=True) == pytest.approx(spec.max_radius)
+    # a CFD gain the surrogate predicted no gain for (rho 0): the region held it, so the radius stays
+    assert next_radius(spec, 0.004, 0.0, at_edge=True, unpredicted_gain=True) == pytest.approx(0.004)
 
 
 class _TwoMembers:
