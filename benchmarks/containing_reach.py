@@ -64,9 +64,13 @@ FLAGSHIP_VARIANTS = {
     "f-le125-s05-a09": "mean, leading-edge addition x1.25, aft smoothed 0.05 c, aft addition x0.9",
     "f-le125-s05-a11": "mean, leading-edge addition x1.25, aft smoothed 0.05 c, aft addition x1.1",
 }
-FLAGSHIP_DAT = ROOT / "benchmarks" / "results" / "studies" / "naca0012-bounding" / "optimized.dat"
+# The flagship optimum these designs are made from: the edge-bumps loop's incumbent, as the flagship study gave
+# it when it went on from that loop (its optimized.dat and summary.json copied unchanged from
+# benchmarks/results/studies/naca0012-bounding/ at commit 836fc08), so the kept runs stay what they were
+# when the flagship moves on.
+FLAGSHIP_DAT = ROOT / "benchmarks" / "results" / "containing_reach" / "edge-bumps-flagship-optimized.dat"
 COMMAND = ".venv/bin/python benchmarks/containing_reach.py"
-FLAGSHIP_SUMMARY = FLAGSHIP_DAT.with_name("summary.json")  # the flagship's OpenFOAM runs of both outlines on coarse
+FLAGSHIP_SUMMARY = FLAGSHIP_DAT.with_name("edge-bumps-flagship-summary.json")  # its OpenFOAM runs of both outlines on coarse
 
 
 def half_thickness(x: np.ndarray, x1: float, x2: float, h: float, q: float) -> np.ndarray:
@@ -238,8 +242,8 @@ def report(cache: Path, out: Path) -> int:
              f"Change against the true NACA 0012 as the flagship study ran it on the same template (OpenFOAM Cd "
              f"{cd0:.5f}, `{FLAGSHIP_SUMMARY.relative_to(ROOT)}`); the ADODG case 1 target of -70 % is Cd <= "
              f"{0.3 * cd0:.5f}. Each design is symmetric: NACA 0012's half-thickness raised to a line from x1 to "
-             "height h at x2, closing as h (1 - s^2)^q to the trailing edge (`envelope`); or made from the flagship "
-             f"optimum's sides (`{FLAGSHIP_DAT.relative_to(ROOT)}`, asymmetric, OpenFOAM Cd {cd_opt:.5f} "
+             "height h at x2, closing as h (1 - s^2)^q to the trailing edge (`envelope`); or made from the sides of "
+             f"the flagship's optimum when it went on from the edge-bumps loop (`{FLAGSHIP_DAT.relative_to(ROOT)}`, asymmetric, OpenFOAM Cd {cd_opt:.5f} "
              f"({100 * (cd_opt / cd0 - 1):+.1f} %) in the same study). Status `oscillating` is a limit cycle counted at "
              "its mean (`Cd band`: half its range over the last 9,000 iterations); `max_iter` a run capped without a verdict (its Cd is not a settled value). Containment: the "
              "largest depth of a surface vertex inside the true NACA 0012 (at most 1e-4 c: contains it within ADODG's tolerance).", "",
