@@ -200,11 +200,17 @@ def mirror_index(template: Mesh, tol: float = 1e-9) -> np.ndarray:
     """
     s = np.asarray(template.vertices, dtype=float)[template.surface]
     m = (-np.arange(len(s))) % len(s)
-    gap = float(np.abs(s[m] * [1.0, -1.0] - s).max())
+    gap = mirror_gap(s, m)
     if gap > tol:
         raise ConfigError(f"template '{template.name}': its surface is not mirror-symmetric (vertices {gap:.1e} c "
                           f"off their mirror partners; at most {tol:g} expected for a symmetric design space)")  # fmt: skip
     return m
+
+
+def mirror_gap(surface: np.ndarray, mirror: np.ndarray) -> float:
+    """How far a surface ``(S, 2)`` is from its mirror image about ``y = 0`` (vertex ``k`` against
+    ``mirror[k]``): the largest coordinate difference, in chords."""
+    return float(np.abs(np.asarray(surface)[mirror] * [1.0, -1.0] - surface).max())
 
 
 def symmetrised(surface: torch.Tensor, mirror: torch.Tensor) -> torch.Tensor:
@@ -289,7 +295,7 @@ class DesignSurface:
         mirror = None
         if symmetric:
             mirror = mirror_index(model.template)
-            gap = float(np.abs(outline[mirror] * [1.0, -1.0] - outline).max())
+            gap = mirror_gap(outline, mirror)
             if gap > SYMMETRIC_TOL:
                 raise ConfigError(f"representation.symmetric: {name} is not symmetric (its sides differ by {gap:.1e} c, "
                                   f"at most {SYMMETRIC_TOL:g} c expected); drop symmetric or start from a symmetric airfoil")  # fmt: skip

@@ -16,6 +16,7 @@ from aero_opt.representation.outline import (
     surface_on_outline,
     template_leading_edge,
 )
+from tests.representation.test_surface_modes import Linear  # the stand-in representation
 
 
 def _dense(foil: Airfoil) -> np.ndarray:
@@ -116,22 +117,9 @@ def test_mesher_gradient_matches_finite_differences(templates):
     assert float(s.grad[5, 1]) == pytest.approx(float(fd), rel=1e-6)
 
 
-class _Linear:
-    """A stand-in representation on template ``t``: surface(z) = template surface + z-scaled asymmetric ramp."""
-
-    def __init__(self, t):
-        self.template = t
-
-    def surface(self, z):
-        t = self.template
-        z = z.reshape(-1, 2)
-        base = torch.tensor(t.vertices[t.surface], dtype=torch.float32)
-        return base + 1e-2 * z[:, None, :] * torch.linspace(0, 1, len(t.surface))[None, :, None]
-
-
 def test_design_surface_passes_through_the_outline_at_z0(templates):
     t = templates["coarse"]
-    model = _Linear(t)
+    model = Linear(t)
     z0 = torch.tensor([0.3, -0.2])
     outline = surface_on_outline(load_airfoil("naca:2412"), t)
     design = DesignSurface.on_outline(model, z0, outline)
@@ -147,7 +135,7 @@ def test_symmetric_design_surface_is_mirror_symmetric_and_starts_at_the_outline(
     from aero_opt.representation.surface_modes import BumpModes
 
     t = templates["coarse"]
-    model, z0 = _Linear(t), torch.tensor([0.3, -0.2])
+    model, z0 = Linear(t), torch.tensor([0.3, -0.2])
     outline = surface_on_outline(load_airfoil("naca:0012"), t)
     modes = BumpModes(count=4, centres=(0.2, 0.8))
     design = DesignSurface.on_outline(model, z0.double(), outline, modes=modes, symmetric=True)
@@ -186,7 +174,7 @@ def test_symmetric_design_space_rejects_an_asymmetric_airfoil_and_template(templ
     t = templates["coarse"]
     outline = surface_on_outline(load_airfoil("naca:2412"), t)
     with pytest.raises(ConfigError, match="naca:2412 is not symmetric"):
-        DesignSurface.on_outline(_Linear(t), torch.tensor([0.3, -0.2]), outline, symmetric=True, name="naca:2412")
+        DesignSurface.on_outline(Linear(t), torch.tensor([0.3, -0.2]), outline, symmetric=True, name="naca:2412")
     bent = t.with_vertices(t.vertices + np.array([0.0, 1e-3]) * (t.vertices[:, :1] > 0.5), name="bent")
     with pytest.raises(ConfigError, match="template 'bent': its surface is not mirror-symmetric"):
         mirror_index(bent)
