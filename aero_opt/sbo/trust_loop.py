@@ -15,7 +15,9 @@ incumbent. Round k:
    rho = actual / predicted improvement of that accepted step (without a move: of the optimum); a move
    to a candidate the surrogate predicted no gain for keeps the radius.
 
-The loop stops after ``rounds`` rounds or when the radius falls below ``min_radius``. Every stage is
+The loop stops after ``rounds`` rounds or when the radius falls below ``min_radius`` (with
+``trust_region.restarts``, a region that moved the incumbent starts again at ``radius`` instead, as many
+times as allowed). Every stage is
 recorded in ``state.json`` when it ends and every CFD run is committed as it ends, so a killed loop
 resumes where it was. ``rounds.md`` / ``rounds.json`` / ``rounds.png`` show each round.
 """
@@ -72,7 +74,7 @@ def run_trust_region(cfg, progress: bool = True) -> str:
     from aero_opt.optimize.problem import ConstraintTerm
     from aero_opt.sbo.stages import run_doe, shape_name, start_loop
     from aero_opt.constraint.region import SurfaceTrustRegion
-    from aero_opt.sbo.trust_region import EDGE, displacement, improvement_ratio, member_spread, next_radius
+    from aero_opt.sbo.trust_region import EDGE, displacement, improvement_ratio, member_spread, next_radius, region_after
     from aero_opt.study.context import encode_initial, initial_design, prepare, slug
     from aero_opt.study.schema import VerifySpec
 
@@ -147,9 +149,13 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         if state.done(f"round-{k}"):
             prev_model = model_path
             continue
-        radius = float(tr["radius"])
-        if radius < spec_tr.min_radius:
+        radius = region_after(spec_tr, float(tr["radius"]), tr.get("restarts", 0), _moved_in_region(tr))
+        if radius is None:
             break
+        if radius != float(tr["radius"]):  # a fresh region around the incumbent (trust_region.restarts)
+            tr.update(radius=radius, restarts=tr.get("restarts", 0) + 1, region_from=tr["incumbent"]["name"])
+            tr.setdefault("restarted_at", []).append(k)
+            state.save()
         inc = tr["incumbent"]
         z_inc = design.start(torch.tensor(inc["z"], dtype=torch.float32))  # a DOE code gets zero surface modes
         if not state.done(f"train-{k}") or not model_path.is_file():  # a kept state holds the last round's model only
@@ -215,7 +221,8 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         row = {"round": k, "radius": radius, "next_radius": new_radius, "rho": rho, "rho_on": step["kind"],
                "incumbent_cd_before": inc["cd"], "predicted_incumbent_cd": pred_inc,
                "incumbent_cd": tr["incumbent"]["cd"], "incumbent": tr["incumbent"]["name"], "moved": moved,
-               "cd_mae_counts": 1e4 * float(np.mean(errs)) if errs else None, "candidates": cands}  # fmt: skip
+               "cd_mae_counts": 1e4 * float(np.mean(errs)) if errs else None, "candidates": cands,
+               "restarted": k in tr.get("restarted_at", [])}  # fmt: skip
         tr["radius"] = new_radius
         rows = [r for r in rows if r["round"] != k] + [row]
         state.data["rows"] = rows
@@ -228,6 +235,14 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         k: v for k, v in tr["incumbent"].items() if k != "z"}, "radius": tr["radius"], "rows": rows}, indent=2) + "\n")  # fmt: skip
     plot_rounds(tr, rows, out / "rounds.png")
     return text
+
+
+def _moved_in_region(tr: dict) -> bool:
+    """Whether the current region moved the incumbent: away from the one it was restarted around, or, in
+    the first region, away from round 0's."""
+    if "region_from" in tr:
+        return tr["incumbent"]["name"] != tr["region_from"]
+    return tr["incumbent"]["round"] > 0
 
 
 def _candidates(design, ctx, scfg, spec_tr, z0, z_inc, centre, radius: float, region) -> tuple[list, list[str]]:
@@ -337,6 +352,11 @@ def rounds_markdown(name: str, spec: str, tr: dict, rows: list[dict]) -> str:
             lines.append(f"{head} {c['kind']} | {c['predicted_cd']:.5f} | {c['member_spread']:.5f} | {fmt(c['cfd_cd'])} | {c['status']} | "
                          f"{c['displacement']:.4f} |{tail}")  # fmt: skip
     lines += [f"\n{note}" for note in _incumbent_changes(rows)]
+    restarts = [r for r in rows if r.get("restarted")]
+    for i, r in enumerate(restarts, 1):
+        lines.append(f"\nRound {r['round']} started a fresh region of {r['radius']:.4g} c around the incumbent "
+                     f"(restart {i}, `trust_region.restarts`): the region before it had shrunk below `min_radius` "
+                     "after moving the incumbent.")  # fmt: skip
     lines += ["", "rho: the accepted step's actual CFD improvement over the incumbent divided by the surrogate's predicted "
               "one (the candidate the incumbent moved to, named in brackets when it is not the optimum; without a move, "
               "the optimum's, 0 when its run gave no Cd or the surrogate predicted no gain); the radius shrinks below 0.25 "

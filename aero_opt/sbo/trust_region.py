@@ -52,6 +52,11 @@ class TrustRegionSpec:
             may become the incumbent. Turned on in a resumed loop, the earlier rounds' limit cycles count
             too: the best of them becomes the incumbent when it beats it, and the radius restarts at
             ``radius`` around it (the radius had been measured around the former incumbent).
+        restarts: How many times the region may start again at ``radius`` around the incumbent when its
+            radius falls below ``min_radius``, instead of ending the loop. The surrogate has by then been
+            fine-tuned on the samples near the incumbent, so the new region's optimum differs from the
+            first one's. A region that ended without moving the incumbent ends the loop (a restart would
+            search the same neighbourhood with the same information).
     """
 
     radius: float = 0.004
@@ -66,6 +71,7 @@ class TrustRegionSpec:
     explore: str = "bound"
     weight: float = 1e6
     oscillating: bool = False
+    restarts: int = 0
 
     @classmethod
     def from_mapping(cls, raw, where: str) -> "TrustRegionSpec":
@@ -74,7 +80,7 @@ class TrustRegionSpec:
         if not isinstance(raw, dict):
             raise ConfigError(f"{where}: expected a mapping such as {{radius: 0.004}} (got {raw!r})")
         floats = tuple(f.name for f in dataclasses.fields(cls) if isinstance(f.default, float))
-        spec = dataclass_from_mapping(cls, raw, where, positive=floats)
+        spec = dataclass_from_mapping(cls, raw, where, allow_zero=("restarts",), positive=floats)
         if not spec.min_radius <= spec.radius <= spec.max_radius:
             raise ConfigError(f"{where}: expected min_radius <= radius <= max_radius (got {spec.min_radius}, "
                               f"{spec.radius}, {spec.max_radius})")  # fmt: skip
@@ -171,3 +177,15 @@ def next_radius(spec: TrustRegionSpec, radius: float, rho: float, at_edge: bool,
     if rho > spec.eta_high and at_edge:
         return min(radius * spec.grow, spec.max_radius)
     return radius
+
+
+def region_after(spec: TrustRegionSpec, radius: float, restarts_used: int, moved_in_region: bool) -> float | None:
+    """The radius the next round uses: ``radius`` itself while it is at least ``min_radius``; below it, a
+    fresh region of ``spec.radius`` when restarts are left and the ending region moved the incumbent, else
+    ``None`` (the loop ends: the incumbent is a local optimum at the resolution CFD and the surrogate can
+    tell apart)."""
+    if radius >= spec.min_radius:
+        return radius
+    if restarts_used < spec.restarts and moved_in_region:
+        return spec.radius
+    return None

@@ -11,7 +11,8 @@ from aero_opt.constraint.base import ConstraintContext
 from aero_opt.errors import ConfigError
 from aero_opt.constraint.region import SurfaceTrustRegion
 from aero_opt.sbo.trust_region import (ConfidenceBound, TrustRegionSpec, displacement, extrapolate_to_edge,
-                                       improvement_ratio, member_spread, next_radius, pull_inside)  # fmt: skip
+                                       improvement_ratio, member_spread, next_radius, pull_inside,
+                                       region_after)  # fmt: skip
 from aero_opt.surrogate.base import Prediction
 
 S = 12
@@ -173,3 +174,39 @@ def test_rounds_table_says_when_a_limit_cycle_became_the_incumbent():
     assert ("Before round 2 limit cycles began to count (`trust_region.oscillating`): round 1's `bound 2` shape, "
             "a limit cycle of CFD Cd 0.03000, became the incumbent (round 1 had ended at 0.03500)") in text
     assert "Before round 1" not in text
+
+
+def test_restarts_start_a_fresh_region_only_after_a_region_that_moved_the_incumbent():
+    spec = TrustRegionSpec.from_mapping({"radius": 0.004, "min_radius": 0.0005, "restarts": 2}, "f.yaml: trust_region")
+    assert TrustRegionSpec.from_mapping({}, "x").restarts == 0  # default: the loop ends at min_radius
+    assert region_after(spec, 0.001, 0, moved_in_region=False) == 0.001  # above min_radius: unchanged
+    assert region_after(spec, 0.00025, 0, moved_in_region=True) == 0.004  # a fresh region at the first radius
+    assert region_after(spec, 0.00025, 1, moved_in_region=True) == 0.004
+    assert region_after(spec, 0.00025, 2, moved_in_region=True) is None  # restarts used up
+    assert region_after(spec, 0.00025, 0, moved_in_region=False) is None  # the region found nothing better
+    assert region_after(TrustRegionSpec(), 0.00025, 0, moved_in_region=True) is None
+    with pytest.raises(ConfigError, match=r"f.yaml: trust_region: expected a non-negative integer for restarts \(got -1\)"):
+        TrustRegionSpec.from_mapping({"restarts": -1}, "f.yaml: trust_region")
+    with pytest.raises(ConfigError, match="restarts"):
+        TrustRegionSpec.from_mapping({"restarts": 1.5}, "f.yaml: trust_region")
+
+
+def test_moved_in_region_follows_the_incumbent_the_region_started_from():
+    from aero_opt.sbo.trust_loop import _moved_in_region
+
+    assert not _moved_in_region({"incumbent": {"name": "init", "round": 0}})
+    assert _moved_in_region({"incumbent": {"name": "tr3", "round": 3}})
+    assert not _moved_in_region({"incumbent": {"name": "tr3", "round": 3}, "region_from": "tr3"})
+    assert _moved_in_region({"incumbent": {"name": "tr5", "round": 5}, "region_from": "tr3"})
+
+
+def test_rounds_table_says_when_a_region_restarted():
+    from aero_opt.sbo.trust_loop import rounds_markdown
+
+    cand = {"name": "o", "kind": "optimum", "predicted_cd": 0.03, "member_spread": 0.0, "cfd_cd": 0.031,
+            "status": "converged", "displacement": 0.001}  # fmt: skip
+    rows = [{"round": k, "radius": r, "rho": 0.1, "rho_on": "optimum", "incumbent_cd_before": 0.03, "incumbent_cd": 0.03,
+             "moved": False, "cd_mae_counts": 1.0, "candidates": [cand], "restarted": k == 2} for k, r in ((1, 0.0004), (2, 0.004))]  # fmt: skip
+    text = rounds_markdown("t", "naca:0012", {"initial_cd": 0.045, "incumbent": {"cd": 0.03, "round": 0}, "radius": 0.002}, rows)
+    assert "Round 2 started a fresh region of 0.004 c around the incumbent (restart 1, `trust_region.restarts`)" in text
+    assert "Round 1 started" not in text
