@@ -276,3 +276,20 @@ def test_containing_bumps_run_one_keeps_the_band_and_reads_a_kept_run_back(tmp_p
     assert rec["cd_band"] == pytest.approx(1.24e-3) and json.loads((tmp_path / "d.json").read_text()) == rec
     assert _script("containing_reach")._band(rec) == pytest.approx(6.2e-4)
     assert mod.run_one("d", "naca:0012", tmp_path, None) == rec and calls == ["d"]
+
+
+def test_make_run_checks_the_flagship_targets_on_its_summary():
+    mr = _script("make_run")
+    summary = {"cd_cfd_initial": 0.0486, "cd_cfd_optimized": 0.0144, "cl_cfd_initial": 1.8e-4, "outline_protrusion": 0.0,
+               "cfd": {"optimized": {"status": "oscillating", "cd_band": 1.2e-4}},
+               "constraints": {"bounding": {"holds": True}}}  # fmt: skip
+    rows = {r["target"].split(" (")[0]: r for r in mr.checks(summary, study_seconds=700)}
+    assert all(r["met"] for r in rows.values())
+    assert rows["OpenFOAM Cd cut on `coarse`"]["measured"].startswith("70.4 % (0.04860 -> 0.01440, oscillating")
+    worse = {**summary, "cd_cfd_optimized": 0.0150, "cl_cfd_initial": -0.0076, "outline_protrusion": 3e-4,
+             "constraints": {"bounding": {"holds": False}}}  # fmt: skip
+    assert [r["met"] for r in mr.checks(worse, study_seconds=901)] == [False] * 5
+    text = mr.markdown({"flags": "", "commit": "abc", "make_seconds": 900, "study_seconds": 840, "install_seconds": 60,
+                        "checks": mr.checks(worse, 901)})  # fmt: skip
+    assert text.startswith("# `make run` from a fresh clone\n\nCommand: `.venv/bin/python benchmarks/make_run.py`")
+    assert text.count("| **no** |") == 5
