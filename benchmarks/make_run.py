@@ -34,9 +34,9 @@ def checks(summary: dict, study_seconds: float) -> list[dict]:
     cut = 1 - summary["cd_cfd_optimized"] / summary["cd_cfd_initial"]
     opt = summary["cfd"]["optimized"]
     rows = [("OpenFOAM Cd cut on `coarse`", f"{100 * cut:.1f} % ({summary['cd_cfd_initial']:.5f} -> "
-             f"{summary['cd_cfd_optimized']:.5f}, {opt['status']}, band +-{opt.get('cd_band') or 0:.1e})",
+             f"{summary['cd_cfd_optimized']:.5f}, {opt['status']}, +-{(opt.get('cd_band') or 0) / 2:.1e})",
              ">= 70 %", cut >= 0.70),
-            ("initial NACA 0012 |Cl|", f"{abs(summary['cl_cfd_initial']):.1e}", "<= 0.005",
+            ("initial NACA 0012 \\|Cl\\|", f"{abs(summary['cl_cfd_initial']):.1e}", "<= 0.005",
              abs(summary["cl_cfd_initial"]) <= 0.005),
             ("true NACA 0012 outside the optimum", f"{summary['outline_protrusion']:.1e} c", "<= 1e-4 c",
              summary["outline_protrusion"] <= 1e-4),
@@ -55,8 +55,9 @@ def markdown(record: dict) -> str:
              "| target | measured | required | met |", "|---|---|---|---|"]  # fmt: skip
     lines += [f"| {r['target']} | {r['measured']} | {r['required']} | {'yes' if r['met'] else '**no**'} |"
               for r in record["checks"]]
-    lines += ["", "The summary `make run` wrote is in the clone's `runs/studies/naca0012-bounding/summary.md`; "
-              "the same study with the finer `default` template beside it is "
+    lines += ["", "`+-`: half the Cd range over the run's last 9,000 iterations (a limit cycle's band). `make run` wrote "
+              "its summary into the clone's `runs/studies/naca0012-bounding/` (the clone is removed after; `--keep` "
+              "keeps it); the same study with both shapes re-meshed on the finer `default` template is "
               "[`studies/naca0012-bounding/summary.md`](studies/naca0012-bounding/summary.md)."]  # fmt: skip
     return "\n".join(lines) + "\n"
 

@@ -1,8 +1,8 @@
 # The symmetric loop (sbo-tr-naca0012-bounding-symmetric.yaml) again with its region restarted at 0.004 c:
 # it stopped at round 6 with its radius below the minimum (0.01721, -64.6 %). Its incumbent is the start,
 # its samples the base dataset, its last GCNN round 1's start, in the same symmetric design space.
-# From round 6 its region starts again at 0.004 c whenever it shrinks below the minimum after moving the
-# incumbent (restarts: 2), so this one loop goes on as far as the first one and its restart did together.
+# Resumed, its region starts again at 0.004 c whenever it shrinks below the minimum after moving the
+# incumbent, twice at most (restarts: 2), instead of ending the loop.
 #   .venv/bin/python benchmarks/sbo.py sbo-tr-naca0012-bounding-symmetric-restart   (resumable)
 name: sbo-tr-naca0012-bounding-symmetric-restart
 study: studies/naca0012-bounding-symmetric.yaml

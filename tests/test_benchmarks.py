@@ -285,11 +285,11 @@ def test_make_run_checks_the_flagship_targets_on_its_summary():
                "constraints": {"bounding": {"holds": True}}}  # fmt: skip
     rows = {r["target"].split(" (")[0]: r for r in mr.checks(summary, study_seconds=700)}
     assert all(r["met"] for r in rows.values())
-    assert rows["OpenFOAM Cd cut on `coarse`"]["measured"].startswith("70.4 % (0.04860 -> 0.01440, oscillating")
+    assert rows["OpenFOAM Cd cut on `coarse`"]["measured"].startswith("70.4 % (0.04860 -> 0.01440, oscillating, +-6.0e-05)")
     worse = {**summary, "cd_cfd_optimized": 0.0150, "cl_cfd_initial": -0.0076, "outline_protrusion": 3e-4,
              "constraints": {"bounding": {"holds": False}}}  # fmt: skip
     assert [r["met"] for r in mr.checks(worse, study_seconds=901)] == [False] * 5
     text = mr.markdown({"flags": "", "commit": "abc", "make_seconds": 900, "study_seconds": 840, "install_seconds": 60,
                         "checks": mr.checks(worse, 901)})  # fmt: skip
     assert text.startswith("# `make run` from a fresh clone\n\nCommand: `.venv/bin/python benchmarks/make_run.py`")
-    assert text.count("| **no** |") == 5
+    assert text.count("| **no** |") == 5 and "| initial NACA 0012 \\|Cl\\| |" in text
