@@ -23,6 +23,12 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from aero_opt.io_utils import atomic_write_text  # noqa: E402
+from md_table import table_lines  # noqa: E402  (benchmarks/md_table.py)
+
 RESULTS = ROOT / "benchmarks" / "results"
 STUDY_OUT = Path("runs/studies/naca0012-bounding")
 COMMAND = ".venv/bin/python benchmarks/make_run.py"
@@ -52,9 +58,8 @@ def markdown(record: dict) -> str:
              f"A new clone of commit `{record['commit']}`; `make run` took {record['make_seconds'] / 60:.1f} min "
              f"in all ({record['install_seconds'] / 60:.1f} min installing, {record['study_seconds'] / 60:.1f} min "
              "the flagship study) on this machine (2 cores; the two OpenFOAM runs go side by side).", "",
-             "| target | measured | required | met |", "|---|---|---|---|"]  # fmt: skip
-    lines += [f"| {r['target']} | {r['measured']} | {r['required']} | {'yes' if r['met'] else '**no**'} |"
-              for r in record["checks"]]
+             *table_lines(record["checks"], ("target", "measured", "required", "met"),
+                          lambda v: ("yes" if v else "**no**") if isinstance(v, bool) else str(v))]  # fmt: skip
     lines += ["", "`+-`: half the Cd range over the run's last 9,000 iterations (a limit cycle's band). `make run` wrote "
               "its summary into the clone's `runs/studies/naca0012-bounding/` (the clone is removed after; `--keep` "
               "keeps it); the same study with both shapes re-meshed on the finer `default` template is "
@@ -88,8 +93,8 @@ def main() -> None:
                   "install_seconds": make_seconds - study_seconds, "checks": checks(summary, study_seconds),
                   "cd_cfd_initial": summary["cd_cfd_initial"], "cd_cfd_optimized": summary["cd_cfd_optimized"],
                   "cfd_status": {k: v["status"] for k, v in summary["cfd"].items()}}  # fmt: skip
-        (RESULTS / "make_run.json").write_text(json.dumps(record, indent=2) + "\n")
-        (RESULTS / "make_run.md").write_text(markdown(record))
+        atomic_write_text(RESULTS / "make_run.json", json.dumps(record, indent=2) + "\n")
+        atomic_write_text(RESULTS / "make_run.md", markdown(record))
         print(markdown(record))
     finally:
         if args.keep:

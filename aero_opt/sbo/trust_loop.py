@@ -149,12 +149,13 @@ def run_trust_region(cfg, progress: bool = True) -> str:
         if state.done(f"round-{k}"):
             prev_model = model_path
             continue
-        radius = region_after(spec_tr, float(tr["radius"]), tr.get("restarts", 0), _moved_in_region(tr))
+        restarted_at = tr.setdefault("restarted_at", [])  # the rounds that began a fresh region
+        radius = region_after(spec_tr, float(tr["radius"]), len(restarted_at), _moved_in_region(tr))
         if radius is None:
             break
         if radius != float(tr["radius"]):  # a fresh region around the incumbent (trust_region.restarts)
-            tr.update(radius=radius, restarts=tr.get("restarts", 0) + 1, region_from=tr["incumbent"]["name"])
-            tr.setdefault("restarted_at", []).append(k)
+            tr.update(radius=radius, region_from=tr["incumbent"]["name"])
+            restarted_at.append(k)
             state.save()
         inc = tr["incumbent"]
         z_inc = design.start(torch.tensor(inc["z"], dtype=torch.float32))  # a DOE code gets zero surface modes
@@ -222,7 +223,7 @@ def run_trust_region(cfg, progress: bool = True) -> str:
                "incumbent_cd_before": inc["cd"], "predicted_incumbent_cd": pred_inc,
                "incumbent_cd": tr["incumbent"]["cd"], "incumbent": tr["incumbent"]["name"], "moved": moved,
                "cd_mae_counts": 1e4 * float(np.mean(errs)) if errs else None, "candidates": cands,
-               "restarted": k in tr.get("restarted_at", [])}  # fmt: skip
+               "restarted": k in restarted_at}  # fmt: skip
         tr["radius"] = new_radius
         rows = [r for r in rows if r["round"] != k] + [row]
         state.data["rows"] = rows
