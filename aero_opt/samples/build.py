@@ -10,6 +10,7 @@ computed once per dataset and kept beside the database.
 from __future__ import annotations
 
 import dataclasses
+import fnmatch
 import hashlib
 import json
 import re
@@ -33,6 +34,10 @@ class DatasetConfig(YamlConfig):
         naca_train: How many of the auto-decoder's NACA training profiles (paper split, seed 0).
         uiuc: How many UIUC airfoils, a seeded draw that leaves out the 50 UIUC test airfoils.
         specs: Extra airfoil specs (``naca:XXXX``, ``uiuc:NAME``, a ``.dat`` path).
+        latents_from: Shapes of another store run again here (e.g. on another template, or with another
+            stop rule): ``{db: PATH, source: NAME, spec: GLOB, status: [..]}`` (all but ``db`` optional)
+            selects its samples with a latent code; each is decoded from that code and keeps its spec and
+            source. They run in order of the stored Cd, lowest first (where designs end).
         model: Auto-decoder: a shipped model's name or a checkpoint path ("" = the default). template: Template to decode on.
         points: Surface points per airfoil for the encoding.
         case / conditions / controls: The OpenFOAM case, its conditions and solver-control overrides.
@@ -44,6 +49,7 @@ class DatasetConfig(YamlConfig):
     naca_train: int = 0
     uiuc: int = 0
     specs: tuple[str, ...] = ()
+    latents_from: dict = field(default_factory=dict)
     model: str = ""
     template: str = "coarse"
     points: int = 200
@@ -63,6 +69,7 @@ class DatasetConfig(YamlConfig):
         if not isinstance(specs, list) or not all(isinstance(s, str) for s in specs):
             raise ConfigError(f"{source}: expected a list of airfoil specs for specs (got {specs!r})")
         cfg = dataclass_from_mapping(cls, {**raw, "specs": tuple(specs)}, source, allow_zero=("naca_train", "uiuc", "seed"))
+        _check_latents_from(cfg.latents_from, source)
         cfg.make_conditions()
         cfg.make_controls()
         return cfg
@@ -107,9 +114,45 @@ class DatasetConfig(YamlConfig):
             rng = np.random.default_rng(self.seed)
             groups.append([("uiuc", f"uiuc:{n}") for n in rng.permutation(pool)[: self.uiuc]])
         groups.append([("extra", s) for s in self.specs])
+        groups.append([(src, spec) for src, spec, _ in self.stored_latents()])
         # interleave the sources in proportion, so that a partly built dataset has some of each
         ranked = [((i + 0.5) / len(g), k, item) for k, g in enumerate(groups) for i, item in enumerate(g)]
         return [item for *_, item in sorted(ranked)]
+
+
+    def stored_latents(self) -> list[tuple[str, str, np.ndarray]]:
+        """``(source, spec, latent (d,))`` of the samples ``latents_from`` selects, lowest stored Cd first."""
+        if not self.latents_from:
+            return []
+        sel = self.latents_from
+        statuses = set(sel.get("status") or ())
+        with SampleStore(sel["db"], readonly=True) as store:
+            rows = [s for s in store.samples(status=None, source=sel.get("source"))
+                    if len(s.latent) and (not statuses or s.status in statuses)
+                    and fnmatch.fnmatchcase(s.spec, sel.get("spec", "*"))]  # fmt: skip
+        rows.sort(key=lambda s: (s.cd if s.cd is not None and np.isfinite(s.cd) else np.inf, s.key))
+        return [(s.source, s.spec, np.asarray(s.latent, dtype=float)) for s in rows]
+
+
+_LATENTS_FROM_KEYS = {"db": str, "source": str, "spec": str, "status": list}
+
+
+def _check_latents_from(sel: dict, source: str) -> None:
+    """One clear error for a malformed ``latents_from`` (its keys, their types, a store that exists)."""
+    if not isinstance(sel, dict):
+        raise ConfigError(f"{source}: expected a mapping for latents_from (got {sel!r})")
+    if not sel:
+        return
+    unknown = sorted(set(sel) - set(_LATENTS_FROM_KEYS))
+    if unknown:
+        raise ConfigError(f"{source}: unknown key(s) {unknown} in latents_from; expected some of {sorted(_LATENTS_FROM_KEYS)}")
+    if "db" not in sel:
+        raise ConfigError(f"{source}: latents_from needs db (the SQLite store to take the shapes from)")
+    for key, kind in _LATENTS_FROM_KEYS.items():
+        if key in sel and not isinstance(sel[key], kind):
+            raise ConfigError(f"{source}: expected a {kind.__name__} for latents_from.{key} (got {sel[key]!r})")
+    if not Path(sel["db"]).is_file():
+        raise ConfigError(f"{source}: latents_from.db '{sel['db']}' does not exist")
 
 
 def sample_key(spec: str, conditions: dict) -> str:
@@ -276,9 +319,10 @@ def build_dataset(cfg: DatasetConfig, db: str | Path | None = None, workers: int
     if not items:
         raise ConfigError("the dataset config selects no airfoils (set naca_train, uiuc or specs)")
     cfg.model_path()  # a missing checkpoint is an error before any run
+    latents = {spec: z for _, spec, z in cfg.stored_latents()} or None
     with SampleStore(db) as store:
         warm = warm_start_fields(cfg, db.with_suffix(".warmstart.npz"), progress=progress)
-        return run_samples(store, payloads(cfg, items, warm, db), workers=workers or cfg.workers, scheduler=scheduler,
+        return run_samples(store, payloads(cfg, items, warm, db, latents=latents), workers=workers or cfg.workers, scheduler=scheduler,
                            progress=progress, retry_failed=retry_failed)  # fmt: skip
 
 
@@ -297,7 +341,7 @@ def payloads(cfg: DatasetConfig, items: list[tuple[str, str]], warm: Path | None
                           "conditions": conditions, "controls": controls,
                           "warm_start": str(warm) if warm else None, "db": str(db) if db else None,
                           "fields_dir": str(db.with_suffix(".fields")) if (db and warm) else None,
-                          "latent": None if latents is None else np.asarray(latents[spec]).tolist(),
+                          "latent": None if latents is None or spec not in latents else np.asarray(latents[spec]).tolist(),
                           "surface": None if surfaces is None else np.asarray(surfaces[spec]).tolist()}))  # fmt: skip
     return out
 

@@ -48,6 +48,47 @@ def test_config_errors(raw, message):
     assert message in str(exc.value)
 
 
+@pytest.mark.parametrize("sel,message", [({"source": "x"}, "latents_from needs db"),
+                                         ({"db": "nothere.sqlite"}, "latents_from.db 'nothere.sqlite' does not exist"),
+                                         ({"db": "d.sqlite", "stat": ["max_iter"]}, "unknown key(s) ['stat'] in latents_from"),
+                                         ({"db": "d.sqlite", "status": "max_iter"}, "expected a list for latents_from.status")])  # fmt: skip
+def test_latents_from_errors(tmp_path, monkeypatch, sel, message):
+    monkeypatch.chdir(tmp_path)
+    SampleStore(tmp_path / "d.sqlite").close()
+    with pytest.raises(ConfigError) as exc:
+        DatasetConfig.from_dict({"latents_from": sel}, "d.yaml")
+    assert str(exc.value).startswith("d.yaml: ") and message in str(exc.value)
+
+
+def test_latents_from_selects_stored_codes_lowest_cd_first(tmp_path):
+    db = tmp_path / "old.sqlite"
+    with SampleStore(db) as store:
+        for i, (spec, status, cd) in enumerate([("a@opt-1", "max_iter", 0.003), ("b@opt-2", "converged", 0.02),
+                                                ("c@opt-3", "max_iter", 0.001), ("d", "converged", 0.05),
+                                                ("e@opt-4", "failed", None)]):  # fmt: skip
+            store.put(Sample(key=f"{spec}|m", spec=spec, source="batch" if spec != "b@opt-2" else "other",
+                             status=status, conditions={}, template="coarse-r20", cd=cd,
+                             latent=np.full(4, float(i))))  # fmt: skip
+    cfg = DatasetConfig.from_dict({"latents_from": {"db": str(db), "spec": "*@opt*"}}, "d.yaml")
+    assert [spec for _, spec, _ in cfg.stored_latents()] == ["c@opt-3", "a@opt-1", "b@opt-2", "e@opt-4"]
+    assert cfg.airfoils()[:2] == [("batch", "c@opt-3"), ("batch", "a@opt-1")]
+    cfg = DatasetConfig.from_dict({"latents_from": {"db": str(db), "source": "batch", "status": ["max_iter"]}}, "d.yaml")
+    picked = cfg.stored_latents()
+    assert [spec for _, spec, _ in picked] == ["c@opt-3", "a@opt-1"]
+    np.testing.assert_array_equal(picked[0][2], np.full(4, 2.0))
+    from aero_opt.samples.build import payloads
+
+    tasks = payloads(cfg, cfg.airfoils(), None, tmp_path / "new.sqlite", latents={s: z for _, s, z in picked})
+    assert [t["latent"] for _, t in tasks] == [[2.0] * 4, [0.0] * 4]
+
+
+def test_shipped_batch_50_config_reruns_the_optimised_codes():
+    cfg = DatasetConfig.from_yaml("aero_opt/samples/configs/batch-50-optima.yaml")
+    items = cfg.stored_latents()
+    assert len(items) == 58 and all("@batch-50-optimized" in spec and len(z) == 256 for _, spec, z in items)
+    assert cfg.template == "coarse" and cfg.make_controls().trend_tol == 0.001
+
+
 def test_shipped_config_selects_interleaved_sources():
     cfg = DatasetConfig.from_yaml("aero_opt/samples/configs/default.yaml")
     items = cfg.airfoils()
