@@ -12,7 +12,7 @@ settings that override the shared ones above it (``{}``: the shared settings as 
 
 Members land in ``OUT/member-<i>/`` (each resumable as a single training), and when all are done
 ``OUT/model.pt`` holds them together. The members must see the same samples and the same holdout,
-so ``data``, ``max_samples``, ``holdout``, ``split`` and ``validation`` are shared settings only. Cd and Cl are linear in Cp,
+so ``data``, ``max_samples``, ``holdout``, ``split``, ``split_version`` and ``validation`` are shared settings only. Cd and Cl are linear in Cp,
 so the ensemble's Cd is the mean of the members' Cd: averaging reduces the scatter that one
 training run has from its seed and settings.
 """
@@ -31,7 +31,7 @@ from aero_opt.config_utils import read_yaml_mapping
 from aero_opt.errors import ConfigError
 from aero_opt.io_utils import atomic_write
 
-SHARED_ONLY = ("data", "max_samples", "holdout", "split", "validation")
+SHARED_ONLY = ("data", "max_samples", "holdout", "split", "split_version", "validation")
 
 
 class MemberMean(nn.Module):

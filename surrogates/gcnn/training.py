@@ -33,7 +33,8 @@ CHECKPOINT_FORMAT = "aero-opt-pressure-surrogate"
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parent / "weights" / "default.pt"
 """The shipped checkpoint: what ``checkpoint: default`` and ``init: default`` name."""
 SPLITS = ("family", "key")
-LEGACY_DEFAULTS = {"split": "key"}
+SPLIT_VERSIONS = (1, 2)
+LEGACY_DEFAULTS = {"split": "key", "split_version": 1}
 """What a checkpoint written before a setting existed was trained with, where that differs from today's default."""
 
 
@@ -52,6 +53,12 @@ class SurrogateTrainConfig(YamlConfig):
             so a design-of-experiments or optimised variant ``naca:0012@doe3`` lands on the side of its
             parent ``naca:0012``: the holdout holds shapes unlike any training shape) or ``key`` (each
             sample on its own; near-duplicates of training shapes land in the holdout).
+        split_version: How a ``family`` is named. 2 (default): the airfoil alone, before any ``@variant`` and
+            before the flow conditions (``naca:0012@doe3|alpha=0,mach=0.85`` -> ``naca:0012``). 1: the key up
+            to its ``@``, so a parent's key kept its conditions (``naca:0012|alpha=0,mach=0.85``) and was
+            hashed apart from its variants: a parent and its variants could fall on opposite sides. The
+            shipped ``default.pt`` was split so (none of its 13 multi-member families fell apart); its
+            config keeps version 1 to reproduce it.
         lr_final: When positive, the learning rate decays from ``lr`` to ``lr_final`` on a cosine over the
             epochs (0 keeps it constant, the paper's setting).
         mirror: At alpha 0, also train on every sample mirrored about the chord line (the mirrored airfoil
@@ -95,6 +102,7 @@ class SurrogateTrainConfig(YamlConfig):
     w_cl: float = 10.0
     holdout: float = 0.2
     split: str = "family"
+    split_version: int = 2
     mirror: bool = True
     weight_decay: float = 0.0
     validation: float = 0.0
@@ -115,6 +123,9 @@ class SurrogateTrainConfig(YamlConfig):
             raise ConfigError(f"{source}: unknown network '{cfg.network}'; choose one of: {', '.join(sorted(NETWORKS))}")
         if cfg.split not in SPLITS:
             raise ConfigError(f"{source}: unknown split '{cfg.split}'; choose one of: {', '.join(SPLITS)}")
+        if cfg.split_version not in SPLIT_VERSIONS:
+            raise ConfigError(f"{source}: unknown split_version {cfg.split_version!r}; choose one of: "
+                              f"{', '.join(map(str, SPLIT_VERSIONS))}")  # fmt: skip
         for key in ("holdout", "validation"):
             if not 0.0 <= getattr(cfg, key) < 1.0:
                 raise ConfigError(f"{source}: expected {key} in [0, 1) (got {getattr(cfg, key)})")
@@ -145,26 +156,28 @@ def config_differences(stored: dict, cfg: SurrogateTrainConfig, ignore: tuple[st
             for k in sorted(set(have) | set(want)) if k not in ignore and have.get(k) != want.get(k)]
 
 
-def family(key: str) -> str:
-    """The shape family of a sample key: the parent before any ``@variant`` (``naca:0012@doe3`` ->
-    ``naca:0012``)."""
-    return key.split("@", 1)[0]
+def family(key: str, version: int = 2) -> str:
+    """The shape family of a sample key: the parent airfoil before any ``@variant`` and, with ``version`` 2,
+    before the flow conditions (``naca:0012@doe3|alpha=0,mach=0.85`` -> ``naca:0012``; version 1 kept a
+    parent's conditions, see :class:`SurrogateTrainConfig`)."""
+    head = key.split("|", 1)[0] if version >= 2 else key
+    return head.split("@", 1)[0]
 
 
-def is_holdout(key: str, fraction: float, salt: str = "", split: str = "key") -> bool:
+def is_holdout(key: str, fraction: float, salt: str = "", split: str = "key", version: int = 2) -> bool:
     """Deterministic split by the hash of the key (``split="key"``) or of its :func:`family`
-    (``split="family"``); ``salt`` gives an independent second split."""
-    name = family(key) if split == "family" else key
+    (``split="family"``, named by ``version``); ``salt`` gives an independent second split."""
+    name = family(key, version) if split == "family" else key
     h = int(hashlib.sha1((salt + name).encode()).hexdigest()[:8], 16) / 0xFFFFFFFF
     return h < fraction
 
 
-def split_samples(samples: list[Sample], fraction: float, salt: str = "",
-                  split: str = "key") -> tuple[list[Sample], list[Sample]]:
+def split_samples(samples: list[Sample], fraction: float, salt: str = "", split: str = "key",
+                  version: int = 2) -> tuple[list[Sample], list[Sample]]:  # fmt: skip
     """``(kept, held out)`` by :func:`is_holdout`."""
     out = ([], [])
     for s in samples:
-        out[is_holdout(s.key, fraction, salt, split)].append(s)
+        out[is_holdout(s.key, fraction, salt, split, version)].append(s)
     return out
 
 
@@ -303,8 +316,8 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
 
     out = Path(out)
     samples = load_training_samples(cfg.data, cfg.max_samples, oscillating=cfg.oscillating)
-    train, test = split_samples(samples, cfg.holdout, split=cfg.split)
-    train, val = split_samples(train, cfg.validation, salt="validation:", split=cfg.split)
+    train, test = split_samples(samples, cfg.holdout, split=cfg.split, version=cfg.split_version)
+    train, val = split_samples(train, cfg.validation, salt="validation:", split=cfg.split, version=cfg.split_version)
     if not train:
         raise ConfigError(f"{cfg.data}: the holdout of {cfg.holdout} leaves no training samples")
     out.mkdir(parents=True, exist_ok=True)

@@ -176,6 +176,33 @@ def test_family_split_keeps_variants_with_their_parent():
     assert {family(s.key) for s in held_k} & {family(s.key) for s in kept_k}
 
 
+def test_family_split_keeps_a_parent_key_with_conditions_beside_its_variants():
+    from surrogates.gcnn.training import family, split_samples
+
+    cond = "|alpha=0,mach=0.85"  # dataset keys end in their flow conditions
+    keys = [f"uiuc:a{i}{cond}" for i in range(60)] + [f"uiuc:a{i}@batch-50-optimized-{j}{cond}" for i in range(60) for j in range(2)]
+    assert family(f"naca:0012@doe3{cond}") == family(f"naca:0012{cond}") == "naca:0012"
+    kept, held = split_samples(_keyed(keys), 0.25, split="family")
+    held_fams = {family(s.key) for s in held}
+    assert held_fams and not held_fams & {family(s.key) for s in kept} and len(held) == 3 * len(held_fams)
+    # version 1 (the shipped default.pt's split) hashed a parent with its conditions, apart from its variants
+    assert family(f"naca:0012{cond}", version=1) == f"naca:0012{cond}"
+    kept1, held1 = split_samples(_keyed(keys), 0.25, split="family", version=2 - 1)
+    assert {family(s.key) for s in held1} & {family(s.key) for s in kept1}
+
+
+def test_split_version_defaults_and_checkpoints_without_it_read_as_version_1():
+    from surrogates.gcnn.training import with_defaults
+
+    assert SurrogateTrainConfig().split_version == 2
+    from surrogates.gcnn.ensemble import load_train_config
+
+    assert {m.split_version for m in load_train_config("surrogates/gcnn/configs/default.yaml").members} == {1}
+    assert with_defaults({"split": "family"})["split_version"] == 1
+    with pytest.raises(ConfigError, match="unknown split_version 3; choose one of: 1, 2"):
+        SurrogateTrainConfig.from_dict({"split_version": 3}, "c.yaml")
+
+
 def test_unknown_split_is_a_config_error_and_old_checkpoints_read_as_key_split():
     from surrogates.gcnn.training import config_differences
 
@@ -213,3 +240,16 @@ def test_recent_samples_are_the_last_to_finish_and_change_the_training(tmp_path)
                                         progress=False))["net"]  # fmt: skip
     assert any(not torch.equal(a[k], b[k]) for k in a)
     assert all(torch.equal(a[k], c[k]) for k in a)  # repeat 1: the very same epochs as without
+
+
+def test_shipped_default_config_reproduces_the_shipped_checkpoints_test_split():
+    import torch
+
+    from surrogates.gcnn.ensemble import load_train_config
+    from surrogates.gcnn.training import load_training_samples, split_samples
+
+    (cfg, *_) = load_train_config("surrogates/gcnn/configs/default.yaml").members
+    ck = torch.load("surrogates/gcnn/weights/default.pt", map_location="cpu", weights_only=False)
+    samples = load_training_samples(cfg.data, cfg.max_samples)
+    _, test = split_samples(samples, cfg.holdout, split=cfg.split, version=cfg.split_version)
+    assert sorted(s.key for s in test) == sorted(ck["data"]["holdout_keys"])

@@ -12,6 +12,9 @@
 data: data/cfd-dataset-r20.sqlite
 max_samples: 347    # the first 347 converged samples by finish time, so the checkpoint stays reproducible
 split: family
+split_version: 1    # the families as default.pt was split (a parent's key hashed with its flow conditions,
+                    # apart from its variants; none of its 13 multi-member families fell apart): 2, the
+                    # default, names a family by its airfoil alone
 holdout: 0.2
 validation: 0.15
 network: gcnn
