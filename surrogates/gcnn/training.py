@@ -48,7 +48,8 @@ class SurrogateTrainConfig(YamlConfig):
             shipped checkpoint can be reproduced after the dataset has grown.
         network: ``gcnn`` (paper) or ``mlp`` (the plain baseline).
         holdout: Fraction of samples held out for the accuracy report (fixed by a hash, so a sample stays on
-            its side as the dataset grows).
+            its side as the dataset grows). With ``init``, a held-out family that the initial weights trained
+            or chose settings on trains instead (:func:`split_for_training`).
         split: What the holdout and validation hashes are taken of: ``family`` (the key up to its ``@``,
             so a design-of-experiments or optimised variant ``naca:0012@doe3`` lands on the side of its
             parent ``naca:0012``: the holdout holds shapes unlike any training shape) or ``key`` (each
@@ -277,6 +278,41 @@ def initial_weights(cfg: SurrogateTrainConfig, net: torch.nn.Module) -> dict:
     return entry["net"]
 
 
+def families_seen_by_init(cfg: SurrogateTrainConfig) -> set[str]:
+    """The shape families (:func:`family`, version 2) whose samples the ``cfg.init`` weights trained or chose
+    settings on: its training and validation keys, and those of the weights it was fine-tuned from in turn.
+    Empty without ``init``."""
+    seen: set[str] = set()
+    path = (DEFAULT_CHECKPOINT if cfg.init == "default" else Path(cfg.init)) if cfg.init else None
+    for _ in range(16):  # a chain of fine-tunes; a checkpoint naming itself ends it
+        if path is None or not path.is_file():
+            break
+        ck = load_checkpoint(path, map_location="cpu")
+        data = ck.get("data", {}) if isinstance(ck, dict) else {}
+        seen |= {family(k) for k in [*data.get("train_keys", []), *data.get("validation_keys", [])]}
+        configs = ck.get("config", {}).get("ensemble") or [ck.get("config", {})]
+        init = next((c.get("init") for c in configs if c.get("init")), "")
+        nxt = (DEFAULT_CHECKPOINT if init == "default" else Path(init)) if init else None
+        path = None if nxt is None or nxt.resolve() == path.resolve() else nxt
+    return seen
+
+
+def split_for_training(samples: list[Sample], cfg: SurrogateTrainConfig) -> tuple[list[Sample], list[Sample], list[Sample], int]:
+    """``(train, validation, test, moved)``: the family (or key) split of ``cfg``, then every validation or test
+    sample of a family the ``init`` weights saw (:func:`families_seen_by_init`) moved to training, so the test
+    split holds only families no weight has learned from. ``moved`` counts those."""
+    train, test = split_samples(samples, cfg.holdout, split=cfg.split, version=cfg.split_version)
+    train, val = split_samples(train, cfg.validation, salt="validation:", split=cfg.split, version=cfg.split_version)
+    seen = families_seen_by_init(cfg)
+    moved = [s for s in val + test if family(s.key) in seen]
+    if moved:
+        ids = {id(s) for s in moved}
+        val, test = [s for s in val if id(s) not in ids], [s for s in test if id(s) not in ids]
+        order = {id(s): i for i, s in enumerate(samples)}
+        train = sorted(train + moved, key=lambda s: order[id(s)])
+    return train, val, test, len(moved)
+
+
 def with_panel_cp(data: dict[str, torch.Tensor], chunk: int = 64) -> dict[str, torch.Tensor]:
     """``data`` plus ``panel_cp`` ``(B, S)``: the panel-method input of every surface, solved once (no gradient)."""
     from surrogates.panel import panel_cp_feature
@@ -316,8 +352,7 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
 
     out = Path(out)
     samples = load_training_samples(cfg.data, cfg.max_samples, oscillating=cfg.oscillating)
-    train, test = split_samples(samples, cfg.holdout, split=cfg.split, version=cfg.split_version)
-    train, val = split_samples(train, cfg.validation, salt="validation:", split=cfg.split, version=cfg.split_version)
+    train, val, test, moved = split_for_training(samples, cfg)
     if not train:
         raise ConfigError(f"{cfg.data}: the holdout of {cfg.holdout} leaves no training samples")
     out.mkdir(parents=True, exist_ok=True)
@@ -396,7 +431,7 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
     ck = {"format": CHECKPOINT_FORMAT, "network": cfg.network, "arch": net.arch, "net": net.state_dict(),
           "conditions": samples[0].conditions, "template": samples[0].template,
           "n_vertices": int(data["surface"].shape[1]), "config": dataclasses.asdict(cfg),
-          "data": {"path": str(cfg.data), "n_train": len(train), "n_holdout": len(test),
+          "data": {"path": str(cfg.data), "n_train": len(train), "n_holdout": len(test), "moved_seen_by_init": moved,
                    "train_keys": keys, "holdout_keys": [s.key for s in test],
                    "validation_keys": [s.key for s in val]}}  # fmt: skip
     atomic_write(model, lambda tmp: torch.save(ck, tmp))

@@ -253,3 +253,24 @@ def test_shipped_default_config_reproduces_the_shipped_checkpoints_test_split():
     samples = load_training_samples(cfg.data, cfg.max_samples)
     _, test = split_samples(samples, cfg.holdout, split=cfg.split, version=cfg.split_version)
     assert sorted(s.key for s in test) == sorted(ck["data"]["holdout_keys"])
+
+
+def test_families_the_initial_weights_saw_never_reach_the_test_split(tmp_path):
+    import torch
+
+    from surrogates.gcnn.training import family, split_for_training
+
+    cond = "|alpha=0,mach=0.85"
+    keys = [f"uiuc:a{i}{cond}" for i in range(80)] + [f"uiuc:a{i}@opt-{i}{cond}" for i in range(80)]
+    cfg = SurrogateTrainConfig(holdout=0.25, validation=0.2)
+    train, val, test, moved = split_for_training(_keyed(keys), cfg)
+    assert moved == 0 and test and val
+    seen = sorted({family(s.key) for s in test})[:3] + sorted({family(s.key) for s in val})[:1]
+    base = tmp_path / "base.pt"  # weights trained on one held-out family, chose settings on another
+    torch.save({"config": {}, "data": {"train_keys": [f"{seen[0]}{cond}"], "validation_keys": [f"{seen[3]}{cond}"]}}, base)
+    tuned = tmp_path / "tuned.pt"  # fine-tuned from base on a third
+    torch.save({"config": {"ensemble": [{"init": str(base)}]}, "data": {"train_keys": [f"{seen[1]}@x{cond}"]}}, tuned)
+    train2, val2, test2, moved2 = split_for_training(_keyed(keys), dataclasses.replace(cfg, init=str(tuned)))
+    assert {seen[0], seen[1], seen[3]}.isdisjoint({family(s.key) for s in test2 + val2})
+    assert seen[2] in {family(s.key) for s in test2} and moved2 == 6
+    assert len(train2) == len(train) + 6 and len(train2) + len(val2) + len(test2) == len(keys)
