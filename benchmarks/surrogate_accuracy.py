@@ -1,6 +1,7 @@
 """Accuracy of the shipped GCNN surrogate on its test split, and of each ensemble member (the spread over seeds).
 
-Command: `.venv/bin/python benchmarks/surrogate_accuracy.py` (writes `benchmarks/results/surrogate_accuracy/`)
+Command: `.venv/bin/python benchmarks/surrogate_accuracy.py [--model M --data DB --out DIR]` (writes
+`benchmarks/results/surrogate_accuracy/` by default)
 
 The test split is the checkpoint's ``holdout_keys``: with ``split: family`` whole shape families (a
 design-of-experiments or optimised variant with its parent) that no model saw or was chosen on. The
@@ -45,6 +46,13 @@ def member_checkpoints(model: Path, folder: Path) -> list[Path]:
     return paths
 
 
+def _relative(arg: str) -> str:
+    """``--opt PATH`` with PATH relative to the repository when it lies inside it."""
+    opt, value = arg.split(" ", 1)
+    p = Path(value)
+    return f"{opt} {p.resolve().relative_to(ROOT)}" if p.resolve().is_relative_to(ROOT) else arg
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--model", default=str(ROOT / "surrogates/gcnn/weights/default.pt"))
@@ -56,10 +64,15 @@ def main() -> None:
     cfg = ck["config"]["ensemble"][0] if "ensemble" in ck["config"] else ck["config"]
     d = ck["data"]
     split = cfg.get("split", "key")
-    preamble = (f"Command: `{COMMAND}`. Model `{model.relative_to(ROOT) if model.is_relative_to(ROOT) else model}` "
+    extra = [f"--{k} {v}" for k, v in (("model", args.model), ("data", args.data), ("out", args.out))
+             if v != ap.get_default(k)]  # fmt: skip
+    command = " ".join([COMMAND, *(_relative(e) for e in extra)])
+    moved = d.get("moved_seen_by_init", 0)
+    preamble = (f"Command: `{command}`. Model `{model.relative_to(ROOT) if model.is_relative_to(ROOT) else model}` "
                 f"({ck['network']}; {d['n_train']} training samples, split `{split}`: "
-                f"{len(d['holdout_keys'])} test, {len(d.get('validation_keys', []))} validation). Rows below the "
-                "floor: the shipped surrogate, then each of its members alone (same checkpoint).")
+                f"{len(d['holdout_keys'])} test, {len(d.get('validation_keys', []))} validation"
+                + (f"; {moved} held-out samples of families its initial weights had seen train instead" if moved else "")
+                + "). Rows below the floor: the surrogate, then each of its members alone (same checkpoint).")
     with tempfile.TemporaryDirectory() as tmp:
         paths = member_checkpoints(model, Path(tmp))
         out = Path(args.out)

@@ -56,6 +56,14 @@ def evaluate_model(model_path: Path, samples: list) -> dict:
 SPLITS = {"holdout": "held-out", "validation": "validation"}
 
 
+def _settled_words(samples: list) -> str:
+    """``converged`` or, with limit cycles among ``samples``, how many of each."""
+    n_osc = sum(s.status == "oscillating" for s in samples)
+    if not n_osc:
+        return "converged"
+    return f"settled ({len(samples) - n_osc} converged, {n_osc} limit cycles at their mean Cd)"
+
+
 def accuracy_report(models: list[Path], data: str | Path, out: Path, split: str = "holdout", preamble: str = "") -> Path:
     """Evaluate ``models`` on the held-out (test) samples of the first one, or on its ``validation`` samples;
     writes ``report.md``/``.json`` (``preamble`` lines after the title) and plots."""
@@ -71,14 +79,15 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path, split: str 
     holdout = set(ck.get("data", {}).get(f"{split}_keys", []))
     train_keys = set(ck.get("data", {}).get("train_keys", []))
     with SampleStore(data, readonly=True) as store:
-        converged = store.samples(status="converged")
-    samples = [s for s in converged if s.key in holdout]
+        # limit cycles count where the model trained on them (``oscillating: true``), at their mean Cd
+        settled = [s for s in store.samples(status=None) if s.status in ("converged", "oscillating")]
+    samples = [s for s in settled if s.key in holdout]
     for m in models[1:]:
         seen = set(load_checkpoint(m, map_location="cpu").get("data", {}).get("train_keys", []))
         if seen & holdout:
             raise ConfigError(f"{m}: trained on {len(seen & holdout)} of the {SPLITS[split]} samples of {models[0]}; "
                               "models compared here must not have seen them")
-    train = [s for s in converged if s.key in train_keys]
+    train = [s for s in settled if s.key in train_keys]
     if len(samples) < 2:
         raise ConfigError(f"{data}: only {len(samples)} of the model's {SPLITS[split]} samples are in the dataset")
     cd = np.array([s.cd for s in samples])
@@ -107,7 +116,7 @@ def accuracy_report(models: list[Path], data: str | Path, out: Path, split: str 
     regions = _error_by_region(samples, results[0], cd)
     text = "\n".join([f"# Pressure-surrogate accuracy on {SPLITS[split]} CFD samples", "",
                       *([preamble, ""] if preamble else []),
-                      f"Dataset `{data}`: {len(samples)} {SPLITS[split]} converged Euler samples (Mach/alpha "
+                      f"Dataset `{data}`: {len(samples)} {SPLITS[split]} {_settled_words(samples)} Euler samples (Mach/alpha "
                       f"{samples[0].conditions}), Cd {cd.min():.4f}-{cd.max():.4f}.", "", *rows, "",
                       "The floor row integrates the CFD Cp at the surface vertices with the same trapezoidal rule the "
                       "surrogates use and compares with OpenFOAM's forceCoeffs Cd: no surrogate can beat it.", "",

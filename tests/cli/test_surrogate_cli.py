@@ -83,3 +83,27 @@ def test_warm_start_only_needs_an_euler_config_with_warm_start(tmp_path, capsys)
     err = capsys.readouterr().err.strip()
     assert "--warm-start-only needs an Euler config with warm_start: true" in err and len(err.splitlines()) == 1
     assert not (tmp_path / "d.warmstart.npz").exists() and not (tmp_path / "d.sqlite").exists()
+
+
+def test_report_scores_held_out_limit_cycles_of_a_model_trained_on_them(tmp_path):
+    import dataclasses
+
+    from aero_opt.cfd.store import SampleStore
+    from surrogates.gcnn.report import accuracy_report
+    from surrogates.gcnn.training import SurrogateTrainConfig, train_surrogate
+
+    db = synthetic_store(tmp_path / "d.sqlite", n=16)
+    with SampleStore(db) as store:  # a quarter of the runs ended in a limit cycle
+        for s in store.samples()[::4]:
+            store.put(dataclasses.replace(s, status="oscillating"))
+    cfg = SurrogateTrainConfig(data=str(db), hidden=8, blocks=2, layers_per_block=2, epochs=2, batch_size=4,
+                               holdout=0.4, split="key", oscillating=True, device="cpu")  # fmt: skip
+    model = train_surrogate(cfg, tmp_path / "g", progress=False)
+    import torch
+
+    held = torch.load(model, weights_only=False)["data"]["holdout_keys"]
+    with SampleStore(db, readonly=True) as store:
+        n_osc = sum(s.status == "oscillating" for s in store.samples(status=None) if s.key in held)
+    assert n_osc, "the draw should hold out some limit cycle"
+    text = accuracy_report([model], db, tmp_path / "rep").read_text()
+    assert f"{len(held)} held-out settled ({len(held) - n_osc} converged, {n_osc} limit cycles at their mean Cd)" in text
