@@ -68,11 +68,13 @@ def main() -> None:
              if v != ap.get_default(k)]  # fmt: skip
     command = " ".join([COMMAND, *(_relative(e) for e in extra)])
     moved = d.get("moved_seen_by_init", 0)
+    shipped = model.resolve().is_relative_to(ROOT / "surrogates" / "gcnn" / "weights")
+    which = "the shipped surrogate" if shipped else "the surrogate"
     preamble = (f"Command: `{command}`. Model `{model.relative_to(ROOT) if model.is_relative_to(ROOT) else model}` "
                 f"({ck['network']}; {d['n_train']} training samples, split `{split}`: "
                 f"{len(d['holdout_keys'])} test, {len(d.get('validation_keys', []))} validation"
                 + (f"; {moved} held-out samples of families its initial weights had seen train instead" if moved else "")
-                + "). Rows below the floor: the surrogate, then each of its members alone (same checkpoint).")
+                + f"). Rows below the floor: {which}, then each of its members alone (same checkpoint).")
     with tempfile.TemporaryDirectory() as tmp:
         paths = member_checkpoints(model, Path(tmp))
         out = Path(args.out)
