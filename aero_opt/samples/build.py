@@ -119,7 +119,6 @@ class DatasetConfig(YamlConfig):
         ranked = [((i + 0.5) / len(g), k, item) for k, g in enumerate(groups) for i, item in enumerate(g)]
         return [item for *_, item in sorted(ranked)]
 
-
     def stored_latents(self) -> list[tuple[str, str, np.ndarray]]:
         """``(source, spec, latent (d,))`` of the samples ``latents_from`` selects, lowest stored Cd first."""
         if not self.latents_from:

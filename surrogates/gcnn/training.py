@@ -50,8 +50,8 @@ class SurrogateTrainConfig(YamlConfig):
         holdout: Fraction of samples held out for the accuracy report (fixed by a hash, so a sample stays on
             its side as the dataset grows). With ``init``, a held-out family that the initial weights trained
             or chose settings on trains instead (:func:`split_for_training`).
-        split: What the holdout and validation hashes are taken of: ``family`` (the key up to its ``@``,
-            so a design-of-experiments or optimised variant ``naca:0012@doe3`` lands on the side of its
+        split: What the holdout and validation hashes are taken of: ``family`` (the airfoil a key names,
+            :func:`family`, so a design-of-experiments or optimised variant ``naca:0012@doe3`` lands on the side of its
             parent ``naca:0012``: the holdout holds shapes unlike any training shape) or ``key`` (each
             sample on its own; near-duplicates of training shapes land in the holdout).
         split_version: How a ``family`` is named. 2 (default): the airfoil alone, before any ``@variant`` and
