@@ -20,6 +20,7 @@ w_cd: 1000.0
 w_cl: 10.0
 holdout: 0.2
 split: key          # each sample hashed on its own (the split this checkpoint was trained with)
+split_version: 1    # as the checkpoint records it (the version names families; a key split has none)
 mirror: true        # at alpha 0 every sample also counts mirrored about the chord line
 seed: 0
 device: auto
