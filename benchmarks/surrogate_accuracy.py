@@ -58,6 +58,9 @@ def main() -> None:
     ap.add_argument("--model", default=str(ROOT / "surrogates/gcnn/weights/default.pt"))
     ap.add_argument("--data", default="data/cfd-dataset-r20.sqlite")
     ap.add_argument("--out", default=str(ROOT / "benchmarks/results/surrogate_accuracy"))
+    ap.add_argument("--baseline", action="append", default=[],
+                    help="another model scored on the same samples, e.g. the checkpoint --model was tuned from "
+                         "(repeatable; it must not have trained on them)")  # fmt: skip
     args = ap.parse_args()
     model = Path(args.model)
     ck = load_checkpoint(model)
@@ -65,7 +68,7 @@ def main() -> None:
     d = ck["data"]
     split = cfg.get("split", "key")
     extra = [f"--{k} {v}" for k, v in (("model", args.model), ("data", args.data), ("out", args.out))
-             if v != ap.get_default(k)]  # fmt: skip
+             if v != ap.get_default(k)] + [f"--baseline {b}" for b in args.baseline]  # fmt: skip
     command = " ".join([COMMAND, *(_relative(e) for e in extra)])
     moved = d.get("moved_seen_by_init", 0)
     shipped = model.resolve().is_relative_to(ROOT / "surrogates" / "gcnn" / "weights")
@@ -74,9 +77,17 @@ def main() -> None:
                 f"({ck['network']}; {d['n_train']} training samples, split `{split}`: "
                 f"{len(d['holdout_keys'])} test, {len(d.get('validation_keys', []))} validation"
                 + (f"; {moved} held-out samples of families its initial weights had seen train instead" if moved else "")
-                + f"). Rows below the floor: {which}, then each of its members alone (same checkpoint).")
+                + f"). Rows below the floor: {which}, then each of its members alone (same checkpoint)"
+                + (", then the baselines" if args.baseline else "") + ".")
     with tempfile.TemporaryDirectory() as tmp:
         paths = member_checkpoints(model, Path(tmp))
+        for b in map(Path, args.baseline):
+            if not b.is_file():
+                ap.error(f"--baseline {b}: no such model file")
+            sub = Path(tmp) / f"baseline {_relative(f'--b {b}').split(' ', 1)[1]}".replace("/", ":")
+            sub.mkdir()
+            shutil.copyfile(b, sub / "model.pt")
+            paths.append(sub / "model.pt")
         out = Path(args.out)
         print(accuracy_report(paths, args.data, out, split="holdout", preamble=preamble))
         if d.get("validation_keys"):
