@@ -84,13 +84,13 @@ def main() -> None:
         for b in map(Path, args.baseline):
             if not b.is_file():
                 ap.error(f"--baseline {b}: no such model file")
-            sub = Path(tmp) / f"baseline {_relative(f'--b {b}').split(' ', 1)[1]}".replace("/", ":")
+            sub = Path(tmp) / f"baseline {b.name}"
             sub.mkdir()
             shutil.copyfile(b, sub / "model.pt")
             paths.append(sub / "model.pt")
         out = Path(args.out)
         print(accuracy_report(paths, args.data, out, split="holdout", preamble=preamble))
-        if d.get("validation_keys"):
+        if len(d.get("validation_keys", [])) >= 2:  # one sample scores nothing
             print(accuracy_report(paths, args.data, out / "validation", split="validation", preamble=preamble))
 
 

@@ -12,6 +12,7 @@ split: family
 holdout: 0.2
 validation: 0.15
 oscillating: true
+max_samples: 137   # the first 137 settled samples by finish time (converged and limit cycles), so the scored model stays reproducible
 network: gcnn
 hidden: 64
 blocks: 5
