@@ -46,11 +46,10 @@ def member_checkpoints(model: Path, folder: Path) -> list[Path]:
     return paths
 
 
-def _relative(arg: str) -> str:
-    """``--opt PATH`` with PATH relative to the repository when it lies inside it."""
-    opt, value = arg.split(" ", 1)
-    p = Path(value)
-    return f"{opt} {p.resolve().relative_to(ROOT)}" if p.resolve().is_relative_to(ROOT) else arg
+def _relative(path: str) -> str:
+    """``path`` relative to the repository when it lies inside it."""
+    p = Path(path).resolve()
+    return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else path
 
 
 def main() -> None:
@@ -67,9 +66,9 @@ def main() -> None:
     cfg = ck["config"]["ensemble"][0] if "ensemble" in ck["config"] else ck["config"]
     d = ck["data"]
     split = cfg.get("split", "key")
-    extra = [f"--{k} {v}" for k, v in (("model", args.model), ("data", args.data), ("out", args.out))
-             if v != ap.get_default(k)] + [f"--baseline {b}" for b in args.baseline]  # fmt: skip
-    command = " ".join([COMMAND, *(_relative(e) for e in extra)])
+    extra = [(k, v) for k, v in (("model", args.model), ("data", args.data), ("out", args.out))
+             if v != ap.get_default(k)] + [("baseline", b) for b in args.baseline]  # fmt: skip
+    command = " ".join([COMMAND, *(f"--{k} {_relative(v)}" for k, v in extra)])
     moved = d.get("moved_seen_by_init", 0)
     shipped = model.resolve().is_relative_to(ROOT / "surrogates" / "gcnn" / "weights")
     which = "the shipped surrogate" if shipped else "the surrogate"

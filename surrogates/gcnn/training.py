@@ -260,10 +260,15 @@ def build_network(cfg: SurrogateTrainConfig, n_vertices: int) -> torch.nn.Module
     return NETWORKS["mlp"](n_vertices=n_vertices, hidden=4 * cfg.hidden, layers=cfg.mlp_layers)
 
 
+def _init_path(init: str) -> Path:
+    """The checkpoint an ``init`` setting names (``default``: the shipped one)."""
+    return DEFAULT_CHECKPOINT if init == "default" else Path(init)
+
+
 def initial_weights(cfg: SurrogateTrainConfig, net: torch.nn.Module) -> dict:
     """The state dict ``cfg.init`` holds for ``net`` (member ``cfg.init_member`` of an ensemble); a checkpoint of
     another architecture or format is a :class:`ConfigError` naming the file."""
-    path = DEFAULT_CHECKPOINT if cfg.init == "default" else Path(cfg.init)
+    path = _init_path(cfg.init)
     ck = load_checkpoint(path, map_location="cpu")
     if not isinstance(ck, dict) or ck.get("format") != CHECKPOINT_FORMAT:
         raise ConfigError(f"{path}: init: not an aero-opt pressure-surrogate checkpoint")
@@ -283,7 +288,7 @@ def families_seen_by_init(cfg: SurrogateTrainConfig) -> set[str]:
     settings on: its training and validation keys, and those of the weights it was fine-tuned from in turn.
     Empty without ``init``."""
     seen: set[str] = set()
-    path = (DEFAULT_CHECKPOINT if cfg.init == "default" else Path(cfg.init)) if cfg.init else None
+    path = _init_path(cfg.init) if cfg.init else None
     for _ in range(16):  # a chain of fine-tunes; a checkpoint naming itself ends it
         if path is None or not path.is_file():
             break
@@ -292,7 +297,7 @@ def families_seen_by_init(cfg: SurrogateTrainConfig) -> set[str]:
         seen |= {family(k) for k in [*data.get("train_keys", []), *data.get("validation_keys", [])]}
         configs = ck.get("config", {}).get("ensemble") or [ck.get("config", {})]
         init = next((c.get("init") for c in configs if c.get("init")), "")
-        nxt = (DEFAULT_CHECKPOINT if init == "default" else Path(init)) if init else None
+        nxt = _init_path(init) if init else None
         path = None if nxt is None or nxt.resolve() == path.resolve() else nxt
     return seen
 
