@@ -1,6 +1,7 @@
 """Cost and accuracy of the Euler runs: reference runs of 100,000 iterations on 20 stored shapes.
 
 Run: .venv/bin/python benchmarks/cfd_cost.py [--shapes 20] [--iterations 100000] [--jobs 1] [--limit N] [--from-end]
+     [--nearest]
 
 The shapes are latent codes of the shipped GCNN's dataset (``data/cfd-dataset-r20.sqlite``): 15 that
 converged there, spread over its Cd range and densest at low drag, and 5 that hit the
@@ -16,6 +17,12 @@ Writes benchmarks/results/cfd_cost/references.{md,json}, and benchmarks/results/
 former procedure against the shipped one on the same runs (``benchmarks/stop_rules.py`` replays both rules
 on each reference run's history; both start from the same fields, so a run stopped at iteration N is the
 reference run up to N).
+
+``--nearest`` adds the dataset builder's start (grid sequencing by the nearest stored sample) as a third
+procedure, run for real: each shape starts from the converged fields of the sample of the 100 c store
+(``data/cfd-dataset.sqlite``, fields in ``data/cfd-dataset.fields/``) whose surface is nearest its own, the
+shape itself (same spec) left out, and stops by the dataset's rule. The chosen start is kept beside the run
+(benchmarks/results/cfd_cost/nearest/), so a rerun from a fresh clone starts where the kept run did.
 """
 
 from __future__ import annotations
@@ -41,6 +48,9 @@ OUT = ROOT / "benchmarks" / "results" / "cfd_cost"
 RUNS = OUT / "histories"
 DATA = ROOT / "data" / "cfd-dataset-r20.sqlite"
 TEMPLATE = "coarse"
+STORE = ROOT / "data" / "cfd-dataset.sqlite"  # the 100 c store whose converged fields start the --nearest runs
+NEAREST = OUT / "nearest"
+DATASET_CONFIG = ROOT / "aero_opt" / "samples" / "configs" / "default.yaml"  # its stop rule and conditions
 STRIDE = 10  # history kept every STRIDE iterations
 
 
@@ -74,9 +84,9 @@ def run_order(shapes: list[dict]) -> list[dict]:
     return out
 
 
-def _path(name: str) -> Path:
+def _path(name: str, folder: Path = RUNS) -> Path:
     safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
-    return RUNS / f"{safe}.json.gz"
+    return folder / f"{safe}.json.gz"
 
 
 def read_gz(path: Path) -> dict | None:
@@ -96,14 +106,14 @@ def write_gz(path: Path, row: dict) -> None:
     tmp.replace(path)
 
 
-def load_run(name: str) -> dict | None:
-    return read_gz(_path(name))
+def load_run(name: str, folder: Path = RUNS) -> dict | None:
+    return read_gz(_path(name, folder))
 
 
-def claim(name: str) -> bool:
+def claim(name: str, folder: Path = RUNS) -> bool:
     """Take the run ``name`` for this process: ``False`` when another live process holds it (two benchmark
     processes side by side, one of them started with ``--from-end``, never run the same shape)."""
-    path = _path(name).with_suffix(".claim")
+    path = _path(name, folder).with_suffix(".claim")
     path.parent.mkdir(parents=True, exist_ok=True)
     for _ in range(2):
         try:
@@ -124,8 +134,8 @@ def claim(name: str) -> bool:
     return False
 
 
-def release(name: str) -> None:
-    _path(name).with_suffix(".claim").unlink(missing_ok=True)
+def release(name: str, folder: Path = RUNS) -> None:
+    _path(name, folder).with_suffix(".claim").unlink(missing_ok=True)
 
 
 def fields_path() -> Path:
@@ -219,6 +229,80 @@ def _run_reference(shape: dict | None, name: str, iterations: int) -> dict:
     return row
 
 
+def spec_of(name: str) -> str:
+    """The airfoil spec a run's name holds (``naca:0012`` for the template)."""
+    return "naca:0012" if name == "naca0012-template" else name.split("|")[0]
+
+
+def nearest_start(name: str, surface: np.ndarray) -> tuple[dict, str, float]:
+    """The start of the ``--nearest`` run ``name``, as the dataset builder chooses it: the converged fields
+    of the nearest sample of the 100 c store (the shape's own spec left out) or the template's solution,
+    whichever surface is nearer ``surface`` ``(S, 2)``. Kept beside the run once chosen. Returns the
+    fields, the start's name and its RMS vertex distance from ``surface`` in chords."""
+    from aero_opt.mesh.templates import build_template
+    from aero_opt.samples.build import DatasetConfig, nearest_stored_fields, surface_distance
+
+    kept = _path(name, NEAREST).with_suffix("").with_suffix(".start.npz")
+    if kept.is_file():
+        with np.load(kept) as f:
+            fields = {k: f[k].astype(float) for k in f.files if not k.startswith("_")}
+            spec, dist = str(f["_spec"]), float(f["_distance"])
+        return fields or load_fields(fields_path()), spec, dist  # the template's solution is not kept twice
+    cfg = DatasetConfig.from_yaml(DATASET_CONFIG)
+    found = nearest_stored_fields(STORE, STORE.with_suffix(".fields"), TEMPLATE, cfg.sample_conditions(), surface,
+                                  exclude={spec_of(name)})  # fmt: skip
+    template = build_template(TEMPLATE)
+    d_template = surface_distance(template.vertices[template.surface], surface)
+    if name != "naca0012-template" and (found is None or d_template < found[2]):
+        found = (load_fields(fields_path()), "template NACA 0012", d_template)
+    if found is None:
+        raise SystemExit(f"{STORE}: no converged sample with kept fields to start {name} from; run "
+                         "`aero-opt cfd-dataset aero_opt/samples/configs/default.yaml` first")  # fmt: skip
+    fields, spec, d2 = found
+    kept.parent.mkdir(parents=True, exist_ok=True)
+    tmp = kept.with_suffix(".tmp.npz")
+    keep = {} if spec == "template NACA 0012" else fields
+    np.savez_compressed(tmp, **{k: np.asarray(v, dtype=np.float32) for k, v in keep.items()},
+                        _spec=np.array(spec), _distance=np.array(np.sqrt(d2)))  # fmt: skip
+    tmp.replace(kept)
+    return fields, spec, float(np.sqrt(d2))
+
+
+def run_nearest(shape: dict | None) -> dict | None:
+    """The shape's run from the nearest stored sample's fields, stopped by the dataset's rule; ``None`` when
+    another benchmark process is running it."""
+    name = _name(shape)
+    done = load_run(name, NEAREST)
+    if done is not None:
+        return done
+    if not claim(name, NEAREST):
+        return None
+    try:
+        return _run_nearest(shape, name)
+    finally:
+        release(name, NEAREST)
+
+
+def _run_nearest(shape: dict | None, name: str) -> dict:
+    import torch
+
+    from aero_opt.mesh.templates import build_template
+    from aero_opt.samples.build import DatasetConfig
+
+    torch.set_num_threads(1)
+    mesh = build_template(TEMPLATE) if shape is None else decoded_mesh(shape["latent"], TEMPLATE)
+    init, spec, dist = nearest_start(name, mesh.vertices[mesh.surface])
+    r, clock = clocked_run(mesh, DatasetConfig.from_yaml(DATASET_CONFIG).make_controls(), init)
+    row = {"name": name, "template": TEMPLATE, "cells": mesh.n_cells, "iterations": r.iterations,
+           "status": r.status.value, "reason": r.reason, "wall_s": round(r.wall_time, 1), "Cd": r.cd, "Cl": r.cl,
+           "start": spec, "start_rms_c": dist, "history": kept_history(r), "clock": clock}  # fmt: skip
+    write_gz(_path(name, NEAREST), row)
+    return row
+
+
+VERDICT = {"max_iter": "capped"}  # the runner's status as the replays name it
+
+
 def tail_stats(row: dict, n: int = 9000) -> tuple[float, float]:
     """Mean Cd over the last ``n`` iterations and its band (range) in % of the mean."""
     cd = np.asarray(row["Cd"], dtype=float)[-n // row["stride"] :]
@@ -257,8 +341,26 @@ def _misses(table: list[dict], tag: str) -> str:
     return "; ".join(out) if out else "none"
 
 
-def write_procedures(rows: list[dict], args: list[str]) -> dict:
-    """The former stop rule against the shipped one, replayed on the reference runs ``rows``."""
+def nearest_columns(ref_row: dict, near: dict, old_wall: float) -> dict:
+    """The ``--nearest`` run ``near`` of the reference run ``ref_row`` as report columns: its start, cost,
+    Cd, verdict, and its wall time at the reference run's pace (``seq_wall_at_ref_pace_s``: the reference
+    run's clock at the same iteration, which cancels how loaded the machine was in either run)."""
+    import stop_rules  # benchmarks/stop_rules.py
+
+    ref = stop_rules.reference(ref_row)[0]
+    clock = np.asarray(ref_row["clock"], dtype=float)
+    paced = float(np.interp(near["iterations"], clock[:, 0], clock[:, 1]))
+    return {"seq_start": near["start"], "seq_start_rms_c": f"{near['start_rms_c']:.1e}",
+            "seq_iterations": near["iterations"], "seq_wall_s": near["wall_s"],
+            "seq_wall_at_ref_pace_s": round(paced, 1), "seq_Cd": round(near["Cd"], 6),
+            "seq_err_%": round(100 * (near["Cd"] - ref) / ref, 3),
+            "seq_verdict": VERDICT.get(near["status"], near["status"]),
+            "seq_within": stop_rules.within(near["Cd"], ref), "seq_paced_ratio": paced / old_wall}  # fmt: skip
+
+
+def write_procedures(rows: list[dict], args: list[str], nearest: dict[str, dict] | None = None) -> dict:
+    """The former stop rule against the shipped one, replayed on the reference runs ``rows``; with
+    ``nearest`` (run name -> ``--nearest`` run), the nearest-sample start beside them."""
     import stop_rules  # benchmarks/stop_rules.py
 
     old, new = stop_rules.RULES[0], stop_rules.rule_named(stop_rules.SHIPPED)
@@ -275,6 +377,8 @@ def write_procedures(rows: list[dict], args: list[str]) -> dict:
             row.update({f"{tag}_iterations": v["iterations"], f"{tag}_wall_s": v["wall_s"],
                         f"{tag}_Cd": round(v["cd"], 6), f"{tag}_err_%": round(100 * (v["cd"] - ref) / ref, 3),
                         f"{tag}_verdict": v["verdict"], f"{tag}_within": stop_rules.within(v["cd"], ref)})  # fmt: skip
+        if nearest and r["name"] in nearest:
+            row.update(nearest_columns(r, nearest[r["name"]], row["old_wall_s"]))
         table.append(row)
     med = {t: float(np.median([row[f"{t}_wall_s"] for row in table])) for t in ("old", "new")}
     summary = {"runs": len(table), "old_rule": old.name, "new_rule": new.name,
@@ -288,9 +392,22 @@ def write_procedures(rows: list[dict], args: list[str]) -> dict:
                "capped_old": sum(row["old_verdict"] == "capped" for row in table),
                "capped_new": sum(row["new_verdict"] == "capped" for row in table),
                "reference_not_known": [row["shape"] for row in table if not row["ref_known"]]}  # fmt: skip
+    seq = [row for row in table if "seq_iterations" in row]
+    if seq:
+        summary.update({"seq_runs": len(seq), "seq_of": len(table),
+                        "median_wall_s_old_on_seq": round(float(np.median([row["old_wall_s"] for row in seq])), 1),
+                        "median_wall_s_seq": round(float(np.median([row["seq_wall_s"] for row in seq])), 1),
+                        "median_wall_s_seq_at_ref_pace": round(float(np.median([row["seq_wall_at_ref_pace_s"] for row in seq])), 1),
+                        "median_iterations_seq": int(np.median([row["seq_iterations"] for row in seq])),
+                        "median_per_run_paced_ratio_seq": round(float(np.median([row["seq_paced_ratio"] for row in seq])), 3),
+                        "within_target_seq": sum(row["seq_within"] for row in seq),
+                        "capped_seq": sum(row["seq_verdict"] == "capped" for row in seq)})  # fmt: skip
+        summary["median_wall_ratio_seq"] = round(summary["median_wall_s_seq"] / summary["median_wall_s_old_on_seq"], 3)
+        summary["median_wall_ratio_seq_at_ref_pace"] = round(summary["median_wall_s_seq_at_ref_pace"]
+                                                             / summary["median_wall_s_old_on_seq"], 3)  # fmt: skip
     root = OUT.parent
     (root / "cfd_cost.json").write_text(json.dumps({"summary": summary, "runs": table}, indent=2) + "\n")
-    cols = [c for c in table[0] if not c.endswith("_within") and c != "ref_known"]
+    cols = [c for c in (seq or table)[0] if not c.endswith(("_within", "_ratio")) and c != "ref_known"]
     unknown = summary["reference_not_known"]
     known = [row for row in table if row["ref_known"]]
     cmd = " ".join(["benchmarks/cfd_cost.py", *args])
@@ -317,11 +434,30 @@ def write_procedures(rows: list[dict], args: list[str]) -> dict:
              f"the target cannot be judged: "
              + (", ".join(unknown) if unknown else "none")
              + f". On the other {len(known)} runs: within the target {sum(row['old_within'] for row in known)}/"
-             f"{len(known)} former, {sum(row['new_within'] for row in known)}/{len(known)} shipped.", "",
+             f"{len(known)} former, {sum(row['new_within'] for row in known)}/{len(known)} shipped.",
+             *(_seq_lines(summary, table) if seq else []), "",
              *table_lines(table, cols)]  # fmt: skip
     (root / "cfd_cost.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return summary
+
+
+def _seq_lines(summary: dict, table: list[dict]) -> list[str]:
+    """The report's lines on the ``--nearest`` procedure."""
+    seq = [row for row in table if "seq_iterations" in row]
+    known = [row for row in seq if row["ref_known"]]
+    return [f"- **nearest-sample start** (`seq_*`, `--nearest`; run for real, {summary['seq_runs']} of "
+            f"{summary['seq_of']} shapes): each shape starts from the converged fields of the nearest sample "
+            "of the 100 c store (`seq_start`, RMS vertex distance `seq_start_rms_c`; the shape itself left out) "
+            "and stops by the shipped rule. Median wall time "
+            f"{summary['median_wall_s_seq']} s against {summary['median_wall_s_old_on_seq']} s for the former "
+            f"procedure on the same shapes (ratio **{summary['median_wall_ratio_seq']}**); at the reference runs' "
+            f"pace (the reference's clock at the same iteration, which cancels the machine's load in either run) "
+            f"{summary['median_wall_s_seq_at_ref_pace']} s (ratio **{summary['median_wall_ratio_seq_at_ref_pace']}**, "
+            f"median of each run's own ratio {summary['median_per_run_paced_ratio_seq']}); median iterations "
+            f"{summary['median_iterations_seq']}. Within the target {summary['within_target_seq']}/{len(seq)} "
+            f"({sum(row['seq_within'] for row in known)}/{len(known)} where the reference is known); capped "
+            f"without a verdict: {summary['capped_seq']}; outside the target: {_misses(seq, 'seq')}."]
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -333,6 +469,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--limit", type=int, default=None, help="run at most this many missing shapes, then report")
     ap.add_argument("--from-end", action="store_true",
                     help="take the missing shapes from the end of the run order (a second process beside a first)")
+    ap.add_argument("--nearest", action="store_true",
+                    help="also run each shape from the nearest stored sample's fields with the dataset's rule")
     args = ap.parse_args(argv)
     rows = [run_reference(None, args.iterations)]
     if rows[0] is None:
@@ -349,8 +487,25 @@ def main(argv: list[str] | None = None) -> None:
             print(f"{row['name']}: Cd {row['Cd_final']:.6f} ({row['wall_s']} s)", flush=True)
     rows += [r for r in (load_run(s["key"]) for s in shapes) if r is not None]
     argl = ["--shapes", str(args.shapes), "--iterations", str(args.iterations)]
+    nearest = None
+    if args.nearest:
+        argl.append("--nearest")
+        todo = [s for s in [None, *run_order(shapes)] if load_run(_name(s), NEAREST) is None]
+        todo = (todo[::-1] if args.from_end else todo)[: args.limit]
+        with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+            for shape, row in zip(todo, pool.map(run_nearest, todo)):
+                if row is None:
+                    print(f"{_name(shape)}: run by another benchmark process, not here", flush=True)
+                    continue
+                print(f"{row['name']} from {row['start']}: {row['status']} at {row['iterations']}, Cd {row['Cd']:.6f} "
+                      f"({row['wall_s']} s)", flush=True)  # fmt: skip
+        nearest = {r["name"]: r for r in (load_run(_name(s), NEAREST) for s in [None, *shapes]) if r is not None}
     write_report(rows, argl)
-    write_procedures(rows, argl)
+    write_procedures(rows, argl, nearest)
+
+
+def _name(shape: dict | None) -> str:
+    return "naca0012-template" if shape is None else shape["key"]
 
 
 if __name__ == "__main__":

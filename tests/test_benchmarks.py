@@ -110,6 +110,27 @@ def test_procedures_replay_both_rules_on_the_same_runs(tmp_path, monkeypatch):
     assert (tmp_path / "cfd_cost.md").read_text().count("| naca0012-template |") == 1
 
 
+def test_procedures_add_the_nearest_sample_start_beside_the_replays(tmp_path, monkeypatch):
+    """A ``--nearest`` run of 12,000 iterations beside the same reference: its measured wall time, its wall
+    time at the reference's pace (the reference clock at 12,000 iterations), its error and verdict."""
+    import numpy as np
+
+    cfd_cost = _script("cfd_cost")
+    monkeypatch.setattr(cfd_cost, "OUT", tmp_path / "cfd_cost")
+    it = np.arange(10, 100_001, 10)
+    cd = 0.05 + 0.004 * np.exp(-it / 2500) + 1e-5 * np.sin(2 * np.pi * it / 700)
+    near = {"name": "naca0012-template", "iterations": 12_000, "status": "converged", "wall_s": 240.0,
+            "Cd": 0.05 * 1.001, "start": "naca:0015", "start_rms_c": 2e-3}  # fmt: skip
+    summary = cfd_cost.write_procedures([_history("naca0012-template", cd)], ["--nearest"], {"naca0012-template": near})
+    row = __import__("json").loads((tmp_path / "cfd_cost.json").read_text())["runs"][0]
+    assert row["seq_wall_at_ref_pace_s"] == pytest.approx(120.0) and row["seq_wall_s"] == 240.0
+    assert row["seq_err_%"] == pytest.approx(0.1, abs=0.01) and row["seq_verdict"] == "converged"
+    assert summary["seq_runs"] == 1 and summary["within_target_seq"] == 1 and summary["capped_seq"] == 0
+    assert summary["median_wall_ratio_seq_at_ref_pace"] == pytest.approx(120.0 / row["old_wall_s"], rel=1e-2)
+    text = (tmp_path / "cfd_cost.md").read_text()
+    assert "nearest-sample start" in text and "| naca:0015 |" in text
+
+
 def test_sequencing_half_template_is_a_quarter_of_coarse():
     from aero_opt.mesh.templates import build_template
 

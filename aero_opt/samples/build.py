@@ -42,7 +42,8 @@ class DatasetConfig(YamlConfig):
         points: Surface points per airfoil for the encoding.
         case / conditions / controls: The OpenFOAM case, its conditions and solver-control overrides.
         warm_start: Start each Euler run from the converged fields of the stored sample with the nearest
-            decoded surface (kept beside the database), or from the template's converged solution.
+            surface (kept beside the database) or from the template's converged solution, whichever surface
+            is nearer (``benchmarks/results/cfd_cost.md``, ``seq_*``).
     """
 
     db: str = "data/cfd-dataset.sqlite"
@@ -205,7 +206,7 @@ def run_sample(payload: dict) -> str:
         sample.surface = mesh.vertices[mesh.surface]
         conditions = make_conditions(payload["case"], **payload["conditions"])
         controls = SolverControls(**payload["controls"])
-        init, sample_from = _initial_fields(payload, sample.surface)
+        init, sample_from = _initial_fields(payload, sample.surface, model.template.vertices[model.template.surface])
         result = run_cfd(mesh, conditions, controls, keep_case="on_failure", initial_fields=init,
                          return_fields=bool(payload.get("fields_dir")))  # fmt: skip
         if result.status.value == "converged" and payload.get("fields_dir"):
@@ -233,23 +234,47 @@ def _save_fields(folder: Path, key: str, fields: dict[str, np.ndarray]) -> None:
     atomic_write(_field_file(folder, key), write)
 
 
-def _initial_fields(payload: dict, surface: np.ndarray) -> tuple[dict | None, str]:
-    """Warm start: the converged fields of the stored sample whose decoded surface is nearest (same
-    template, so the same cells), else the template's solution, else none."""
-    folder = Path(payload["fields_dir"]) if payload.get("fields_dir") else None
-    if folder is not None and folder.is_dir() and payload.get("db"):
-        try:
-            with SampleStore(payload["db"], readonly=True) as store:
-                cands = [s for s in store.samples(status="converged") if s.template == payload["template"]
-                         and s.conditions == payload["conditions"] and len(s.surface) == len(surface)
-                         and _field_file(folder, s.key).is_file()]  # fmt: skip
-        except ConfigError:
-            cands = []
-        if cands:
-            d = [float(np.mean((c.surface - surface) ** 2)) for c in cands]
-            best = cands[int(np.argmin(d))]
-            with np.load(_field_file(folder, best.key)) as f:
-                return {k: f[k].astype(float) for k in f.files}, best.spec
+def surface_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Mean squared distance of corresponding vertices of two surfaces ``(S, 2)`` (same template), ``c^2``."""
+    return float(np.mean(np.sum((np.asarray(a) - np.asarray(b)) ** 2, axis=1)))
+
+
+def nearest_stored_fields(db: str | Path, folder: str | Path, template: str, conditions: dict,
+                          surface: np.ndarray, exclude: set[str] | frozenset[str] = frozenset()) -> tuple[dict, str, float] | None:  # fmt: skip
+    """The converged cell fields of the stored sample whose surface is nearest ``surface`` ``(S, 2)``.
+
+    Candidates are the converged samples of the store ``db`` on ``template`` (so the same cells) at
+    ``conditions`` whose fields are kept in ``folder``, less those whose spec is in ``exclude``. Returns the
+    fields, the sample's spec and the distance (mean squared vertex distance, ``c^2``), or ``None``.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        return None
+    try:
+        with SampleStore(db, readonly=True) as store:
+            cands = [s for s in store.samples(status="converged") if s.template == template and s.spec not in exclude
+                     and s.conditions == conditions and len(s.surface) == len(surface)
+                     and _field_file(folder, s.key).is_file()]  # fmt: skip
+    except ConfigError:
+        return None
+    if not cands:
+        return None
+    d = [surface_distance(c.surface, surface) for c in cands]
+    best = int(np.argmin(d))
+    with np.load(_field_file(folder, cands[best].key)) as f:
+        return {k: f[k].astype(float) for k in f.files}, cands[best].spec, d[best]
+
+
+def _initial_fields(payload: dict, surface: np.ndarray, template_surface: np.ndarray) -> tuple[dict | None, str]:
+    """Warm start: the converged fields of the stored sample whose surface is nearest ``surface`` (same
+    template, so the same cells) or the template's own solution (surface ``template_surface``), whichever
+    is nearer; else none."""
+    found = None
+    if payload.get("fields_dir") and payload.get("db"):
+        found = nearest_stored_fields(payload["db"], payload["fields_dir"], payload["template"],
+                                      payload["conditions"], surface)  # fmt: skip
+    if found is not None and not (payload.get("warm_start") and surface_distance(template_surface, surface) < found[2]):
+        return found[0], found[1]
     if payload.get("warm_start"):
         with np.load(payload["warm_start"]) as f:
             return {k: f[k] for k in f.files}, ""

@@ -59,7 +59,7 @@ class SBOConfig:
             ``surrogate.pt``), instead of the surrogate config's ``init``.
         warm_start: (trust_region) When the dataset has no template solution (``DATASET.warmstart.npz``),
             compute it first: every run then starts from the converged fields of the nearest stored sample
-            (in a trust region: the incumbent's neighbourhood), or from it.
+            (in a trust region: the incumbent's neighbourhood) or from it, whichever surface is nearer.
     """
 
     name: str

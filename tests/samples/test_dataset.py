@@ -82,6 +82,35 @@ def test_latents_from_selects_stored_codes_lowest_cd_first(tmp_path):
     assert [t["latent"] for _, t in tasks] == [[2.0] * 4, [0.0] * 4]
 
 
+def test_warm_start_takes_the_nearest_stored_fields_or_the_template_solution(tmp_path):
+    """Of two converged samples with kept fields, the one whose surface is nearer starts the run, a spec
+    can be left out, a sample without fields is never chosen, and the template's own solution wins where
+    its surface is nearer still."""
+    from aero_opt.samples.build import _field_file, _initial_fields, _save_fields, nearest_stored_fields
+
+    cond = {"mach": 0.85, "alpha": 0.0}
+    base = np.stack([np.linspace(0, 1, 5), np.zeros(5)], axis=1)
+    folder, db = tmp_path / "d.fields", tmp_path / "d.sqlite"
+    with SampleStore(db) as store:
+        for key, dy, fields in (("a", 0.01, True), ("b", 0.03, True), ("c", 0.011, False)):
+            store.put(Sample(key=key, spec=f"naca:{key}", source="t", status="converged", conditions=cond,
+                             template="coarse", cd=0.01, surface=base + [0.0, dy]))  # fmt: skip
+            if fields:
+                _save_fields(folder, key, {"p": np.full(3, ord(key), dtype=float)})
+    assert not _field_file(folder, "c").is_file()
+    target = base + [0.0, 0.012]
+    fields, spec, d2 = nearest_stored_fields(db, folder, "coarse", cond, target)
+    assert spec == "naca:a" and fields["p"][0] == ord("a") and d2 == pytest.approx(0.002**2)
+    assert nearest_stored_fields(db, folder, "coarse", cond, target, exclude={"naca:a"})[1] == "naca:b"
+    assert nearest_stored_fields(db, folder, "fine", cond, target) is None  # another template: other cells
+    warm = tmp_path / "warm.npz"
+    np.savez(warm, p=np.zeros(3))
+    payload = {"fields_dir": str(folder), "db": str(db), "template": "coarse", "conditions": cond, "warm_start": str(warm)}
+    assert _initial_fields(payload, target, base)[1] == "naca:a"  # 0.002 from a, 0.012 from the template
+    init, spec = _initial_fields(payload, base + [0.0, 0.001], base)
+    assert spec == "" and init["p"][0] == 0.0  # the template's solution is nearer
+
+
 def test_shipped_batch_50_config_reruns_the_optimised_codes():
     cfg = DatasetConfig.from_yaml("aero_opt/samples/configs/batch-50-optima.yaml")
     items = cfg.stored_latents()
