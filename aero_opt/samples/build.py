@@ -37,7 +37,8 @@ class DatasetConfig(YamlConfig):
         latents_from: Shapes of another store run again here (e.g. on another template, or with another
             stop rule): ``{db: PATH, source: NAME, spec: GLOB, status: [..]}`` (all but ``db`` optional)
             selects its samples with a latent code; each is decoded from that code and keeps its spec and
-            source. They run in order of the stored Cd, lowest first (where designs end).
+            source. They run in order of the stored Cd, lowest first (where designs end); a spec the config
+            also names is an error.
         model: Auto-decoder: a shipped model's name or a checkpoint path ("" = the default). template: Template to decode on.
         points: Surface points per airfoil for the encoding.
         case / conditions / controls: The OpenFOAM case, its conditions and solver-control overrides.
@@ -71,6 +72,13 @@ class DatasetConfig(YamlConfig):
             raise ConfigError(f"{source}: expected a list of airfoil specs for specs (got {specs!r})")
         cfg = dataclass_from_mapping(cls, {**raw, "specs": tuple(specs)}, source, allow_zero=("naca_train", "uiuc", "seed"))
         _check_latents_from(cfg.latents_from, source)
+        if cfg.latents_from:
+            named = {spec for group in cfg._named_groups() for _, spec in group}
+            both = sorted(named & {spec for _, spec, _ in cfg.stored_latents()})
+            if both:
+                raise ConfigError(f"{source}: latents_from selects {len(both)} spec(s) the config also names "
+                                  f"({', '.join(both[:3])}{', ...' if len(both) > 3 else ''}); a spec is either "
+                                  "encoded from its airfoil or decoded from a stored code: drop it from one")  # fmt: skip
         cfg.make_conditions()
         cfg.make_controls()
         return cfg
@@ -103,6 +111,13 @@ class DatasetConfig(YamlConfig):
 
     def airfoils(self) -> list[tuple[str, str]]:
         """``(source, spec)`` of every airfoil, in a fixed order."""
+        groups = [*self._named_groups(), [(src, spec) for src, spec, _ in self.stored_latents()]]
+        # interleave the sources in proportion, so that a partly built dataset has some of each
+        ranked = [((i + 0.5) / len(g), k, item) for k, g in enumerate(groups) for i, item in enumerate(g)]
+        return [item for *_, item in sorted(ranked)]
+
+    def _named_groups(self) -> list[list[tuple[str, str]]]:
+        """``(source, spec)`` of the airfoils the config names (NACA training profiles, UIUC draw, specs)."""
         from aero_opt.airfoils import uiuc as uiuc_db
         from aero_opt.airfoils.dataset import UIUC_TEST_AIRFOILS, paper_split
 
@@ -115,13 +130,11 @@ class DatasetConfig(YamlConfig):
             rng = np.random.default_rng(self.seed)
             groups.append([("uiuc", f"uiuc:{n}") for n in rng.permutation(pool)[: self.uiuc]])
         groups.append([("extra", s) for s in self.specs])
-        groups.append([(src, spec) for src, spec, _ in self.stored_latents()])
-        # interleave the sources in proportion, so that a partly built dataset has some of each
-        ranked = [((i + 0.5) / len(g), k, item) for k, g in enumerate(groups) for i, item in enumerate(g)]
-        return [item for *_, item in sorted(ranked)]
+        return groups
 
     def stored_latents(self) -> list[tuple[str, str, np.ndarray]]:
-        """``(source, spec, latent (d,))`` of the samples ``latents_from`` selects, lowest stored Cd first."""
+        """``(source, spec, latent (d,))`` of the samples ``latents_from`` selects, lowest stored Cd first (a spec
+        stored under several conditions once, at its lowest Cd)."""
         if not self.latents_from:
             return []
         sel = self.latents_from
@@ -131,7 +144,10 @@ class DatasetConfig(YamlConfig):
                     if len(s.latent) and (not statuses or s.status in statuses)
                     and fnmatch.fnmatchcase(s.spec, sel.get("spec", "*"))]  # fmt: skip
         rows.sort(key=lambda s: (s.cd if s.cd is not None and np.isfinite(s.cd) else np.inf, s.key))
-        return [(s.source, s.spec, np.asarray(s.latent, dtype=float)) for s in rows]
+        first = {}
+        for s in rows:
+            first.setdefault(s.spec, s)
+        return [(s.source, s.spec, np.asarray(s.latent, dtype=float)) for s in first.values()]
 
 
 _LATENTS_FROM_KEYS = {"db": str, "source": str, "spec": str, "status": list}

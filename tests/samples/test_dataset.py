@@ -82,6 +82,23 @@ def test_latents_from_selects_stored_codes_lowest_cd_first(tmp_path):
     assert [t["latent"] for _, t in tasks] == [[2.0] * 4, [0.0] * 4]
 
 
+def test_latents_from_rejects_a_spec_the_config_also_names_and_takes_a_spec_once(tmp_path):
+    """A spec both named (``specs``) and selected by ``latents_from`` would be decoded from the stored code
+    under its own name: one clear error. A spec stored under two conditions runs once, at its lower Cd."""
+    db = tmp_path / "old.sqlite"
+    with SampleStore(db) as store:
+        for key, cd, z in (("naca:2412|a", 0.02, 1.0), ("naca:2412|b", 0.01, 2.0), ("x@opt|a", 0.03, 3.0)):
+            store.put(Sample(key=key, spec=key.split("|")[0], source="batch", status="converged", conditions={},
+                             template="coarse", cd=cd, latent=np.full(4, z)))  # fmt: skip
+    with pytest.raises(ConfigError) as exc:
+        DatasetConfig.from_dict({"specs": ["naca:2412", "naca:0012"], "latents_from": {"db": str(db)}}, "d.yaml")
+    assert str(exc.value).startswith("d.yaml: latents_from selects 1 spec(s) the config also names (naca:2412)")
+    cfg = DatasetConfig.from_dict({"specs": ["naca:0012"], "latents_from": {"db": str(db)}}, "d.yaml")
+    stored = cfg.stored_latents()
+    assert [spec for _, spec, _ in stored] == ["naca:2412", "x@opt"] and stored[0][2][0] == 2.0
+    assert sorted(spec for _, spec in cfg.airfoils()) == ["naca:0012", "naca:2412", "x@opt"]
+
+
 def test_warm_start_takes_the_nearest_stored_fields_or_the_template_solution(tmp_path):
     """Of two converged samples with kept fields, the one whose surface is nearer starts the run, a spec
     can be left out, a sample without fields is never chosen, and the template's own solution wins where
