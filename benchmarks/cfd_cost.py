@@ -21,7 +21,7 @@ reference run up to N).
 ``--nearest`` adds the dataset builder's start (grid sequencing by the nearest stored sample) as a third
 procedure, run for real: each shape starts from the converged fields of the sample of the 100 c store
 (``data/cfd-dataset.sqlite``, fields in ``data/cfd-dataset.fields/``) whose surface is nearest its own, the
-shape itself (same spec) left out, and stops by the dataset's rule. The chosen start is kept beside the run
+shape itself (same spec) left out, or from NACA 0012's where that is nearer, and stops by the dataset's rule. The chosen start is kept beside the run
 (benchmarks/results/cfd_cost/nearest/), so a rerun from a fresh clone starts where the kept run did.
 """
 
@@ -242,7 +242,7 @@ def nearest_start(name: str, surface: np.ndarray) -> tuple[dict, str, float]:
     from aero_opt.mesh.templates import build_template
     from aero_opt.samples.build import DatasetConfig, nearest_stored_fields, surface_distance
 
-    kept = _path(name, NEAREST).with_suffix("").with_suffix(".start.npz")
+    kept = NEAREST / _path(name).name.replace(".json.gz", ".start.npz")
     if kept.is_file():
         with np.load(kept) as f:
             fields = {k: f[k].astype(float) for k in f.files if not k.startswith("_")}
@@ -447,9 +447,10 @@ def _seq_lines(summary: dict, table: list[dict]) -> list[str]:
     seq = [row for row in table if "seq_iterations" in row]
     known = [row for row in seq if row["ref_known"]]
     return [f"- **nearest-sample start** (`seq_*`, `--nearest`; run for real, {summary['seq_runs']} of "
-            f"{summary['seq_of']} shapes): each shape starts from the converged fields of the nearest sample "
-            "of the 100 c store (`seq_start`, RMS vertex distance `seq_start_rms_c`; the shape itself left out) "
-            "and stops by the shipped rule. Median wall time "
+            f"{summary['seq_of']} shapes), the dataset builder's start: each shape starts from the converged fields "
+            "of the nearest sample of the 100 c store or from NACA 0012's, whichever surface is nearer (`seq_start`, "
+            "RMS vertex distance `seq_start_rms_c`; the shape itself left out), and stops by the shipped rule "
+            "(its verdict as it ran). Median wall time "
             f"{summary['median_wall_s_seq']} s against {summary['median_wall_s_old_on_seq']} s for the former "
             f"procedure on the same shapes (ratio **{summary['median_wall_ratio_seq']}**); at the reference runs' "
             f"pace (the reference's clock at the same iteration, which cancels the machine's load in either run) "
