@@ -10,6 +10,8 @@ import subprocess
 import sys
 import time
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import yaml
@@ -133,6 +135,25 @@ def test_shipped_batch_50_config_reruns_the_optimised_codes():
     items = cfg.stored_latents()
     assert len(items) == 58 and all("@batch-50-optimized" in spec and len(z) == 256 for _, spec, z in items)
     assert cfg.template == "coarse" and cfg.make_controls().trend_tol == 0.001
+
+
+def test_shipped_r20_capped_config_makes_the_samples_default_yaml_would():
+    """r20-capped.yaml names every capped run of the 20 c store outside batch-50, and its tasks are the ones
+    default.yaml makes for those airfoils (key, encoding, rule), so default.yaml skips them later."""
+    from aero_opt.samples.build import payloads
+
+    root = Path(__file__).resolve().parents[2]
+    con = sqlite3.connect(f"file:{root / 'data/cfd-dataset-r20.sqlite'}?mode=ro", uri=True)
+    capped = {r[0] for r in con.execute("SELECT spec FROM samples WHERE status = 'max_iter' AND source != 'study-batch-50'")}
+    con.close()
+    capped_cfg = DatasetConfig.from_yaml(root / "aero_opt/samples/configs/r20-capped.yaml")
+    default = DatasetConfig.from_yaml(root / "aero_opt/samples/configs/default.yaml")
+    assert set(capped_cfg.specs) == capped and len(capped) == 7
+    mine = dict(payloads(capped_cfg, capped_cfg.airfoils(), None))
+    theirs = dict(payloads(default, [item for item in default.airfoils() if item[1] in capped], None))
+    assert mine.keys() == theirs.keys()
+    for key, task in mine.items():
+        assert {k: v for k, v in task.items() if k != "source"} == {k: v for k, v in theirs[key].items() if k != "source"}
 
 
 def test_shipped_config_selects_interleaved_sources():
