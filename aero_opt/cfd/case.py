@@ -7,6 +7,7 @@ from importlib import resources
 from pathlib import Path
 
 from aero_opt.cfd.conditions import Conditions, SolverControls
+from aero_opt.cfd.wall_probes import probes_function
 from aero_opt.errors import CFDError
 from aero_opt.mesh.io.openfoam import write_openfoam_case
 from aero_opt.mesh.model import Mesh
@@ -47,7 +48,7 @@ def write_case(mesh: Mesh, conditions: Conditions, controls: SolverControls, fol
     """Write mesh and case files into ``folder`` (created); returns it."""
     folder = Path(folder)
     write_openfoam_case(mesh, folder)
-    subs = case_substitutions(conditions, controls)
+    subs = {**case_substitutions(conditions, controls), "wall_probes": probes_function(mesh)}
     for rel, text in template_files(conditions.case).items():
         try:
             filled = _CaseTemplate(text).substitute({k: f"{v:.12g}" if isinstance(v, float) else v for k, v in subs.items()})

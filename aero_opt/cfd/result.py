@@ -25,6 +25,8 @@ class CFDResult:
     Attributes:
         cp: ``(S,)`` pressure coefficient at the airfoil surface vertices, in mesh surface order.
         p_surface: ``(S,)`` static pressure there (Pa for euler, kinematic for rans).
+        cp_basis: What ``cp`` and ``p_surface`` are: the last iteration's, or (a settled Euler run) the mean of
+            the wall pressure sampled over the window the verdict's Cd averages.
         history: ``Time``/``Cd``/``Cl``/``Cm`` arrays of the forceCoeffs output.
         residuals: initial residual per iteration of each solved field.
     """
@@ -43,6 +45,7 @@ class CFDResult:
     openfoam: str = "unknown"
     n_proc: int = 1
     case_dir: str | None = None
+    cp_basis: str = "last iteration"
     cp: np.ndarray = field(default_factory=lambda: np.zeros(0))
     p_surface: np.ndarray = field(default_factory=lambda: np.zeros(0))
     history: dict = field(default_factory=dict)

@@ -35,6 +35,7 @@ from aero_opt.cfd.foam_files import (
     write_internal_field,
 )
 from aero_opt.cfd.result import CFDResult, CFDStatus
+from aero_opt.cfd.wall_probes import window_mean
 from aero_opt.errors import CFDError
 from aero_opt.io_utils import atomic_write_text
 from aero_opt.mesh.model import Mesh
@@ -57,8 +58,13 @@ def surface_values(mesh: Mesh, cell_values: np.ndarray) -> np.ndarray:
     With zero-gradient pressure at the wall the owner-cell value is the wall-face
     value; each vertex takes the mean of its two wall faces.
     """
-    faces, owners = extrude(mesh).side_faces("airfoil")
-    vals = cell_values[owners]
+    return wall_face_values_to_vertices(mesh, cell_values[extrude(mesh).side_faces("airfoil")[1]])
+
+
+def wall_face_values_to_vertices(mesh: Mesh, vals: np.ndarray) -> np.ndarray:
+    """Values ``(F,)`` of the wall faces (``extrude(mesh).side_faces("airfoil")`` order) at the surface
+    vertices ``(S,)``: each vertex takes the mean of its two wall faces."""
+    faces, _ = extrude(mesh).side_faces("airfoil")
     acc = np.zeros(mesh.n_vertices)
     cnt = np.zeros(mesh.n_vertices)
     for col in (0, 1):
@@ -239,8 +245,14 @@ def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Pat
         result.status, result.reason = CFDStatus.CONVERGED, "residual control met"
     elif verdict.settled:
         # The answer of a settled run is the verdict's: the window's mean, a limit cycle's mean over whole
-        # cycles (with the band), or the trend's projected final value.
+        # cycles (with the band), or the trend's projected final value; its surface pressure is the
+        # window's mean too.
         result.cd, result.cl = float(verdict.cd), float(np.mean(np.asarray(hist["Cl"])[-w:]))
+        mean = window_mean(case, len(cd), w, len(extrude(mesh).side_faces("airfoil")[1]))
+        if mean is not None:
+            result.p_surface = wall_face_values_to_vertices(mesh, mean[0])
+            result.cp = (result.p_surface - p_inf) / conditions.dynamic_pressure
+            result.cp_basis = f"mean of {mean[1]} samples over the last {w} iterations"
         how = {"window": f"mean of the last {w} iterations", "cycles": f"mean over whole cycles of the last {w} iterations",
                "trend": f"projected from the trend of the last {w} iterations (uncertain by {verdict.drift:.1e})"}[verdict.basis]  # fmt: skip
         if verdict.verdict == "converged":
@@ -249,6 +261,8 @@ def _run(mesh: Mesh, conditions: Conditions, controls: SolverControls, case: Pat
             result.status = CFDStatus.OSCILLATING
             result.reason = (f"limit cycle: Cd {result.cd:.5f} +- {result.cd_band / 2:.2e} over the last {w} "
                              f"iterations, its mean no longer moving ({how})")  # fmt: skip
+        if result.cp_basis != "last iteration":
+            result.reason += f"; Cp: {result.cp_basis}"
     else:
         result.status = CFDStatus.MAX_ITER
         result.reason = (f"iteration cap reached (capped); Cd range over the last {w} iterations {np.ptp(tail):.2e} "

@@ -182,3 +182,26 @@ def test_stop_now_replaces_control_dict_atomically(tmp_path):
     assert "stopAt          writeNow;" in cd.read_text() and "endTime 60000;" in cd.read_text()
     assert os.stat(cd).st_ino != inode  # a new file renamed into place, not the old one rewritten
     assert sorted(p.name for p in (tmp_path / "system").iterdir()) == ["controlDict"]
+
+
+def test_wall_probes_read_every_start_time_and_average_the_window(tmp_path, templates):
+    """The probes file of each start time is read in order; the window's mean takes the samples in
+    ``(last - window, last]``; a file that does not hold one probe per wall face is no answer."""
+    from aero_opt.cfd.wall_probes import owner_centres, probes_function, read_probes, window_mean
+    from aero_opt.mesh.polymesh import extrude
+
+    for start, rows in (("0", [(50, 1.0, 2.0), (100, 3.0, 4.0)]), ("100", [(150, 5.0, 6.0), (200, 7.0, 8.0)])):
+        folder = tmp_path / "postProcessing" / "wallProbes" / start
+        folder.mkdir(parents=True)
+        text = "# Probe 0 (0 0 0.05)\n# Probe 1 (1 0 0.05)\n#       Probe 0 1\n#        Time\n"
+        folder.joinpath("p").write_text(text + "".join(f"{t} {a} {b}\n" for t, a, b in rows))
+    it, values = read_probes(tmp_path)
+    np.testing.assert_array_equal(it, [50, 100, 150, 200])
+    mean, n = window_mean(tmp_path, 200, 100, 2)
+    np.testing.assert_allclose(mean, [6.0, 7.0])
+    assert n == 2 and window_mean(tmp_path, 200, 100, 3) is None and window_mean(tmp_path, 40, 30, 2) is None
+    assert read_probes(tmp_path / "nothing")[0].size == 0
+    mesh = templates["coarse-half"]
+    centres = owner_centres(mesh)
+    assert centres.shape == (len(extrude(mesh).side_faces("airfoil")[1]), 3)
+    assert probes_function(mesh).count("\n            (") == len(centres)

@@ -50,6 +50,45 @@ def test_euler_from_uniform_flow_settles_in_the_reference_band(templates, tmp_pa
     assert not (tmp_path / "case").exists()
 
 
+def test_settled_run_reports_the_window_mean_of_the_wall_pressure(templates, tmp_path):
+    """A run stopped early in its transient (600 iterations, window 300, a loose band): Cp is the mean of
+    the wall pressure sampled every 50 iterations over the window, not the last iteration's. Known answers:
+    the last sample is the final field at the wall faces' owner cells exactly, and, the pressure force being
+    linear in p, the pressure integral of the mean Cp moves from the last one's by what the forceCoeffs Cd
+    moves at the same iterations (to the vertex integral's discretisation)."""
+    import torch
+
+    from aero_opt.cfd.foam_files import read_internal_field, time_dirs
+    from aero_opt.cfd.runner import wall_face_values_to_vertices
+    from aero_opt.cfd.wall_probes import EVERY, read_probes
+    from aero_opt.mesh.polymesh import extrude
+    from surrogates.forces import pressure_force_coefficients
+
+    mesh, cond = templates["coarse-half"], EulerConditions()
+    ctl = SolverControls(max_iter=600, min_iter=600, window=300, cd_tol=0.5, write_interval=600)
+    r = run_cfd(mesh, cond, ctl, case_dir=tmp_path / "case", keep_case="always")
+    assert r.status == CFDStatus.CONVERGED and r.iterations == 600, (r.reason, r.log_tail)
+    assert r.cp_basis == f"mean of {300 // EVERY} samples over the last 300 iterations"
+    it, p_wall = read_probes(tmp_path / "case")
+    np.testing.assert_array_equal(it, np.arange(EVERY, 601, EVERY))
+    owners = extrude(mesh).side_faces("airfoil")[1]
+    final = read_internal_field(time_dirs(tmp_path / "case")[-1][1] / "p", mesh.n_cells)[owners]
+    np.testing.assert_allclose(p_wall[-1], final, rtol=1e-8)
+    surface = torch.tensor(mesh.vertices[mesh.surface])[None]
+
+    def integral(p_faces):
+        cp = (wall_face_values_to_vertices(mesh, p_faces) - cond.p_inf) / cond.dynamic_pressure
+        return float(pressure_force_coefficients(surface, torch.tensor(cp)[None])[0][0])
+
+    assert integral(p_wall[it > 300].mean(axis=0)) == pytest.approx(float(pressure_force_coefficients(
+        surface, torch.tensor(r.cp)[None])[0][0]), rel=1e-9)  # fmt: skip
+    cd = np.asarray(r.history["Cd"])
+    moved_fc = cd[(it[it > 300] - 1).astype(int)].mean() - cd[-1]
+    moved_cp = integral(p_wall[it > 300].mean(axis=0)) - integral(p_wall[-1])
+    assert abs(moved_fc) > 2e-4  # the transient still moves Cd over the window
+    assert moved_cp == pytest.approx(moved_fc, rel=0.1)
+
+
 def test_wall_time_limit_is_a_failed_result(templates, tmp_path):
     ctl = SolverControls(max_iter=100_000, min_iter=100, window=100, cd_tol=1e-9, wall_time=2.0)
     r = run_cfd(templates["coarse"], EulerConditions(), ctl, case_dir=tmp_path / "case")
