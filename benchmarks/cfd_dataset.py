@@ -1,5 +1,6 @@
 """What the CFD dataset holds: samples by status and source, convergence (iterations, wall time), the
-Cd/Cl spread, and every failure with its reason. Doubles as the check that Euler runs on decoded
+Cd/Cl spread, how well each settled run's stored Cp integrates to its stored Cd (by what the Cp is: the
+window's mean or the last iteration's), and every failure with its reason. Doubles as the check that Euler runs on decoded
 meshes converge like the template run (issue 4).
 
 Run: .venv/bin/python benchmarks/cfd_dataset.py [--data STORE.sqlite ...]
@@ -34,6 +35,25 @@ def _template_run() -> str:
 VERDICTS = ("converged", "oscillating", "max_iter", "failed")
 
 
+def cp_consistency(rows) -> dict[str, dict]:
+    """Per ``status / Cp basis`` of the settled samples: how many, and the median |pressure integral of the
+    stored Cp - stored Cd| in counts (the basis is the window's mean where the reason says ``Cp:``)."""
+    import numpy as np
+    import torch
+
+    from surrogates.forces import pressure_force_coefficients
+
+    errs: dict[str, list[float]] = {}
+    for s in rows:
+        if s.status not in ("converged", "oscillating") or len(s.cp) != len(s.surface) or not len(s.cp):
+            continue
+        cd = pressure_force_coefficients(torch.tensor(s.surface)[None], torch.tensor(s.cp)[None],
+                                         alpha_deg=float(s.conditions.get("alpha", 0.0)))[0]  # fmt: skip
+        basis = "window mean" if "Cp:" in s.reason else "last iteration"
+        errs.setdefault(f"{s.status} / {basis}", []).append(1e4 * abs(float(cd[0]) - s.cd))
+    return {k: {"n": len(v), "median_abs_count": round(float(np.median(v)), 2)} for k, v in sorted(errs.items())}
+
+
 def store_section(path: Path) -> tuple[dict, list[str]]:
     """One store's statistics and its markdown section."""
     with SampleStore(path, readonly=True) as store:
@@ -51,7 +71,7 @@ def store_section(path: Path) -> tuple[dict, list[str]]:
              "median_iterations_nearest_warm_start": statistics.median([s.iterations for s in warm]) if warm else None,
              "cd_range": [min(s.cd for s in ok), max(s.cd for s in ok)] if ok else None,
              "cl_range": [min(s.cl for s in ok), max(s.cl for s in ok)] if ok else None,
-             "openfoam": sorted({s.openfoam for s in ok}),
+             "openfoam": sorted({s.openfoam for s in ok}), "cp_consistency": cp_consistency(rows),
              "failures": [{"spec": s.spec, "status": s.status, "reason": s.reason} for s in rows if s.status != "converged"]}  # fmt: skip
     shown = path.resolve()
     shown = shown.relative_to(ROOT) if shown.is_relative_to(ROOT) else shown
@@ -68,7 +88,11 @@ def store_section(path: Path) -> tuple[dict, list[str]]:
                   + (f" Runs warm-started from the nearest stored sample: median "
                      f"{stats['median_iterations_nearest_warm_start']:.0f} iterations." if warm else ""),
                   f"- Cd {stats['cd_range'][0]:.4f} to {stats['cd_range'][1]:.4f}; Cl {stats['cl_range'][0]:.3f} to "
-                  f"{stats['cl_range'][1]:.3f}."]  # fmt: skip
+                  f"{stats['cl_range'][1]:.3f}.",
+                  "- Stored Cp against stored Cd (median |pressure integral of Cp - Cd|, counts; the integral on the "
+                  "surface vertices differs from OpenFOAM's face forces by its discretisation): "
+                  + "; ".join(f"{k} {v['median_abs_count']} (n={v['n']})" for k, v in stats["cp_consistency"].items())
+                  + "."]  # fmt: skip
     if stats["failures"]:
         lines += ["", "Not converged or failed:", "", "| airfoil | status | reason |", "|---|---|---|"]
         lines += [f"| {f['spec']} | {f['status']} | {f['reason']} |" for f in stats["failures"]]

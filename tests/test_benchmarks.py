@@ -314,3 +314,21 @@ def test_make_run_checks_the_flagship_targets_on_its_summary():
                         "checks": mr.checks(worse, 901)})  # fmt: skip
     assert text.startswith("# `make run` from a fresh clone\n\nCommand: `.venv/bin/python benchmarks/make_run.py`")
     assert text.count("| **no** |") == 5 and "| initial NACA 0012 \\|Cl\\| |" in text
+
+
+def test_cfd_dataset_scores_stored_cp_against_stored_cd_by_basis():
+    """A unit-chord flat-bottomed box with Cp 1 on its front face and 0 elsewhere integrates to Cd = height:
+    a sample whose stored Cd is that is 0 counts off, one 2 counts off is 2; the basis comes from the reason."""
+    import numpy as np
+
+    from aero_opt.cfd.store import Sample
+
+    box = np.array([[1.0, 0.0], [1.0, 0.1], [0.0, 0.1], [0.0, 0.0]])  # counter-clockwise; front face x = 0
+    cp = np.array([0.0, 0.0, 1.0, 1.0])
+    rows = [Sample(key=k, spec=k, source="t", status=st, conditions={"alpha": 0.0}, template="coarse", cd=cd,
+                   surface=box, cp=cp, reason=reason)
+            for k, st, cd, reason in (("a", "converged", 0.1, "Cd settled"), ("b", "oscillating", 0.1002, "limit cycle; Cp: mean"),
+                                      ("c", "max_iter", 0.5, "capped"))]  # fmt: skip
+    out = _script("cfd_dataset").cp_consistency(rows)
+    assert out == {"converged / last iteration": {"n": 1, "median_abs_count": 0.0},
+                   "oscillating / window mean": {"n": 1, "median_abs_count": 2.0}}
