@@ -283,10 +283,10 @@ def initial_weights(cfg: SurrogateTrainConfig, net: torch.nn.Module) -> dict:
     return entry["net"]
 
 
-def families_seen_by_init(cfg: SurrogateTrainConfig) -> set[str]:
-    """The shape families (:func:`family`, version 2) whose samples the ``cfg.init`` weights trained or chose
-    settings on: its training and validation keys, and those of the weights it was fine-tuned from in turn.
-    Empty without ``init``."""
+def families_seen_by_init(cfg: SurrogateTrainConfig, validation: bool = True) -> set[str]:
+    """The shape families (:func:`family`, version 2) whose samples the ``cfg.init`` weights trained on, and
+    with ``validation`` also chose settings on: its training (and validation) keys, and those of the weights
+    it was fine-tuned from in turn. Empty without ``init``."""
     seen: set[str] = set()
     path = _init_path(cfg.init) if cfg.init else None
     for _ in range(16):  # a chain of fine-tunes; a checkpoint naming itself ends it
@@ -294,7 +294,8 @@ def families_seen_by_init(cfg: SurrogateTrainConfig) -> set[str]:
             break
         ck = load_checkpoint(path, map_location="cpu")
         data = ck.get("data", {}) if isinstance(ck, dict) else {}
-        seen |= {family(k) for k in [*data.get("train_keys", []), *data.get("validation_keys", [])]}
+        keys = [*data.get("train_keys", []), *(data.get("validation_keys", []) if validation else [])]
+        seen |= {family(k) for k in keys}
         configs = ck.get("config", {}).get("ensemble") or [ck.get("config", {})]
         init = next((c.get("init") for c in configs if c.get("init")), "")
         nxt = _init_path(init) if init else None
@@ -303,13 +304,16 @@ def families_seen_by_init(cfg: SurrogateTrainConfig) -> set[str]:
 
 
 def split_for_training(samples: list[Sample], cfg: SurrogateTrainConfig) -> tuple[list[Sample], list[Sample], list[Sample], int]:
-    """``(train, validation, test, moved)``: the family (or key) split of ``cfg``, then every validation or test
-    sample of a family the ``init`` weights saw (:func:`families_seen_by_init`) moved to training, so the test
-    split holds only families no weight has learned from. ``moved`` counts those."""
+    """``(train, validation, test, moved)``: the family (or key) split of ``cfg``, then every test sample of a
+    family the ``init`` weights trained or chose settings on, and every validation sample of a family they
+    trained on (:func:`families_seen_by_init`), moved to training, so the test split holds only families no
+    weight has learned from and the validation split none that a weight has fitted. Weights validated on
+    the same families as this split (a pretraining with the same split) keep their validation split.
+    ``moved`` counts the samples moved."""
     train, test = split_samples(samples, cfg.holdout, split=cfg.split, version=cfg.split_version)
     train, val = split_samples(train, cfg.validation, salt="validation:", split=cfg.split, version=cfg.split_version)
-    seen = families_seen_by_init(cfg)
-    moved = [s for s in val + test if family(s.key) in seen]
+    seen, trained = families_seen_by_init(cfg), families_seen_by_init(cfg, validation=False)
+    moved = [s for s in test if family(s.key) in seen] + [s for s in val if family(s.key) in trained]
     if moved:
         ids = {id(s) for s in moved}
         val, test = [s for s in val if id(s) not in ids], [s for s in test if id(s) not in ids]

@@ -265,12 +265,16 @@ def test_families_the_initial_weights_saw_never_reach_the_test_split(tmp_path):
     cfg = SurrogateTrainConfig(holdout=0.25, validation=0.2)
     train, val, test, moved = split_for_training(_keyed(keys), cfg)
     assert moved == 0 and test and val
-    seen = sorted({family(s.key) for s in test})[:3] + sorted({family(s.key) for s in val})[:1]
-    base = tmp_path / "base.pt"  # weights trained on one held-out family, chose settings on another
-    torch.save({"config": {}, "data": {"train_keys": [f"{seen[0]}{cond}"], "validation_keys": [f"{seen[3]}{cond}"]}}, base)
-    tuned = tmp_path / "tuned.pt"  # fine-tuned from base on a third
-    torch.save({"config": {"ensemble": [{"init": str(base)}]}, "data": {"train_keys": [f"{seen[1]}@x{cond}"]}}, tuned)
+    t = sorted({family(s.key) for s in test})[:4]
+    v = sorted({family(s.key) for s in val})[:2]
+    base = tmp_path / "base.pt"  # trained on test family t0 and validation family v1, validated on t2 and v0
+    torch.save({"config": {}, "data": {"train_keys": [f"{t[0]}{cond}", f"{v[1]}{cond}"],
+                                       "validation_keys": [f"{t[2]}{cond}", f"{v[0]}{cond}"]}}, base)  # fmt: skip
+    tuned = tmp_path / "tuned.pt"  # fine-tuned from base on test family t1
+    torch.save({"config": {"ensemble": [{"init": str(base)}]}, "data": {"train_keys": [f"{t[1]}@x{cond}"]}}, tuned)
     train2, val2, test2, moved2 = split_for_training(_keyed(keys), dataclasses.replace(cfg, init=str(tuned)))
-    assert {seen[0], seen[1], seen[3]}.isdisjoint({family(s.key) for s in test2 + val2})
-    assert seen[2] in {family(s.key) for s in test2} and moved2 == 6
-    assert len(train2) == len(train) + 6 and len(train2) + len(val2) + len(test2) == len(keys)
+    test_fams, val_fams = {family(s.key) for s in test2}, {family(s.key) for s in val2}
+    assert {t[0], t[1], t[2]}.isdisjoint(test_fams | val_fams) and t[3] in test_fams
+    assert v[0] in val_fams and v[1] not in val_fams  # validated on by the weights: still validates; trained on: trains
+    assert moved2 == 8  # each family holds a parent and one variant
+    assert len(train2) == len(train) + 8 and len(train2) + len(val2) + len(test2) == len(keys)
