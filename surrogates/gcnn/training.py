@@ -206,13 +206,14 @@ def load_training_samples(path: str | Path, max_samples: int = 0, oscillating: b
     return samples
 
 
-def saw_first_n(ck: dict, data: str | Path, n: int) -> bool:
+def saw_first_n(ck: dict, data: str | Path, n: int, oscillating: bool = False) -> bool:
     """Whether the checkpoint ``ck`` (a loaded ``model.pt``) was trained and held out on exactly the first
-    ``n`` converged samples of ``data`` in the order they finished (``max_samples: n``; a checkpoint trained
-    with ``max_samples: 0`` when the store held exactly ``n`` converged samples saw the same ones)."""
+    ``n`` converged samples of ``data`` (with ``oscillating``, settled ones: limit cycles too) in the order
+    they finished (``max_samples: n``; a checkpoint trained with ``max_samples: 0`` when the store held
+    exactly ``n`` such samples saw the same ones)."""
     d = ck["data"]
     seen = set(d["train_keys"]) | set(d["holdout_keys"]) | set(d.get("validation_keys", []))
-    return seen == {s.key for s in load_training_samples(data, n)}
+    return seen == {s.key for s in load_training_samples(data, n, oscillating)}
 
 
 def recent_indices(path: str | Path, train: list[Sample], n: int) -> list[int]:

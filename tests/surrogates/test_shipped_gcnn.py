@@ -73,3 +73,32 @@ def test_shipped_surrogate_cd_gradient_matches_finite_differences():
         e[i, j] = 1e-7  # near the leading edge (vertex 66) a step of 1e-5 is still 11 % off: the curvature inputs
         fd = (sur.predict(s + e, cond).cd - sur.predict(s - e, cond).cd) / 2e-7
         assert float(g[i, j]) == pytest.approx(float(fd), rel=1e-4, abs=1e-7)
+
+
+# The pair scored on a test split fixed by shape family: the 20 c pretraining, then its fine-tune on the 100 c
+# store (families are hashed by name, so both hold out the same ones).
+FAMILY_SPLIT = [("surrogates/gcnn/configs/r20-family.yaml", DEFAULT_CHECKPOINT.parent / "r20-family.pt"),
+                ("surrogates/gcnn/configs/coarse-family.yaml", DEFAULT_CHECKPOINT.parent / "coarse-family.pt")]
+
+
+def test_family_split_checkpoints_match_their_configs_and_no_weight_trained_on_a_test_family():
+    """Each checkpoint of the family-split pair was trained by its config on the first ``max_samples`` settled
+    samples of its store; the fine-tune's test families are none that it, or the weights it started from,
+    trained or chose settings on, and it moved no held-out sample to training."""
+    from surrogates.gcnn.training import families_seen_by_init, family
+
+    for config, checkpoint in FAMILY_SPLIT:
+        ck = load_checkpoint(checkpoint, map_location="cpu")
+        parsed = load_train_config(config)
+        members = parsed.members if isinstance(parsed, EnsembleTrainConfig) else (parsed,)
+        stored = ck["config"]["ensemble"] if ck["network"] == "ensemble" else [ck["config"]]
+        assert len(stored) == len(members)
+        for have, cfg in zip(stored, members):
+            assert config_differences(have, cfg, ignore=("device", "threads")) == []
+        assert saw_first_n(ck, members[0].data, members[0].max_samples, members[0].oscillating)
+    fine = members[0]
+    d = ck["data"]
+    test = {family(k) for k in d["holdout_keys"]}
+    assert len(test) >= 5 and d.get("moved_seen_by_init", 0) == 0
+    assert not test & families_seen_by_init(fine, validation=True)
+    assert not test & {family(k) for k in [*d["train_keys"], *d.get("validation_keys", [])]}
