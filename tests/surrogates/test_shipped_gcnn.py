@@ -20,14 +20,21 @@ SHIPPED = [(CONFIG, DEFAULT_CHECKPOINT),
            ("surrogates/gcnn/configs/gcnn-180.yaml", DEFAULT_CHECKPOINT.parent / "gcnn-180.pt")]
 
 
-@pytest.mark.parametrize("config, checkpoint", SHIPPED, ids=["default", "gcnn-180"])
-def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset(config, checkpoint):
-    sur = build_surrogate("gcnn", checkpoint=str(checkpoint), device="cpu")
+def _checkpoint_and_config(config: str, checkpoint) -> tuple[dict, tuple, list[dict]]:
+    """``(ck, members, stored)``: the loaded checkpoint, the config's member configs and the checkpoint's
+    stored member configs, as many of each."""
     ck = load_checkpoint(checkpoint, map_location="cpu")
     parsed = load_train_config(config)
     members = parsed.members if isinstance(parsed, EnsembleTrainConfig) else (parsed,)
     stored = ck["config"]["ensemble"] if ck["network"] == "ensemble" else [ck["config"]]
     assert len(stored) == len(members)
+    return ck, members, stored
+
+
+@pytest.mark.parametrize("config, checkpoint", SHIPPED, ids=["default", "gcnn-180"])
+def test_shipped_checkpoint_loads_and_matches_its_config_and_the_shipped_dataset(config, checkpoint):
+    sur = build_surrogate("gcnn", checkpoint=str(checkpoint), device="cpu")
+    ck, members, stored = _checkpoint_and_config(config, checkpoint)
     for have, cfg in zip(stored, members):
         # ``data`` is where the samples live (the dataset file was renamed when the templates' farfield moved);
         # saw_first_n below checks that the config's file holds exactly the samples the checkpoint saw.
@@ -87,15 +94,12 @@ def test_family_split_checkpoints_match_their_configs_and_no_weight_trained_on_a
     trained or chose settings on, and it moved no held-out sample to training."""
     from surrogates.gcnn.training import families_seen_by_init, family
 
-    for config, checkpoint in FAMILY_SPLIT:
-        ck = load_checkpoint(checkpoint, map_location="cpu")
-        parsed = load_train_config(config)
-        members = parsed.members if isinstance(parsed, EnsembleTrainConfig) else (parsed,)
-        stored = ck["config"]["ensemble"] if ck["network"] == "ensemble" else [ck["config"]]
-        assert len(stored) == len(members)
+    loaded = [_checkpoint_and_config(config, checkpoint) for config, checkpoint in FAMILY_SPLIT]
+    for ck, members, stored in loaded:
         for have, cfg in zip(stored, members):
             assert config_differences(have, cfg, ignore=("device", "threads")) == []
         assert saw_first_n(ck, members[0].data, members[0].max_samples, members[0].oscillating)
+    ck, members, _ = loaded[-1]  # the fine-tune
     fine = members[0]
     d = ck["data"]
     test = {family(k) for k in d["holdout_keys"]}

@@ -3,10 +3,11 @@
 # out, 15 % of the rest validate. It starts from r20-family.pt, trained on the 20 c store with the same
 # family split (r20-family.yaml: families are hashed by name, so the same ones are held out of both
 # stores), so no weight has trained on a test family. Limit cycles train at their mean Cd.
-# Fine-tuning settings chosen on the validation split (docs/surrogates.md): lr 2e-4 on a cosine to 5e-6 over
-# 300 epochs, against coarse.yaml's 5e-5 over 150 and training from random weights on this store alone.
+# Fine-tuning settings chosen on the validation split (docs/surrogate-tuning.md): lr 2e-4 on a cosine to 5e-6
+# over 300 epochs, against coarse.yaml's 5e-5 over 150 and training from random weights on this store alone.
+# Shipped as surrogates/gcnn/weights/coarse-family.pt (the run's model.pt, copied):
 #   aero-opt train-surrogate surrogates/gcnn/configs/coarse-family.yaml --out runs/gcnn-coarse-family --jobs 2
-#   .venv/bin/python benchmarks/surrogate_accuracy.py --model runs/gcnn-coarse-family/model.pt \
+#   .venv/bin/python benchmarks/surrogate_accuracy.py --model surrogates/gcnn/weights/coarse-family.pt \
 #       --data data/cfd-dataset.sqlite --out benchmarks/results/surrogate_accuracy_coarse \
 #       --baseline surrogates/gcnn/weights/r20-family.pt
 data: data/cfd-dataset.sqlite
