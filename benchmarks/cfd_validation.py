@@ -256,6 +256,29 @@ def decoded_rows(store: RunCache) -> list[dict]:
     return rows
 
 
+SUBCRITICAL_MACH = (0.5, 0.7)  # below NACA 0012's critical Mach at alpha 0 (about 0.73): no shock, exact Cd 0
+
+
+def subcritical_rows(store: RunCache) -> list[dict]:
+    """NACA 0012 at alpha 0 below its critical Mach on ``coarse``, from uniform flow, shipped controls.
+
+    Subcritical inviscid flow has no drag (d'Alembert), so the Cd these runs give is the numerical drag of
+    the scheme and mesh alone: the entropy the flux and limiter create at the leading edge, which at
+    Mach 0.85 adds to the wave drag. The Euler controls' 1-count floor would let a Cd of a few counts
+    settle on noise, so these runs use a 0.1-count floor (the relative 1 % band still applies)."""
+    mesh = build_template("coarse")
+    ctl = SolverControls(**{**EulerConditions.default_controls().__dict__, "cd_abs_tol": 1e-5})
+    rows = []
+    for mach in SUBCRITICAL_MACH:
+        key = f"subcritical-euler-coarse-{mesh.n_cells}-m{mach:g}"
+        run = lambda: with_window_stats(run_cfd(mesh, EulerConditions(mach=mach), ctl, keep_case="never"), ctl.window)  # noqa: E731
+        r = cached(store, key, run)
+        rows.append({"mesh": "coarse", "Mach": mach, "status": r.status.value, "iterations": r.iterations,
+                     "wall_s": round(r.wall_time, 1), "Cd": r.cd, "Cd_counts": 1e4 * r.cd, "Cl": r.cl,
+                     "stop": r.reason})  # fmt: skip
+    return rows
+
+
 def rans_rows(store: RunCache) -> list[dict]:
     mesh = build_template("default")
     ref = neuralfoil_polar(naca("0012", 201).coords, 1e5, [0.0, 4.0, 8.0])
@@ -333,12 +356,18 @@ def offset_section(data: dict) -> str:
                            "family are the next suspects), and the refined mesh stays above the 3 % target.")  # fmt: skip
     else:
         lines.append("- Numerics: `benchmarks/schemes.py` has not been run (no `schemes.json`).")
+    sub = [r for r in data.get("subcritical", []) if r["status"] in ("converged", "oscillating")]
+    if sub:
+        gap = (f", against {1e4 * (seq['coarse']['Cd'] - SU2_MEDIUM):.1f} counts between `coarse` and SU2 at Mach 0.85"
+               if "coarse" in seq else "")  # fmt: skip
+        lines.append("- Numerical drag (the subcritical rows above, exact inviscid Cd 0): "
+                     + ", ".join(f"{r['Cd_counts']:.1f} counts at Mach {r['Mach']:g}" for r in sub) + f" on `coarse`{gap}.")
     return "\n".join(lines) + "\n"
 
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--only", choices=("euler", "sequenced", "decoded", "rans", "parallel", "offset"),
+    ap.add_argument("--only", choices=("euler", "sequenced", "decoded", "subcritical", "rans", "parallel", "offset"),
                     help="rerun one section (the others come from cfd_validation.json); offset: no run, only the "
                          "section on the offset to SU2, from schemes.json and farfield.json")  # fmt: skip
     ap.add_argument("--skip-tm-a", action="store_true")
@@ -346,13 +375,15 @@ def main() -> int:
     out = ROOT / "benchmarks" / "results"
     out.mkdir(parents=True, exist_ok=True)
     previous = json.loads((out / "cfd_validation.json").read_text()) if (out / "cfd_validation.json").exists() else {}
-    data = {k: previous.get(k, []) for k in ("euler", "sequenced", "decoded", "rans", "parallel")}
+    data = {k: previous.get(k, []) for k in ("euler", "sequenced", "decoded", "subcritical", "rans", "parallel")}
     store = RunCache(CACHE)
     # sequenced first: its coarse run from uniform flow is also the uniform table's and the decoded table's template row
     if args.only in (None, "sequenced"):
         data["sequenced"] = sequenced_rows(store, args.skip_tm_a)
     if args.only in (None, "decoded"):
         data["decoded"] = decoded_rows(store)
+    if args.only in (None, "subcritical"):
+        data["subcritical"] = subcritical_rows(store)
     if args.only in (None, "rans"):
         data["rans"] = rans_rows(store)
     if args.only in (None, "euler"):
@@ -379,6 +410,10 @@ def main() -> int:
           "auto-decoder, trained on `default`, encodes 200 random surface points and decodes on `coarse`, AM layer). "
           "Same controls and stop rule as the template row.\n\n"
           + table(data["decoded"])
+          + "\n### Numerical drag: NACA 0012 below its critical Mach, where exact inviscid drag is zero\n\n"
+          "`coarse`, alpha 0, from uniform flow, the shipped scheme and controls (0.1-count floor): without a shock "
+          "the measured Cd is the drag the discretisation itself creates.\n\n"
+          + table(data["subcritical"])
           + offset_section(data)
           + "\n## RANS k-omega SST, NACA 0012, Re 1e5, simpleFoam on `default`, vs NeuralFoil (xxxlarge)\n\n"
           "OpenFOAM is fully turbulent; NeuralFoil is trained on XFoil (free transition, Ncrit 9), so laminar runs "

@@ -40,6 +40,7 @@ class TrainConfig(YamlConfig):
     n_test: int = 100
     uiuc: int = 0  # UIUC airfoils added to the NACA ones (test list left out; -1: all): a broad training set
     perturbed: int = 0  # smooth variants (bumps, thickness, aft loading) of those and of NACA 0012
+    uiuc_validation: int = 0  # UIUC airfoils left out of the broad set to choose settings on (uiuc_validation_airfoils)
     n_points: int = 600
     epochs: int = 20
     batch_size: int = 5
@@ -62,7 +63,7 @@ class TrainConfig(YamlConfig):
         uiuc = raw.pop("uiuc", 0)
         if not isinstance(uiuc, int) or isinstance(uiuc, bool) or uiuc < -1:
             raise ConfigError(f"{source}: expected an integer >= 0 for uiuc, or -1 for all UIUC airfoils (got {uiuc!r})")
-        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "perturbed"))
+        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "perturbed", "uiuc_validation"))
         return dataclasses.replace(cfg, uiuc=uiuc)
 
     @property
@@ -71,8 +72,10 @@ class TrainConfig(YamlConfig):
 
 
 def _resume_key(cfg: dict) -> dict:
-    """Settings that must match to resume (epochs may grow; device and threads may change)."""
-    return {k: v for k, v in cfg.items() if k not in ("epochs", "device", "threads")}
+    """Settings that must match to resume (epochs may grow; device and threads may change). A setting that
+    a checkpoint predates counts at its default."""
+    full = {**dataclasses.asdict(TrainConfig()), **cfg}
+    return {k: v for k, v in full.items() if k not in ("epochs", "device", "threads")}
 
 
 def _save(path: Path, obj: dict) -> None:
@@ -164,7 +167,8 @@ def _training_shapes(cfg: TrainConfig, progress: bool):
     """The training shapes' names and target points (the NACA split, or the broad set)."""
     names, _ = paper_split(cfg.seed, cfg.n_train, cfg.n_test)
     if cfg.uiuc or cfg.perturbed:
-        shapes = broad_set(names, cfg.uiuc, cfg.perturbed, cfg.n_points, seed=cfg.seed, progress=progress)
+        shapes = broad_set(names, cfg.uiuc, cfg.perturbed, cfg.n_points, seed=cfg.seed, progress=progress,
+                           validation=cfg.uiuc_validation)  # fmt: skip
         return list(shapes.names), shapes
     return names, naca_set(names, cfg.n_points, progress=progress)
 

@@ -250,3 +250,19 @@ def test_nearest_code_screen_picks_the_exhaustive_argmin():
         targets = targets[None]
         exact = distance_loss(surfaces, targets.expand(400, -1, -1))
         assert AutoDecoder.nearest_code_index(surfaces, targets) == int(torch.argmin(exact))
+
+
+def test_validation_airfoils_are_left_out_of_the_broad_set_and_never_test_airfoils(monkeypatch):
+    from aero_opt.airfoils import uiuc as uiuc_db
+    from aero_opt.airfoils.dataset import UIUC_TEST_AIRFOILS, broad_set, uiuc_validation_airfoils
+
+    val = uiuc_validation_airfoils(40)
+    assert len(set(val)) == 40 and not set(val) & set(UIUC_TEST_AIRFOILS)
+    assert uiuc_validation_airfoils(10) == val[:10]  # a smaller hold-out is the start of a larger one
+    # A small database (10 test airfoils, 20 others, 5 of them drawn for validation) keeps the broad set quick.
+    small = sorted(UIUC_TEST_AIRFOILS[:10] + tuple(sorted(set(uiuc_db.names()) - set(UIUC_TEST_AIRFOILS))[:20]))
+    monkeypatch.setattr(uiuc_db, "names", lambda: small)
+    held = uiuc_validation_airfoils(5)
+    names = {n.removeprefix("uiuc:") for n in broad_set([], uiuc=-1, perturbed=0, n_points=50, validation=5).names}
+    assert len(held) == 5 and names == set(small) - set(UIUC_TEST_AIRFOILS) - set(held)
+    assert TrainConfig.from_dict({"uiuc_validation": 0}).uiuc_validation == 0
