@@ -6,6 +6,8 @@ Run: .venv/bin/python benchmarks/reconstruction.py [--n 50] [--models default br
 Families: ``NACA`` (the paper's NACA test split), ``non-NACA`` (the fixed UIUC test list, never trained on) and
 ``bumps``: NACA 0012 thickened by one symmetric Hicks-Henne bump of 0.01/0.02/0.03 c centred at x/c 0.5, 0.65,
 0.8 or 0.95 (12 shapes): the thicker-aft designs that drag minimisation under the bounding constraint needs.
+``validation``: the UIUC airfoils a broad training with ``uiuc_validation`` left out
+(aero_opt.airfoils.dataset.uiuc_validation_airfoils; ``--n`` of them): the family to choose encode settings on.
 Writes benchmarks/results/reconstruction.{md,json}.
 """
 
@@ -25,6 +27,7 @@ from tqdm.auto import tqdm
 
 from aero_opt.airfoils import UIUC_TEST_AIRFOILS, load_airfoil, naca, paper_split, resample
 from aero_opt.airfoils.cst import cst_eval, cst_fit
+from aero_opt.airfoils.dataset import uiuc_validation_airfoils
 from aero_opt.airfoils.perturb import thickened
 from aero_opt.airfoils.spline import OutlineSpline
 from aero_opt.mesh.checkmesh import run_checkmesh
@@ -92,12 +95,13 @@ def main() -> int:
     ap.add_argument("--steps", type=int, default=800)
     ap.add_argument("--name", default="reconstruction", help="results file stem under benchmarks/results/")
     ap.add_argument("--checkmesh", action="store_true", help="AM layer + real checkMesh on every decoded mesh")
-    ap.add_argument("--families", default="NACA,non-NACA", help="comma-separated subset of NACA,non-NACA,bumps")
+    ap.add_argument("--families", default="NACA,non-NACA", help="comma-separated subset of NACA,non-NACA,bumps,validation")
     ap.add_argument("--points", default="100,50", help="comma-separated target point counts")
     args = ap.parse_args()
     _, test = paper_split(seed=0)
     families = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]],
-                "bumps": [bump_spec(c, h) for c, h in BUMPS]}  # fmt: skip
+                "bumps": [bump_spec(c, h) for c, h in BUMPS],
+                "validation": [f"uiuc:{n}" for n in uiuc_validation_airfoils(args.n)]}  # fmt: skip
     wanted = args.families.split(",")
     unknown = sorted(set(wanted) - set(families))
     if unknown:
@@ -160,7 +164,8 @@ def _measure_model(args, model_arg: str, families: dict[str, list[str]], rows: l
                          "floor CD at the template's own spacing": np.mean(stats["floor_t"]),
                          "mean CD / that floor": np.mean(stats["cd"]) / np.mean(stats["floor_t"]),
                          "CST 8+8 CD": np.mean(stats["cst"]),
-                         "mean of max dist (c)": np.mean(stats["max_err"]), "mean dist (c)": np.mean(stats["mean_err"]),
+                         "mean of max dist (c)": np.mean(stats["max_err"]), "median of max dist (c)": np.median(stats["max_err"]),
+                         "mean dist (c)": np.mean(stats["mean_err"]),
                          "CST mean of max dist (c)": np.mean(stats["cst_max_err"]),
                          "median encode s": statistics.median(stats["seconds"]),
                          "checkMesh OK (AM layer)": f"{sum(stats['mesh_ok'])}/{len(stats['mesh_ok'])}" if args.checkmesh else "not run"})  # fmt: skip
