@@ -264,17 +264,19 @@ def subcritical_rows(store: RunCache) -> list[dict]:
 
     Subcritical inviscid flow has no drag (d'Alembert), so the Cd these runs give is the numerical drag of
     the scheme and mesh alone: the entropy the flux and limiter create at the leading edge, which at
-    Mach 0.85 adds to the wave drag. The Euler controls' 1-count floor would let a Cd of a few counts
-    settle on noise, so these runs use a 0.1-count floor (the relative 1 % band still applies)."""
+    Mach 0.85 adds to the wave drag. The controls are the CFD dataset's (``aero_opt/samples/configs/default.yaml``:
+    drift and trend tests, a limit cycle stopped from 40,000 iterations with its mean and band) with a 0.1-count
+    floor instead of 1 count, which would let a Cd of a few counts settle on noise."""
     mesh = build_template("coarse")
-    ctl = SolverControls(**{**EulerConditions.default_controls().__dict__, "cd_abs_tol": 1e-5})
+    ctl = SolverControls(**{**EulerConditions.default_controls().__dict__, "cd_abs_tol": 1e-5, "min_iter": 9000,
+                            "drift_tol": 0.002, "cycle_after": 40000, "trend_tol": 0.001})  # fmt: skip
     rows = []
     for mach in SUBCRITICAL_MACH:
         key = f"subcritical-euler-coarse-{mesh.n_cells}-m{mach:g}"
         run = lambda: with_window_stats(run_cfd(mesh, EulerConditions(mach=mach), ctl, keep_case="never"), ctl.window)  # noqa: E731
         r = cached(store, key, run)
         rows.append({"mesh": "coarse", "Mach": mach, "status": r.status.value, "iterations": r.iterations,
-                     "wall_s": round(r.wall_time, 1), "Cd": r.cd, "Cd_counts": 1e4 * r.cd, "Cl": r.cl,
+                     "wall_s": round(r.wall_time, 1), "Cd": r.cd, "Cd_counts": 1e4 * r.cd, "band_counts": 1e4 * r.cd_band, "Cl": r.cl,
                      "stop": r.reason})  # fmt: skip
     return rows
 
@@ -411,7 +413,7 @@ def main() -> int:
           "Same controls and stop rule as the template row.\n\n"
           + table(data["decoded"])
           + "\n### Numerical drag: NACA 0012 below its critical Mach, where exact inviscid drag is zero\n\n"
-          "`coarse`, alpha 0, from uniform flow, the shipped scheme and controls (0.1-count floor): without a shock "
+          "`coarse`, alpha 0, from uniform flow, the shipped scheme, the CFD dataset's stop rule with a 0.1-count floor: without a shock "
           "the measured Cd is the drag the discretisation itself creates.\n\n"
           + table(data["subcritical"])
           + offset_section(data)
