@@ -344,6 +344,7 @@ def offset_section(data: dict) -> str:
                      + "; ".join(f"{r['variant']} {r['Cd_mean_last_9k']:.5f} ({r['vs_shipped_%']:+.2f} %, loss "
                                  f"{r['p0_loss_upstream_%']:.2f} %)" for r in s["rows"][1:]) + ".")  # fmt: skip
         far = s.get("farfield")
+        left = None
         if far:
             lines.append(f"- Farfield (`benchmarks/results/farfield.md`): Cd = Cd_inf + a / R through the {far['radii'][0]:g} c and "
                          f"{far['radii'][1]:g} c meshes gives {1e4 * far['share_of_100c']:.1f} counts still owed to the "
@@ -351,19 +352,29 @@ def offset_section(data: dict) -> str:
         if far and "coarse" in seq and "default" in seq:
             rest = [100 * ((x - far["share_of_100c"]) / SU2_MEDIUM - 1) for x in (seq["coarse"]["Cd"], seq["default"]["Cd"])]
             more = all(r["vs_shipped_%"] >= 0 for r in s["rows"][1:])
-            lines.append(f"- Left: without the farfield's share, {rest[0]:+.1f} % on `coarse` and {rest[1]:+.1f} % on `default`, "
-                         "which neither this refinement nor the flux and limiter choices remove"
-                         + (" (every other pair gives more drag, not less)" if more else "")
-                         + ": the rest of the gap lies outside the settings measured here (SU2's own scheme and grid "
-                           "family are the next suspects), and the refined mesh stays above the 3 % target.")  # fmt: skip
+            left_counts = 1e4 * (seq["coarse"]["Cd"] - far["share_of_100c"] - SU2_MEDIUM)
+            left = (f"- Left: without the farfield's share, {rest[0]:+.1f} % on `coarse` ({left_counts:.1f} counts) and "
+                    f"{rest[1]:+.1f} % on `default`, which neither this refinement nor the flux and limiter choices remove"
+                    + (" (every other pair gives more drag, not less)" if more else ""))  # fmt: skip
     else:
         lines.append("- Numerics: `benchmarks/schemes.py` has not been run (no `schemes.json`).")
+        left = None
     sub = [r for r in data.get("subcritical", []) if r["status"] in ("converged", "oscillating")]
     if sub:
-        gap = (f", against {1e4 * (seq['coarse']['Cd'] - SU2_MEDIUM):.1f} counts between `coarse` and SU2 at Mach 0.85"
-               if "coarse" in seq else "")  # fmt: skip
         lines.append("- Numerical drag (the subcritical rows above, exact inviscid Cd 0): "
-                     + ", ".join(f"{r['Cd_counts']:.1f} counts at Mach {r['Mach']:g}" for r in sub) + f" on `coarse`{gap}.")
+                     + ", ".join(f"{r['Cd_counts']:.1f} counts at Mach {r['Mach']:g}" for r in sub)
+                     + " on `coarse`: the drag this scheme creates on this mesh with no shock at all.")  # fmt: skip
+    if left and sub:
+        lo, hi = min(r["Cd_counts"] for r in sub), max(r["Cd_counts"] for r in sub)
+        share = f"{100 * lo / left_counts:.0f}-{100 * hi / left_counts:.0f} %" if hi > lo else f"{100 * lo / left_counts:.0f} %"
+        lines.append(left + f". The numerical drag measured without a shock ({lo:.1f}-{hi:.1f} counts) is {share} of it: "
+                     + ("most of" if lo >= 0.5 * left_counts else "part of")
+                     + " the offset that remains is this discretisation's own drag (the entropy the central flux and limiter "
+                     "create at the leading edge), not the flow model. The refined mesh stays above the 3 % target for that "
+                     "reason; a scheme or grid family with less numerical dissipation (SU2's) is what would close it.")  # fmt: skip
+    elif left:
+        lines.append(left + ": the rest of the gap lies outside the settings measured here (SU2's own scheme and grid "
+                     "family are the next suspects), and the refined mesh stays above the 3 % target.")  # fmt: skip
     return "\n".join(lines) + "\n"
 
 
