@@ -30,6 +30,7 @@ from aero_opt.airfoils.cst import cst_eval, cst_fit
 from aero_opt.airfoils.dataset import uiuc_validation_airfoils
 from aero_opt.airfoils.perturb import thickened
 from aero_opt.airfoils.spline import OutlineSpline
+from aero_opt.errors import AeroOptError
 from aero_opt.mesh.checkmesh import run_checkmesh
 from aero_opt.mesh.loops import distance_to_loop
 from aero_opt.representation import EncodeSettings, load_representation
@@ -80,6 +81,15 @@ def bump_spec(centre: float, height: float) -> str:
     return f"naca:0012+bump({centre:g},{height:g})"
 
 
+def readable(spec: str) -> bool:
+    """Whether ``spec`` loads as an airfoil (a few database files do not; training skips them too)."""
+    try:
+        airfoil_of(spec)
+    except (AeroOptError, ValueError):
+        return False
+    return True
+
+
 def airfoil_of(spec: str):
     """The outline of a family member: ``naca:DIGITS``, ``uiuc:NAME`` or a :func:`bump_spec`."""
     if "+bump(" in spec:
@@ -101,7 +111,7 @@ def main() -> int:
     _, test = paper_split(seed=0)
     families = {"NACA": [f"naca:{d}" for d in test[: args.n]], "non-NACA": [f"uiuc:{n}" for n in UIUC_TEST_AIRFOILS[: args.n]],
                 "bumps": [bump_spec(c, h) for c, h in BUMPS],
-                "validation": [f"uiuc:{n}" for n in uiuc_validation_airfoils(args.n)]}  # fmt: skip
+                "validation": [f"uiuc:{n}" for n in uiuc_validation_airfoils(args.n) if readable(f"uiuc:{n}")]}  # fmt: skip
     wanted = args.families.split(",")
     unknown = sorted(set(wanted) - set(families))
     if unknown:

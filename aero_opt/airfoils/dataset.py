@@ -91,7 +91,8 @@ VALIDATION_SEED = 2024  # the draw of UIUC validation airfoils: fixed, independe
 def uiuc_validation_airfoils(count: int) -> tuple[str, ...]:
     """``count`` UIUC airfoils (a fixed seeded draw, never :data:`UIUC_TEST_AIRFOILS`) that a broad
     training with ``uiuc_validation: count`` leaves out, for choosing settings without the test list.
-    The draw for a smaller count is the start of the draw for a larger one."""
+    The draw for a smaller count is the start of the draw for a larger one. A few database files do not
+    read; they stay in the draw (training skips them anyway) and evaluations skip them."""
     from aero_opt.airfoils import uiuc as uiuc_db
 
     pool = sorted(set(uiuc_db.names()) - set(UIUC_TEST_AIRFOILS))
