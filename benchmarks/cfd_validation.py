@@ -14,6 +14,7 @@ Writes benchmarks/results/cfd_validation.{md,json}.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import platform
@@ -267,9 +268,11 @@ def subcritical_rows(store: RunCache) -> list[dict]:
     Mach 0.85 adds to the wave drag. The controls are the CFD dataset's (``aero_opt/samples/configs/default.yaml``:
     drift and trend tests, a limit cycle stopped from 40,000 iterations with its mean and band) with a 0.1-count
     floor instead of 1 count, which would let a Cd of a few counts settle on noise."""
+    from aero_opt.samples.build import DatasetConfig
+
     mesh = build_template("coarse")
-    ctl = SolverControls(**{**EulerConditions.default_controls().__dict__, "cd_abs_tol": 1e-5, "min_iter": 9000,
-                            "drift_tol": 0.002, "cycle_after": 40000, "trend_tol": 0.001})  # fmt: skip
+    dataset = DatasetConfig.from_yaml(ROOT / "aero_opt" / "samples" / "configs" / "default.yaml")
+    ctl = dataclasses.replace(dataset.make_controls(), cd_abs_tol=1e-5)
     rows = []
     for mach in SUBCRITICAL_MACH:
         key = f"subcritical-euler-coarse-{mesh.n_cells}-m{mach:g}"
@@ -334,6 +337,7 @@ def offset_section(data: dict) -> str:
         lines.append(f"- Mesh: `coarse` {c:.5f} ({100 * (c / SU2_MEDIUM - 1):+.1f} %) and `default` (2.8 times the cells, 260 wall vertices against 160) {d:.5f} "
                      f"({100 * (d / SU2_MEDIUM - 1):+.1f} %), grid-sequenced rows above: refinement moves Cd by "
                      f"{100 * (d / c - 1):+.2f} %: the offset does not shrink with this refinement.")  # fmt: skip
+    left, left_counts = None, 0.0  # the "Left:" line and its counts, once the farfield and both meshes are measured
     sch = res / "schemes.json"
     if sch.is_file():
         s = json.loads(sch.read_text())
@@ -344,7 +348,6 @@ def offset_section(data: dict) -> str:
                      + "; ".join(f"{r['variant']} {r['Cd_mean_last_9k']:.5f} ({r['vs_shipped_%']:+.2f} %, loss "
                                  f"{r['p0_loss_upstream_%']:.2f} %)" for r in s["rows"][1:]) + ".")  # fmt: skip
         far = s.get("farfield")
-        left = None
         if far:
             lines.append(f"- Farfield (`benchmarks/results/farfield.md`): Cd = Cd_inf + a / R through the {far['radii'][0]:g} c and "
                          f"{far['radii'][1]:g} c meshes gives {1e4 * far['share_of_100c']:.1f} counts still owed to the "
@@ -358,7 +361,6 @@ def offset_section(data: dict) -> str:
                     + (" (every other pair gives more drag, not less)" if more else ""))  # fmt: skip
     else:
         lines.append("- Numerics: `benchmarks/schemes.py` has not been run (no `schemes.json`).")
-        left = None
     sub = [r for r in data.get("subcritical", []) if r["status"] in ("converged", "oscillating")]
     if sub:
         lines.append("- Numerical drag (the subcritical rows above, exact inviscid Cd 0): "

@@ -26,8 +26,8 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from aero_opt.airfoils import UIUC_TEST_AIRFOILS, resample
-from aero_opt.airfoils import uiuc as uiuc_db
+from aero_opt.airfoils import resample
+from aero_opt.airfoils.dataset import uiuc_pool
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.mesh.loops import distance_to_loop
 from aero_opt.representation import EncodeSettings, load_representation
@@ -49,7 +49,7 @@ def score(path: Path) -> dict:
     model = load_representation(str(path), device="cpu")
     names = load_checkpoint(path, map_location="cpu")["train_names"]
     seen = {n.removeprefix("uiuc:") for n in names if n.startswith("uiuc:")}
-    pool = sorted(set(uiuc_db.names()) - set(UIUC_TEST_AIRFOILS) - seen)
+    pool = [n for n in uiuc_pool() if n not in seen]
     held = [f"uiuc:{pool[i]}" for i in np.random.default_rng(123).choice(len(pool), N_SCORED, replace=False)]
     code_max, code_mean = [], []
     for k in np.random.default_rng(7).choice(len(names), N_SCORED, replace=False):

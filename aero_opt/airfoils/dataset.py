@@ -88,14 +88,19 @@ def paper_split(seed: int = 0, n_train: int = 1000, n_test: int = 100) -> tuple[
 VALIDATION_SEED = 2024  # the draw of UIUC validation airfoils: fixed, independent of a training seed
 
 
+def uiuc_pool() -> list[str]:
+    """The sorted names of the UIUC database without :data:`UIUC_TEST_AIRFOILS`: what training may draw from."""
+    from aero_opt.airfoils import uiuc as uiuc_db
+
+    return sorted(set(uiuc_db.names()) - set(UIUC_TEST_AIRFOILS))
+
+
 def uiuc_validation_airfoils(count: int) -> tuple[str, ...]:
     """``count`` UIUC airfoils (a fixed seeded draw, never :data:`UIUC_TEST_AIRFOILS`) that a broad
     training with ``uiuc_validation: count`` leaves out, for choosing settings without the test list.
     The draw for a smaller count is the start of the draw for a larger one. A few database files do not
     read; they stay in the draw (training skips them anyway) and evaluations skip them."""
-    from aero_opt.airfoils import uiuc as uiuc_db
-
-    pool = sorted(set(uiuc_db.names()) - set(UIUC_TEST_AIRFOILS))
+    pool = uiuc_pool()
     order = np.random.default_rng(VALIDATION_SEED).permutation(len(pool))
     return tuple(pool[i] for i in order[:count])
 
@@ -108,13 +113,13 @@ def broad_set(naca_designations: list[str], uiuc: int, perturbed: int, n_points:
     of NACA 0012 (:func:`aero_opt.airfoils.perturb.random_variant`, a quarter of them of NACA 0012, the
     design issue's baseline). Airfoils that do not read or resample are skipped. Each is sampled with
     ``n_points`` cosine-spaced points by arc length."""
-    from aero_opt.airfoils import uiuc as uiuc_db
     from aero_opt.airfoils.perturb import random_variant
     from aero_opt.errors import AeroOptError
 
     rng = np.random.default_rng(seed)
     bases: list[tuple[str, object]] = [(f"naca:{d}", naca(d, n_points=801)) for d in naca_designations]
-    pool = sorted(set(uiuc_db.names()) - set(UIUC_TEST_AIRFOILS) - set(uiuc_validation_airfoils(validation)))
+    held = set(uiuc_validation_airfoils(validation))
+    pool = [n for n in uiuc_pool() if n not in held]
     chosen = pool if uiuc < 0 else [pool[i] for i in sorted(rng.choice(len(pool), min(uiuc, len(pool)), replace=False))]
     for name in tqdm(chosen, desc="UIUC airfoils", unit="airfoil", disable=not progress):
         try:

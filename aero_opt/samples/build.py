@@ -118,17 +118,15 @@ class DatasetConfig(YamlConfig):
 
     def _named_groups(self) -> list[list[tuple[str, str]]]:
         """``(source, spec)`` of the airfoils the config names (NACA training profiles, UIUC draw, specs)."""
-        from aero_opt.airfoils import uiuc as uiuc_db
-        from aero_opt.airfoils.dataset import UIUC_TEST_AIRFOILS, paper_split
+        from aero_opt.airfoils.dataset import paper_split, uiuc_pool
 
         groups: list[list[tuple[str, str]]] = []
         if self.naca_train:
             train, _ = paper_split(seed=0)
             groups.append([("naca-train", f"naca:{d}") for d in train[: self.naca_train]])
         if self.uiuc:
-            pool = sorted(set(uiuc_db.names()) - set(UIUC_TEST_AIRFOILS))
             rng = np.random.default_rng(self.seed)
-            groups.append([("uiuc", f"uiuc:{n}") for n in rng.permutation(pool)[: self.uiuc]])
+            groups.append([("uiuc", f"uiuc:{n}") for n in rng.permutation(uiuc_pool())[: self.uiuc]])
         groups.append([("extra", s) for s in self.specs])
         return groups
 
