@@ -62,15 +62,24 @@ class Airfoil:
         te = 0.5 * (self.coords[0] + self.coords[-1])
         return int(np.argmax(np.linalg.norm(self.coords - te, axis=1)))
 
-    def max_thickness(self) -> float:
-        """Maximum vertical thickness of a normalised outline (chords)."""
+    def _sides(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Upper and lower surface heights ``(2001,)`` of a normalised outline at ``x`` ``(2001,)`` in [0, 1]."""
         le = self.leading_edge_index()
         upper = self.coords[: le + 1][::-1]
         lower = self.coords[le:]
         x = np.linspace(0.0, 1.0, 2001)
-        yu = np.interp(x, upper[:, 0], upper[:, 1])
-        yl = np.interp(x, lower[:, 0], lower[:, 1])
+        return x, np.interp(x, upper[:, 0], upper[:, 1]), np.interp(x, lower[:, 0], lower[:, 1])
+
+    def max_thickness(self) -> float:
+        """Maximum vertical thickness of a normalised outline (chords)."""
+        _, yu, yl = self._sides()
         return float(np.max(yu - yl))
+
+    def max_camber(self) -> float:
+        """Largest height of the mean line (halfway between the surfaces) above or below the chord of a
+        normalised outline (chords; NACA 2412: 0.02)."""
+        _, yu, yl = self._sides()
+        return float(np.max(np.abs(0.5 * (yu + yl))))
 
     def validated(self) -> "Airfoil":
         """Check that the outline does not cross itself; returns ``self``."""

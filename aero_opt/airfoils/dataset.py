@@ -15,6 +15,7 @@ from tqdm.auto import tqdm
 from aero_opt.airfoils.naca import naca
 from aero_opt.airfoils.sampling import resample
 from aero_opt.airfoils.spec import load_airfoil
+from aero_opt.errors import AeroOptError
 
 UIUC_TEST_AIRFOILS: tuple[str, ...] = (
     # AG series (Drela)
@@ -95,6 +96,33 @@ def uiuc_pool() -> list[str]:
     return sorted(set(uiuc_db.names()) - set(UIUC_TEST_AIRFOILS))
 
 
+#: The outline measures :func:`uiuc_where` can select on: ``max_<name>`` limits :class:`Airfoil`'s ``max_<name>()``.
+UIUC_MEASURES = ("thickness", "camber")
+
+
+def uiuc_where(names: list[str] | tuple[str, ...], count: int | None = None, **limits: float) -> list[str]:
+    """The first ``count`` (default: all) UIUC airfoils of ``names`` whose outline meets every limit, in
+    the given order (files are read only until ``count`` have passed).
+
+    ``limits`` are ``max_thickness`` and ``max_camber`` (chords, of the normalised outline,
+    :meth:`Airfoil.max_thickness` and :meth:`Airfoil.max_camber`). Files that do not read are left out.
+    """
+    unknown = sorted(set(limits) - {f"max_{m}" for m in UIUC_MEASURES})
+    if unknown:
+        raise ValueError(f"unknown outline limit(s) {unknown}; expected some of {[f'max_{m}' for m in UIUC_MEASURES]}")
+    out: list[str] = []
+    for name in names:
+        if count is not None and len(out) >= count:
+            break
+        try:
+            foil = load_airfoil(f"uiuc:{name}")
+        except (AeroOptError, ValueError):
+            continue
+        if all(getattr(foil, key)() <= value for key, value in limits.items()):
+            out.append(name)
+    return out
+
+
 def uiuc_validation_airfoils(count: int) -> tuple[str, ...]:
     """``count`` UIUC airfoils (a fixed seeded draw, never :data:`UIUC_TEST_AIRFOILS`) that a broad
     training with ``uiuc_validation: count`` leaves out, for choosing settings without the test list.
@@ -114,7 +142,6 @@ def broad_set(naca_designations: list[str], uiuc: int, perturbed: int, n_points:
     design issue's baseline). Airfoils that do not read or resample are skipped. Each is sampled with
     ``n_points`` cosine-spaced points by arc length."""
     from aero_opt.airfoils.perturb import random_variant
-    from aero_opt.errors import AeroOptError
 
     rng = np.random.default_rng(seed)
     bases: list[tuple[str, object]] = [(f"naca:{d}", naca(d, n_points=801)) for d in naca_designations]

@@ -33,6 +33,10 @@ class DatasetConfig(YamlConfig):
     Attributes:
         naca_train: How many of the auto-decoder's NACA training profiles (paper split, seed 0).
         uiuc: How many UIUC airfoils, a seeded draw that leaves out the 50 UIUC test airfoils.
+        uiuc_where: Outline limits the drawn UIUC airfoils meet, ``{max_thickness: T, max_camber: M}``
+            (chords; either may be left out): the draw takes the first ``uiuc`` of the seeded order that
+            meet them (:func:`aero_opt.airfoils.dataset.uiuc_where`), e.g. the thin, flat airfoils whose
+            wave drag is low, where drag-minimised designs end.
         specs: Extra airfoil specs (``naca:XXXX``, ``uiuc:NAME``, a ``.dat`` path).
         latents_from: Shapes of another store run again here (e.g. on another template, or with another
             stop rule): ``{db: PATH, source: NAME, spec: GLOB, status: [..]}`` (all but ``db`` optional)
@@ -50,6 +54,7 @@ class DatasetConfig(YamlConfig):
     db: str = "data/cfd-dataset.sqlite"
     naca_train: int = 0
     uiuc: int = 0
+    uiuc_where: dict = field(default_factory=dict)
     specs: tuple[str, ...] = ()
     latents_from: dict = field(default_factory=dict)
     model: str = ""
@@ -64,7 +69,7 @@ class DatasetConfig(YamlConfig):
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "DatasetConfig":
-        for key in ("conditions", "controls"):
+        for key in ("conditions", "controls", "uiuc_where"):
             if key in raw and not isinstance(raw[key], dict):
                 raise ConfigError(f"{source}: expected a mapping for {key} (got {raw[key]!r})")
         specs = raw.get("specs", [])
@@ -72,6 +77,9 @@ class DatasetConfig(YamlConfig):
             raise ConfigError(f"{source}: expected a list of airfoil specs for specs (got {specs!r})")
         cfg = dataclass_from_mapping(cls, {**raw, "specs": tuple(specs)}, source, allow_zero=("naca_train", "uiuc", "seed"))
         _check_latents_from(cfg.latents_from, source)
+        _check_uiuc_where(cfg.uiuc_where, source)
+        if cfg.uiuc_where and not cfg.uiuc:
+            raise ConfigError(f"{source}: uiuc_where limits the UIUC draw, but uiuc is 0; set uiuc (how many to draw)")
         if cfg.latents_from:
             named = {spec for group in cfg._named_groups() for _, spec in group}
             both = sorted(named & {spec for _, spec, _ in cfg.stored_latents()})
@@ -118,15 +126,16 @@ class DatasetConfig(YamlConfig):
 
     def _named_groups(self) -> list[list[tuple[str, str]]]:
         """``(source, spec)`` of the airfoils the config names (NACA training profiles, UIUC draw, specs)."""
-        from aero_opt.airfoils.dataset import paper_split, uiuc_pool
+        from aero_opt.airfoils.dataset import paper_split, uiuc_pool, uiuc_where
 
         groups: list[list[tuple[str, str]]] = []
         if self.naca_train:
             train, _ = paper_split(seed=0)
             groups.append([("naca-train", f"naca:{d}") for d in train[: self.naca_train]])
         if self.uiuc:
-            rng = np.random.default_rng(self.seed)
-            groups.append([("uiuc", f"uiuc:{n}") for n in rng.permutation(uiuc_pool())[: self.uiuc]])
+            order = list(np.random.default_rng(self.seed).permutation(uiuc_pool()))
+            names = uiuc_where(order, self.uiuc, **self.uiuc_where) if self.uiuc_where else order[: self.uiuc]
+            groups.append([("uiuc", f"uiuc:{n}") for n in names])
         groups.append([("extra", s) for s in self.specs])
         return groups
 
@@ -167,6 +176,19 @@ def _check_latents_from(sel: dict, source: str) -> None:
             raise ConfigError(f"{source}: expected a {kind.__name__} for latents_from.{key} (got {sel[key]!r})")
     if not Path(sel["db"]).is_file():
         raise ConfigError(f"{source}: latents_from.db '{sel['db']}' does not exist")
+
+
+def _check_uiuc_where(limits: dict, source: str) -> None:
+    """One clear error for malformed ``uiuc_where`` limits (known keys, numbers in (0, 1))."""
+    from aero_opt.airfoils.dataset import UIUC_MEASURES
+
+    valid = [f"max_{m}" for m in UIUC_MEASURES]
+    unknown = sorted(set(limits) - set(valid))
+    if unknown:
+        raise ConfigError(f"{source}: unknown key(s) {unknown} in uiuc_where; expected some of {valid}")
+    for key, value in limits.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < 1:
+            raise ConfigError(f"{source}: expected a number of chords in (0, 1) for uiuc_where.{key} (got {value!r})")
 
 
 def sample_key(spec: str, conditions: dict) -> str:

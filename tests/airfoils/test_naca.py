@@ -13,6 +13,13 @@ def test_naca0012_thickness_known_answer():
     assert naca("0012", 801).max_thickness() == pytest.approx(0.12, abs=2e-4)
 
 
+@pytest.mark.parametrize("digits,camber", [("0012", 0.0), ("2412", 0.02), ("4415", 0.04), ("6409", 0.06)])
+def test_max_camber_known_answer(digits, camber):
+    # the 4-digit mean line peaks at m (the first digit, in hundredths) at p; the outline's midpoint
+    # between the surfaces at a given x follows it within the thickness's tilt (under 2e-4 c here)
+    assert naca(digits, 801).max_camber() == pytest.approx(camber, abs=2e-4)
+
+
 def test_closed_trailing_edge_and_normalisation():
     for d in ("0012", "2412", "23012", "24109", "44112"):
         foil = naca(d, 201)

@@ -43,7 +43,11 @@ def test_store_round_trip_and_counts(tmp_path):
 @pytest.mark.parametrize("raw,message", [({"naca_tran": 3}, "unknown key(s) ['naca_tran']"),
                                          ({"uiuc": -1}, "non-negative integer for uiuc"),
                                          ({"controls": {"max_iters": 5}}, "unknown solver control(s) ['max_iters']"),
-                                         ({"conditions": {"mach": "fast"}}, "mach")])  # fmt: skip
+                                         ({"conditions": {"mach": "fast"}}, "mach"),
+                                         ({"uiuc": 3, "uiuc_where": {"max_thick": 0.1}}, "unknown key(s) ['max_thick'] in uiuc_where"),
+                                         ({"uiuc": 3, "uiuc_where": {"max_camber": 2}}, "in (0, 1) for uiuc_where.max_camber (got 2)"),
+                                         ({"uiuc": 3, "uiuc_where": [0.1]}, "expected a mapping for uiuc_where"),
+                                         ({"uiuc_where": {"max_camber": 0.01}}, "but uiuc is 0")])  # fmt: skip
 def test_config_errors(raw, message):
     with pytest.raises(ConfigError) as exc:
         DatasetConfig.from_dict(raw, "d.yaml")
@@ -164,6 +168,40 @@ def test_shipped_config_selects_interleaved_sources():
     from aero_opt.airfoils.dataset import UIUC_TEST_AIRFOILS
 
     assert not {spec.split(":")[1] for src, spec in items if src == "uiuc"} & set(UIUC_TEST_AIRFOILS)
+
+
+def test_uiuc_where_draws_the_first_airfoils_of_the_seeded_order_that_meet_the_limits(monkeypatch):
+    from aero_opt.airfoils import dataset, load_airfoil
+
+    pool = dataset.uiuc_pool()[:80]
+    monkeypatch.setattr(dataset, "uiuc_pool", lambda: pool)
+    limits = {"max_thickness": 0.1, "max_camber": 0.02}
+    cfg = DatasetConfig.from_dict({"uiuc": 5, "uiuc_where": limits, "seed": 3}, "d.yaml")
+    names = [spec[5:] for _, spec in cfg.airfoils()]
+    order = [str(n) for n in np.random.default_rng(3).permutation(pool)]
+    passing = [n for n in order if _meets(load_airfoil(f"uiuc:{n}"), limits)]
+    assert names == passing[:5]  # the seeded order, filtered: a larger uiuc extends the same draw
+    unlimited = DatasetConfig.from_dict({"uiuc": 5, "seed": 3}, "d.yaml")
+    assert [spec[5:] for _, spec in unlimited.airfoils()] == order[:5]
+
+
+def _meets(foil, limits) -> bool:
+    return foil.max_thickness() <= limits["max_thickness"] and foil.max_camber() <= limits["max_camber"]
+
+
+def test_shipped_low_drag_config_draws_thin_flat_airfoils():
+    from aero_opt.airfoils import load_airfoil
+
+    cfg = DatasetConfig.from_yaml("aero_opt/samples/configs/low-drag.yaml")
+    items = cfg.airfoils()
+    drawn = [spec for src, spec in items if src == "uiuc"]
+    assert len(drawn) == cfg.uiuc == 40
+    for spec in drawn:
+        foil = load_airfoil(spec)
+        assert foil.max_thickness() <= 0.09 and foil.max_camber() <= 0.013, spec
+    from aero_opt.airfoils.dataset import UIUC_TEST_AIRFOILS
+
+    assert not {spec[5:] for spec in drawn} & set(UIUC_TEST_AIRFOILS)
 
 
 @pytest.mark.usefixtures("openfoam")
