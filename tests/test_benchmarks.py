@@ -53,6 +53,16 @@ def test_constraint_study_geometry_known_answers():
     assert cambered["asymmetry"] > 0.01  # 2 % camber: the sides differ by up to twice the camber line
 
 
+def test_encode_settings_choose_the_fewest_steps_within_the_tolerance():
+    """benchmarks/encode_settings.py: the cheapest setting whose error is within 5 % of the best."""
+    mod = _script("encode_settings")
+    rows = [{"steps": 100, "median_s": 2.0, "mean_max_err": 1.20e-3}, {"steps": 200, "median_s": 4.0, "mean_max_err": 1.04e-3},
+            {"steps": 400, "median_s": 8.0, "mean_max_err": 1.00e-3}, {"steps": 200, "median_s": 3.5, "mean_max_err": 1.05e-3}]  # fmt: skip
+    assert mod.choose(rows, 0.05) == rows[3]  # 100 steps is 20 % off; of the two 200-step rows, the faster
+    assert mod.choose(rows, 0.01)["steps"] == 400
+    assert mod.settings_grid("200,100", "0.03,0.01") == [(100, 0.01), (100, 0.03), (200, 0.01), (200, 0.03)]
+
+
 def _history(name: str, cd: "np.ndarray", stride: int = 10, **extra) -> dict:
     """A reference run's kept history as benchmarks/cfd_cost.py stores it (Cd every ``stride`` iterations)."""
     n = len(cd) * stride
