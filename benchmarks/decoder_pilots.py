@@ -41,7 +41,10 @@ from reconstruction import airfoil_of  # noqa: E402
 PILOT = dict(template="coarse", n_train=300, uiuc=400, perturbed=300, epochs=6, code_init_std=0.1, w_reg=10.0,
              lr_final_ratio=0.05, threads=1)  # fmt: skip
 CANDIDATES = {"width 64": dict(hidden=64, lr_codes=0.01), "width 128": dict(hidden=128, lr_codes=0.01),
-              "width 64, lr_codes 0.05": dict(hidden=64, lr_codes=0.05)}  # fmt: skip
+              "width 64, lr_codes 0.05": dict(hidden=64, lr_codes=0.05),
+              # the codes under SparseAdam (code_optimizer: sparse_adam): one Adam step a visit, no drift between
+              "width 64, sparse_adam 0.03": dict(hidden=64, lr_codes=0.03, code_optimizer="sparse_adam"),
+              "width 64, sparse_adam 0.1": dict(hidden=64, lr_codes=0.1, code_optimizer="sparse_adam")}  # fmt: skip
 N_SCORED, STEPS, POINTS = 16, 400, 100
 
 

@@ -47,6 +47,7 @@ class TrainConfig(YamlConfig):
     lr_net: float = 5e-4
     lr_codes: float = 1e-3
     lr_final_ratio: float = 1.0  # cosine decay of both learning rates to this fraction by the last step (1: constant)
+    code_optimizer: str = "adam"  # see CODE_OPTIMIZERS
     code_init_std: float = 0.01
     w_dist: float = 3e3
     w_reg: float = 1e3
@@ -64,11 +65,32 @@ class TrainConfig(YamlConfig):
         if not isinstance(uiuc, int) or isinstance(uiuc, bool) or uiuc < -1:
             raise ConfigError(f"{source}: expected an integer >= 0 for uiuc, or -1 for all UIUC airfoils (got {uiuc!r})")
         cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "perturbed", "uiuc_validation"))
+        if cfg.code_optimizer not in CODE_OPTIMIZERS:
+            raise ConfigError(f"{source}: unknown code_optimizer {cfg.code_optimizer!r}; expected one of {', '.join(CODE_OPTIMIZERS)}")
         return dataclasses.replace(cfg, uiuc=uiuc)
 
     @property
     def weights(self) -> LossWeights:
         return LossWeights(self.w_dist, self.w_reg if self.use_reg else 0.0, self.w_dec, self.w_z)
+
+
+#: How the training codes are optimised. ``adam``: in the network's Adam (the paper's and DeepSDF's choice); the
+#: embedding's gradient is dense, so a code keeps moving on its Adam momentum for tens of steps after its
+#: batch, while it has no gradient: about 25 ``lr_codes`` a coordinate a visit, in the sign of its gradient.
+#: ``sparse_adam``: a sparse embedding under ``torch.optim.SparseAdam``: only the batch's codes and their
+#: moments move, one Adam step a visit.
+CODE_OPTIMIZERS = ("adam", "sparse_adam")
+
+
+def make_optimizers(cfg: TrainConfig, net: torch.nn.Module, codes: torch.nn.Embedding) -> list[torch.optim.Optimizer]:
+    """The optimisers of a training step, by ``cfg.code_optimizer``: one Adam over the network and the codes
+    (``adam``), or Adam for the network and SparseAdam for ``codes`` (``sparse_adam``; a sparse embedding).
+    Their parameter groups run network first, codes second."""
+    if cfg.code_optimizer == "sparse_adam":
+        if not codes.sparse:
+            raise ConfigError("code_optimizer sparse_adam needs a sparse embedding (torch.nn.Embedding(..., sparse=True))")
+        return [torch.optim.Adam(net.parameters(), lr=cfg.lr_net), torch.optim.SparseAdam(codes.parameters(), lr=cfg.lr_codes)]
+    return [torch.optim.Adam([{"params": net.parameters(), "lr": cfg.lr_net}, {"params": codes.parameters(), "lr": cfg.lr_codes}])]
 
 
 def _resume_key(cfg: dict) -> dict:
@@ -105,9 +127,9 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
     names, shapes = _training_shapes(cfg, progress)
     targets = torch.as_tensor(shapes.points, dtype=torch.float32, device=device)
     net = AutoDecoderNet(cfg.latent_dim, cfg.hidden, cfg.layers).to(device)
-    codes = torch.nn.Embedding(len(names), cfg.latent_dim).to(device)
+    codes = torch.nn.Embedding(len(names), cfg.latent_dim, sparse=cfg.code_optimizer == "sparse_adam").to(device)
     torch.nn.init.normal_(codes.weight, std=cfg.code_init_std)
-    opt = torch.optim.Adam([{"params": net.parameters(), "lr": cfg.lr_net}, {"params": codes.parameters(), "lr": cfg.lr_codes}])
+    optimizers = make_optimizers(cfg, net, codes)
     start = 0
     latest = out / "latest.pt"
     if latest.exists():
@@ -116,7 +138,8 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
             raise ConfigError(f"{latest}: was written with another config; use a new output folder")
         net.load_state_dict(ck["net"])
         codes.load_state_dict(ck["codes"])
-        opt.load_state_dict(ck["optim"])
+        for o, state in zip(optimizers, [ck["optim"], *ck.get("optim_codes", [])]):
+            o.load_state_dict(state)
         start = ck["epoch"]
         torch.set_rng_state(ck["torch_rng"])
     graph = _Graph(template, k_hop(template, np.flatnonzero(template.movable), cfg.layers), device)
@@ -135,7 +158,8 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
         bar = tqdm(range(n_batches), desc=f"epoch {epoch + 1}/{cfg.epochs}", unit="batch", disable=not progress)
         for b in bar:
             factor = _lr_factor(cfg, epoch * n_batches + b, cfg.epochs * n_batches)
-            for group, lr in zip(opt.param_groups, (cfg.lr_net, cfg.lr_codes)):
+            groups = [group for o in optimizers for group in o.param_groups]  # the network's, then the codes'
+            for group, lr in zip(groups, (cfg.lr_net, cfg.lr_codes)):
                 group["lr"] = lr * factor
             idx = torch.as_tensor(perm[b * cfg.batch_size : (b + 1) * cfg.batch_size], device=device)
             z = codes(idx)
@@ -145,9 +169,11 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
                      "z": z_loss(z).mean()}  # fmt: skip
             parts["reg"] = reg_loss(K, v).mean() if w.reg else torch.zeros((), device=device)
             loss = w.dist * parts["dist"] + w.reg * parts["reg"] + w.dec * parts["dec"] + w.z * parts["z"]
-            opt.zero_grad()
+            for o in optimizers:
+                o.zero_grad()
             loss.backward()
-            opt.step()
+            for o in optimizers:
+                o.step()
             sums["total"] += float(loss.detach())
             for k, val in parts.items():
                 sums[k] += float(val.detach())
@@ -157,7 +183,8 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
         with open(out / "history.jsonl", "a") as fh:
             fh.write(json.dumps(record) + "\n")
         _save(latest, {"config": dataclasses.asdict(cfg), "net": net.state_dict(), "codes": codes.state_dict(),
-                       "optim": opt.state_dict(), "epoch": epoch + 1, "torch_rng": torch.get_rng_state()})  # fmt: skip
+                       "optim": optimizers[0].state_dict(), "optim_codes": [o.state_dict() for o in optimizers[1:]],
+                       "epoch": epoch + 1, "torch_rng": torch.get_rng_state()})  # fmt: skip
     model = _write_model(out / "model.pt", cfg, net.state_dict(), codes.weight.detach().cpu(), names)
     (out / "config.yaml").write_text(yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False))
     return model

@@ -86,6 +86,54 @@ def test_cosine_lr_factor_and_resume_with_schedule(tmp_path):
     assert all(torch.equal(a["net"][k], b["net"][k]) for k in a["net"])
 
 
+@pytest.mark.parametrize("name", ["adam", "sparse_adam"])
+def test_code_optimizers_move_the_batch_codes_and_only_sparse_adam_leaves_the_others(name):
+    """A step on batch B after a step on batch A: under ``sparse_adam`` only B's codes move; under the
+    paper's dense ``adam`` A's codes move too (on their momentum, without a gradient)."""
+    from aero_opt.representation.training import make_optimizers
+
+    cfg = TrainConfig(**{**TINY, "code_optimizer": name, "lr_codes": 0.1})
+    torch.manual_seed(0)
+    net = torch.nn.Linear(cfg.latent_dim, 2)
+    codes = torch.nn.Embedding(10, cfg.latent_dim, sparse=name == "sparse_adam")
+    optimizers = make_optimizers(cfg, net, codes)
+    for batch in ([0, 1, 2, 3, 4], [5, 6, 7, 8, 9]):
+        before = codes.weight.detach().clone()
+        loss = net(codes(torch.tensor(batch))).pow(2).sum()
+        for o in optimizers:
+            o.zero_grad()
+        loss.backward()
+        for o in optimizers:
+            o.step()
+    moved = (codes.weight.detach() - before).abs().amax(1) > 0
+    assert moved[5:].all()  # the batch's codes
+    assert bool(moved[:5].any()) == (name == "adam")  # the previous batch's
+    assert (codes.weight.detach() - before)[5:].abs().max() <= cfg.lr_codes * 1.001 or name == "adam"
+
+
+def test_sparse_adam_training_resumes_onto_the_same_weights(tmp_path, monkeypatch):
+    import aero_opt.representation.training as training
+
+    two = TrainConfig(**{**TINY, "epochs": 2, "code_optimizer": "sparse_adam", "lr_codes": 0.05, "lr_final_ratio": 0.1})
+    train(two, tmp_path / "a", progress=False)
+    real_save = training._save
+
+    def save_then_stop(path, obj):
+        real_save(path, obj)
+        if path.name == "latest.pt":
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(training, "_save", save_then_stop)
+    with pytest.raises(KeyboardInterrupt):
+        train(two, tmp_path / "b", progress=False)
+    monkeypatch.setattr(training, "_save", real_save)
+    train(two, tmp_path / "b", progress=False)
+    a, b = load_checkpoint(tmp_path / "a" / "model.pt"), load_checkpoint(tmp_path / "b" / "model.pt")
+    assert torch.equal(a["codes"], b["codes"]) and all(torch.equal(a["net"][k], b["net"][k]) for k in a["net"])
+    with pytest.raises(ConfigError, match="unknown code_optimizer 'sgd'; expected one of adam, sparse_adam"):
+        TrainConfig.from_dict({"code_optimizer": "sgd"}, "t.yaml")
+
+
 def test_encode_lr_schedule_reaches_a_lower_loss(trained):
     _, path = trained
     model = AutoDecoder.load(path, device="cpu")
