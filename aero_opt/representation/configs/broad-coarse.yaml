@@ -12,6 +12,10 @@
 #   the trained code's surface is 1.0-2.2e-3 c off on average, 3.3-7.0e-4 c after re-encoding them from 600
 #   points: no closer than unseen airfoils), and each code moves only once an epoch.
 # - lr_codes 0.01: 0.05 raised the final L_dist from 1.39e-4 to 3.5e-4.
+# - the codes in the network's Adam (code_optimizer: adam, the paper's): under SparseAdam (sparse_adam, lr 0.03 or
+#   0.1), which moves a code only in its own batch, the training codes fit worse (mean max 1.7-1.8e-2 c against
+#   1.4e-2) and the held-out airfoils no better as a whole (median max 5.4 and 4.3e-3 c against 5.3e-3, mean
+#   6.3 and 6.2e-3 against 5.9e-3).
 # Train (resumable from OUT/latest.pt; about 5,060 shapes, epochs of 7-11 min on one core beside other jobs):
 #   aero-opt train aero_opt/representation/configs/broad-coarse.yaml --out runs/train-broad-coarse
 template: coarse
