@@ -44,7 +44,10 @@ CANDIDATES = {"width 64": dict(hidden=64, lr_codes=0.01), "width 128": dict(hidd
               "width 64, lr_codes 0.05": dict(hidden=64, lr_codes=0.05),
               # the codes under SparseAdam (code_optimizer: sparse_adam): one Adam step a visit, no drift between
               "width 64, sparse_adam 0.03": dict(hidden=64, lr_codes=0.03, code_optimizer="sparse_adam"),
-              "width 64, sparse_adam 0.1": dict(hidden=64, lr_codes=0.1, code_optimizer="sparse_adam")}  # fmt: skip
+              "width 64, sparse_adam 0.1": dict(hidden=64, lr_codes=0.1, code_optimizer="sparse_adam"),
+              # the network's options (aero_opt/representation/network.py): the code in every layer, Fourier coordinates
+              "width 64, z every layer": dict(hidden=64, lr_codes=0.01, z_every_layer=True),
+              "width 64, z every layer, fourier 6": dict(hidden=64, lr_codes=0.01, z_every_layer=True, fourier=6)}  # fmt: skip
 N_SCORED, STEPS, POINTS = 16, 400, 100
 
 

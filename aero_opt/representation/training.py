@@ -36,6 +36,8 @@ class TrainConfig(YamlConfig):
     latent_dim: int = 256
     hidden: int = 64
     layers: int = 4
+    z_every_layer: bool = False  # the code enters every graph convolution, not the first only (network.py)
+    fourier: int = 0  # octaves of sine/cosine coordinate features (network.py; 0: the raw coordinates, as the paper)
     n_train: int = 1000
     n_test: int = 100
     uiuc: int = 0  # UIUC airfoils added to the NACA ones (test list left out; -1: all): a broad training set
@@ -64,7 +66,7 @@ class TrainConfig(YamlConfig):
         uiuc = raw.pop("uiuc", 0)
         if not isinstance(uiuc, int) or isinstance(uiuc, bool) or uiuc < -1:
             raise ConfigError(f"{source}: expected an integer >= 0 for uiuc, or -1 for all UIUC airfoils (got {uiuc!r})")
-        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "perturbed", "uiuc_validation"))
+        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "perturbed", "uiuc_validation", "fourier"))
         if cfg.code_optimizer not in CODE_OPTIMIZERS:
             raise ConfigError(f"{source}: unknown code_optimizer {cfg.code_optimizer!r}; expected one of {', '.join(CODE_OPTIMIZERS)}")
         return dataclasses.replace(cfg, uiuc=uiuc)
@@ -126,7 +128,7 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
     template = build_template(cfg.template)
     names, shapes = _training_shapes(cfg, progress)
     targets = torch.as_tensor(shapes.points, dtype=torch.float32, device=device)
-    net = AutoDecoderNet(cfg.latent_dim, cfg.hidden, cfg.layers).to(device)
+    net = AutoDecoderNet(**_arch(cfg)).to(device)
     codes = torch.nn.Embedding(len(names), cfg.latent_dim, sparse=cfg.code_optimizer == "sparse_adam").to(device)
     torch.nn.init.normal_(codes.weight, std=cfg.code_init_std)
     optimizers = make_optimizers(cfg, net, codes)
@@ -200,10 +202,20 @@ def _training_shapes(cfg: TrainConfig, progress: bool):
     return names, naca_set(names, cfg.n_points, progress=progress)
 
 
+def _arch(cfg: TrainConfig) -> dict:
+    """The network's constructor arguments (a checkpoint's ``arch``; the options only where set, so a model
+    of the paper's network loads in an older aero-opt too)."""
+    arch = {"latent_dim": cfg.latent_dim, "hidden": cfg.hidden, "layers": cfg.layers}
+    if cfg.z_every_layer:
+        arch["z_every_layer"] = True
+    if cfg.fourier:
+        arch["fourier"] = cfg.fourier
+    return arch
+
+
 def _write_model(path: Path, cfg: TrainConfig, net_state: dict, codes: torch.Tensor, names: list[str]) -> Path:
     """A loadable model checkpoint (``format``, ``arch``, weights ``net``, training codes ``(N, latent_dim)``)."""
-    _save(path, {"format": CHECKPOINT_FORMAT, "arch": {"latent_dim": cfg.latent_dim, "hidden": cfg.hidden,
-                 "layers": cfg.layers}, "net": net_state, "codes": codes, "template": cfg.template,
+    _save(path, {"format": CHECKPOINT_FORMAT, "arch": _arch(cfg), "net": net_state, "codes": codes, "template": cfg.template,
                  "config": dataclasses.asdict(cfg), "train_names": list(names)})  # fmt: skip
     attach_code_surfaces(path)
     return path

@@ -174,6 +174,32 @@ def test_network_masks_frozen_vertices(templates):
     assert torch.allclose(MeshRepresentation.surface(ad, z), full)  # the interface's path, from decode
 
 
+@pytest.mark.parametrize("options", [{"z_every_layer": True}, {"fourier": 3}, {"z_every_layer": True, "fourier": 3}])
+def test_network_options_keep_the_mask_the_subgraph_and_the_checkpoint(templates, options, tmp_path):
+    from aero_opt.representation.network import fourier_features
+
+    x = torch.tensor([[0.25, -0.5]])
+    f = fourier_features(x, 2)  # x, then sin(pi x), sin(2 pi x) per coordinate, then the cosines
+    expect = [0.25, -0.5, np.sin(np.pi / 4), np.sin(np.pi / 2), np.sin(-np.pi / 2), np.sin(-np.pi),
+              np.cos(np.pi / 4), np.cos(np.pi / 2), np.cos(-np.pi / 2), np.cos(-np.pi)]  # fmt: skip
+    assert torch.allclose(f[0], torch.tensor(expect, dtype=torch.float32), atol=1e-6)
+    mesh = templates["coarse"]
+    torch.manual_seed(0)
+    net = AutoDecoderNet(8, 8, 4, **options)
+    torch.nn.init.normal_(net.out.weight)
+    ad = AutoDecoder(mesh, net)
+    z = torch.randn(2, 8)
+    v = ad.decode(z)
+    fixed = ~torch.tensor(mesh.movable)
+    assert torch.allclose(v[:, fixed], torch.tensor(mesh.vertices, dtype=torch.float32)[fixed])
+    assert torch.allclose(ad.surface(z), v[:, torch.as_tensor(mesh.surface)], atol=1e-5)
+    cfg = TrainConfig(**{**TINY, **options, "epochs": 1})
+    path = train(cfg, tmp_path, progress=False)
+    assert {k: v for k, v in load_checkpoint(path)["arch"].items() if k in options} == options
+    loaded = AutoDecoder.load(path, device="cpu")
+    assert loaded.net.z_every_layer == options.get("z_every_layer", False) and loaded.net.fourier == options.get("fourier", 0)
+
+
 def test_decode_gradient_matches_finite_differences(templates):
     torch.manual_seed(0)
     net = AutoDecoderNet(4, 8, 4).double()
