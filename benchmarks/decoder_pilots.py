@@ -1,4 +1,5 @@
-"""Pilot trainings that chose broad-coarse.yaml's width and code learning rate, scored off the test list.
+"""Pilot trainings that chose broad-coarse.yaml's width, code learning rate and optimiser and network options,
+scored off the test list.
 
 Run: .venv/bin/python benchmarks/decoder_pilots.py
 Each candidate trains the auto-decoder on the `coarse` template for 6 epochs on 1,000 broad shapes (300 NACA
