@@ -27,7 +27,6 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from aero_opt.airfoils import resample
 from aero_opt.airfoils.dataset import uiuc_pool
 from aero_opt.checkpoint import load_checkpoint
 from aero_opt.mesh.loops import distance_to_loop
@@ -37,7 +36,7 @@ from aero_opt.representation.training import TrainConfig, train
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from md_table import general, table_lines  # noqa: E402  (benchmarks/md_table.py)
-from reconstruction import airfoil_of  # noqa: E402
+from reconstruction import airfoil_of, dense_outline, target_cloud  # noqa: E402
 
 PILOT = dict(template="coarse", n_train=300, uiuc=400, perturbed=300, epochs=6, code_init_std=0.1, w_reg=10.0,
              lr_final_ratio=0.05, threads=1)  # fmt: skip
@@ -62,7 +61,7 @@ def score(path: Path) -> dict:
     for k in np.random.default_rng(7).choice(len(names), N_SCORED, replace=False):
         if "~" in names[k]:  # a smooth variant: no outline file to measure against
             continue
-        dense = resample(airfoil_of(names[k]), 4001).coords[:-1]
+        dense = dense_outline(airfoil_of(names[k]))
         with torch.no_grad():
             err = distance_to_loop(model.surface(model.codes[k])[0].double().numpy(), dense)
         code_max.append(float(err.max()))
@@ -70,8 +69,8 @@ def score(path: Path) -> dict:
     held_max, held_mean, seconds, per = [], [], [], []
     for spec in tqdm(held, desc=path.parent.name):
         foil = airfoil_of(spec)
-        dense = resample(foil, 4001).coords[:-1]
-        cloud = resample(foil, POINTS + 1).coords[:-1][np.random.default_rng(1).permutation(POINTS)]
+        dense = dense_outline(foil)
+        _, cloud = target_cloud(foil, POINTS)
         enc = model.encode(cloud, EncodeSettings(steps=STEPS, init="nearest", post="none"))
         err = distance_to_loop(enc.mesh.surface_points(), dense)
         held_max.append(float(err.max()))

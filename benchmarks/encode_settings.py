@@ -27,9 +27,8 @@ from tqdm.auto import tqdm
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from reconstruction import airfoil_of, readable  # noqa: E402
+from reconstruction import airfoil_of, dense_outline, readable, target_cloud  # noqa: E402
 
-from aero_opt.airfoils import resample  # noqa: E402
 from aero_opt.airfoils.dataset import uiuc_validation_airfoils  # noqa: E402
 from aero_opt.io_utils import atomic_write_text  # noqa: E402
 from aero_opt.mesh.loops import distance_to_loop  # noqa: E402
@@ -62,11 +61,10 @@ def main() -> int:
     torch.set_num_threads(1)
     model = load_representation(args.model, device="cpu")
     specs = [s for s in (f"uiuc:{n}" for n in uiuc_validation_airfoils(2 * args.n + 10)) if readable(s)][: args.n]
-    clouds = {}
+    clouds = {}  # spec: (the unordered cloud, the dense outline it is measured against)
     for spec in specs:
         foil = airfoil_of(spec)
-        ordered = resample(foil, args.points + 1).coords
-        clouds[spec] = (ordered[:-1][np.random.default_rng(1).permutation(args.points)], resample(foil, 4001).coords[:-1])
+        clouds[spec] = (target_cloud(foil, args.points)[1], dense_outline(foil))
     rows, per_airfoil = [], []
     for steps, lr in settings_grid(args.steps, args.lrs):
         max_err, mean_err, secs = [], [], []

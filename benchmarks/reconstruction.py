@@ -81,6 +81,18 @@ def bump_spec(centre: float, height: float) -> str:
     return f"naca:0012+bump({centre:g},{height:g})"
 
 
+def dense_outline(foil) -> np.ndarray:
+    """The outline as a loop of 4,000 points ``(4000, 2)``, what decoded surfaces are measured against."""
+    return resample(foil, 4001).coords[:-1]
+
+
+def target_cloud(foil, n_points: int) -> tuple[np.ndarray, np.ndarray]:
+    """The outline resampled to ``n_points`` ``(n_points + 1, 2)`` (closed, ordered) and those points as an
+    unordered cloud ``(n_points, 2)`` (a fixed shuffle): what an encode is given."""
+    ordered = resample(foil, n_points + 1).coords
+    return ordered, ordered[:-1][np.random.default_rng(1).permutation(n_points)]
+
+
 def readable(spec: str) -> bool:
     """Whether ``spec`` loads as an airfoil (a few database files do not; training skips them too)."""
     try:
@@ -141,9 +153,8 @@ def _measure_model(args, model_arg: str, families: dict[str, list[str]], rows: l
             for spec in tqdm(specs, desc=f"{fam} {n_pts} pts"):
                 foil = airfoil_of(spec)
                 ref = resample(foil, 601).coords[:-1]
-                dense = resample(foil, 4001).coords[:-1]
-                ordered = resample(foil, n_pts + 1).coords
-                targets = ordered[:-1][np.random.default_rng(1).permutation(n_pts)]  # an unordered cloud
+                dense = dense_outline(foil)
+                ordered, targets = target_cloud(foil, n_pts)
                 enc = model.encode(targets, EncodeSettings(steps=args.steps, init="nearest", post="none"))
                 vs = enc.mesh.surface_points()
                 if args.checkmesh:

@@ -96,8 +96,8 @@ def uiuc_pool() -> list[str]:
     return sorted(set(uiuc_db.names()) - set(UIUC_TEST_AIRFOILS))
 
 
-#: The outline measures :func:`uiuc_where` can select on: ``max_<name>`` limits :class:`Airfoil`'s ``max_<name>()``.
-UIUC_MEASURES = ("thickness", "camber")
+#: The outline limits :func:`uiuc_where` takes: each bounds the :class:`Airfoil` method of its name.
+UIUC_LIMITS = ("max_thickness", "max_camber")
 
 
 def uiuc_where(names: list[str] | tuple[str, ...], count: int | None = None, **limits: float) -> list[str]:
@@ -107,9 +107,9 @@ def uiuc_where(names: list[str] | tuple[str, ...], count: int | None = None, **l
     ``limits`` are ``max_thickness`` and ``max_camber`` (chords, of the normalised outline,
     :meth:`Airfoil.max_thickness` and :meth:`Airfoil.max_camber`). Files that do not read are left out.
     """
-    unknown = sorted(set(limits) - {f"max_{m}" for m in UIUC_MEASURES})
+    unknown = sorted(set(limits) - set(UIUC_LIMITS))
     if unknown:
-        raise ValueError(f"unknown outline limit(s) {unknown}; expected some of {[f'max_{m}' for m in UIUC_MEASURES]}")
+        raise ValueError(f"unknown outline limit(s) {unknown}; expected some of {list(UIUC_LIMITS)}")
     out: list[str] = []
     for name in names:
         if count is not None and len(out) >= count:

@@ -144,6 +144,8 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
             o.load_state_dict(state)
         start = ck["epoch"]
         torch.set_rng_state(ck["torch_rng"])
+    # the network's parameter group, then the codes'; read after a resume, whose load_state_dict replaces them
+    groups = [group for o in optimizers for group in o.param_groups]
     graph = _Graph(template, k_hop(template, np.flatnonzero(template.movable), cfg.layers), device)
     K = build_k_matrix(template).to_torch(torch.float32, device)
     base = torch.tensor(template.vertices, dtype=torch.float32, device=device)
@@ -160,7 +162,6 @@ def train(cfg: TrainConfig, out: str | Path, progress: bool = True) -> Path:
         bar = tqdm(range(n_batches), desc=f"epoch {epoch + 1}/{cfg.epochs}", unit="batch", disable=not progress)
         for b in bar:
             factor = _lr_factor(cfg, epoch * n_batches + b, cfg.epochs * n_batches)
-            groups = [group for o in optimizers for group in o.param_groups]  # the network's, then the codes'
             for group, lr in zip(groups, (cfg.lr_net, cfg.lr_codes)):
                 group["lr"] = lr * factor
             idx = torch.as_tensor(perm[b * cfg.batch_size : (b + 1) * cfg.batch_size], device=device)

@@ -180,12 +180,11 @@ def _check_latents_from(sel: dict, source: str) -> None:
 
 def _check_uiuc_where(limits: dict, source: str) -> None:
     """One clear error for malformed ``uiuc_where`` limits (known keys, numbers in (0, 1))."""
-    from aero_opt.airfoils.dataset import UIUC_MEASURES
+    from aero_opt.airfoils.dataset import UIUC_LIMITS
 
-    valid = [f"max_{m}" for m in UIUC_MEASURES]
-    unknown = sorted(set(limits) - set(valid))
+    unknown = sorted(set(limits) - set(UIUC_LIMITS))
     if unknown:
-        raise ConfigError(f"{source}: unknown key(s) {unknown} in uiuc_where; expected some of {valid}")
+        raise ConfigError(f"{source}: unknown key(s) {unknown} in uiuc_where; expected some of {list(UIUC_LIMITS)}")
     for key, value in limits.items():
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value < 1:
             raise ConfigError(f"{source}: expected a number of chords in (0, 1) for uiuc_where.{key} (got {value!r})")

@@ -55,7 +55,7 @@ def test_resume_continues_epochs(tmp_path):
     assert [eval(l.replace("true", "True").replace("false", "False"))["epoch"] for l in lines] == [1, 2]  # noqa: E741
 
 
-def test_cosine_lr_factor_and_resume_with_schedule(tmp_path):
+def test_cosine_lr_factor_and_resume_with_schedule(tmp_path, monkeypatch):
     from aero_opt.representation.training import _lr_factor
 
     cfg = TrainConfig(**{**TINY, "lr_final_ratio": 0.1})
@@ -63,10 +63,16 @@ def test_cosine_lr_factor_and_resume_with_schedule(tmp_path):
     assert _lr_factor(cfg, 50, 101) == pytest.approx(0.55)
     assert _lr_factor(TrainConfig(**TINY), 99, 100) == 1.0
     # The schedule is a function of the step: an interrupted run resumes onto the same weights.
+    a, b = _uninterrupted_and_resumed(TrainConfig(**{**TINY, "epochs": 2, "lr_final_ratio": 0.1}), tmp_path, monkeypatch)
+    assert all(torch.equal(a["net"][k], b["net"][k]) for k in a["net"])
+
+
+def _uninterrupted_and_resumed(cfg: TrainConfig, tmp_path, monkeypatch) -> tuple[dict, dict]:
+    """The model of ``cfg`` trained straight through (``tmp_path/a``) and that of a run stopped after its
+    first ``latest.pt`` and resumed (``tmp_path/b``)."""
     import aero_opt.representation.training as training
 
-    two = TrainConfig(**{**TINY, "epochs": 2, "lr_final_ratio": 0.1})
-    train(two, tmp_path / "a", progress=False)
+    train(cfg, tmp_path / "a", progress=False)
     real_save = training._save
 
     def save_then_stop(path, obj):
@@ -74,16 +80,12 @@ def test_cosine_lr_factor_and_resume_with_schedule(tmp_path):
         if path.name == "latest.pt":
             raise KeyboardInterrupt
 
-    training._save = save_then_stop
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            train(two, tmp_path / "b", progress=False)
-    finally:
-        training._save = real_save
-    train(two, tmp_path / "b", progress=False)
-    a = load_checkpoint(tmp_path / "a" / "model.pt")
-    b = load_checkpoint(tmp_path / "b" / "model.pt")
-    assert all(torch.equal(a["net"][k], b["net"][k]) for k in a["net"])
+    monkeypatch.setattr(training, "_save", save_then_stop)
+    with pytest.raises(KeyboardInterrupt):
+        train(cfg, tmp_path / "b", progress=False)
+    monkeypatch.setattr(training, "_save", real_save)
+    train(cfg, tmp_path / "b", progress=False)
+    return load_checkpoint(tmp_path / "a" / "model.pt"), load_checkpoint(tmp_path / "b" / "model.pt")
 
 
 @pytest.mark.parametrize("name", ["adam", "sparse_adam"])
@@ -112,23 +114,8 @@ def test_code_optimizers_move_the_batch_codes_and_only_sparse_adam_leaves_the_ot
 
 
 def test_sparse_adam_training_resumes_onto_the_same_weights(tmp_path, monkeypatch):
-    import aero_opt.representation.training as training
-
     two = TrainConfig(**{**TINY, "epochs": 2, "code_optimizer": "sparse_adam", "lr_codes": 0.05, "lr_final_ratio": 0.1})
-    train(two, tmp_path / "a", progress=False)
-    real_save = training._save
-
-    def save_then_stop(path, obj):
-        real_save(path, obj)
-        if path.name == "latest.pt":
-            raise KeyboardInterrupt
-
-    monkeypatch.setattr(training, "_save", save_then_stop)
-    with pytest.raises(KeyboardInterrupt):
-        train(two, tmp_path / "b", progress=False)
-    monkeypatch.setattr(training, "_save", real_save)
-    train(two, tmp_path / "b", progress=False)
-    a, b = load_checkpoint(tmp_path / "a" / "model.pt"), load_checkpoint(tmp_path / "b" / "model.pt")
+    a, b = _uninterrupted_and_resumed(two, tmp_path, monkeypatch)
     assert torch.equal(a["codes"], b["codes"]) and all(torch.equal(a["net"][k], b["net"][k]) for k in a["net"])
     with pytest.raises(ConfigError, match="unknown code_optimizer 'sgd'; expected one of adam, sparse_adam"):
         TrainConfig.from_dict({"code_optimizer": "sgd"}, "t.yaml")
