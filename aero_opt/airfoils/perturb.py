@@ -12,6 +12,8 @@ import math
 import numpy as np
 
 from aero_opt.airfoils.airfoil import Airfoil
+from aero_opt.config_utils import is_number
+from aero_opt.errors import ConfigError
 
 
 def hicks_henne(x: np.ndarray, centre: float, width: float = 3.0) -> np.ndarray:
@@ -65,6 +67,37 @@ def aft_loaded(airfoil: Airfoil, height: float, centre: float = 0.8, width: floa
     c = np.array(airfoil.coords, dtype=float)
     c[:, 1] += height * hicks_henne(c[:, 0], centre, width)
     return Airfoil(f"{airfoil.name} aft {height:+.3g}", c)
+
+
+def check_bumps(height, centres, where_height: str, where_centres: str) -> tuple[float, tuple[float, float]]:
+    """The validated largest bump height (chords) and range of bump centres (x/c) of a bump design of
+    experiments; a ConfigError names the field (``where_height``, ``where_centres``)."""
+    if not is_number(height) or not 0 < height <= 0.1:
+        raise ConfigError(f"{where_height}: expected a bump height in (0, 0.1] chords (got {height!r})")
+    if (not isinstance(centres, list) or len(centres) != 2 or not all(is_number(c) for c in centres)
+            or not 0 < centres[0] < centres[1] < 1):  # fmt: skip
+        raise ConfigError(f"{where_centres}: expected [lo, hi] with 0 < lo < hi < 1 (x/c of the bump centres; got {centres!r})")
+    return float(height), (float(centres[0]), float(centres[1]))
+
+
+def bump_variants(airfoil: Airfoil, n: int, height: float, seed: int = 0,
+                  centres: tuple[float, float] = (0.2, 0.95)) -> list[tuple[list[tuple[float, float]], Airfoil]]:  # fmt: skip
+    """``n`` thickened variants of ``airfoil`` with the bumps that made them: one or two outward bumps each,
+    centres uniform in ``centres`` (x/c), heights uniform in [0.2, 1] x ``height`` (chords); seeded.
+
+    Returns:
+        ``(bumps, variant)`` pairs, ``bumps`` as ``[(centre, height), ...]`` for :func:`thickened`.
+    """
+    lo, hi = centres
+    if not 0.0 < lo < hi < 1.0:
+        raise ValueError(f"expected bump centres 0 < lo < hi < 1 (got {centres})")
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        k = int(rng.integers(1, 3))
+        bumps = [(float(rng.uniform(lo, hi)), float(rng.uniform(0.2, 1.0) * height)) for _ in range(k)]
+        out.append((bumps, thickened(airfoil, bumps)))
+    return out
 
 
 def random_variant(airfoil: Airfoil, rng: np.random.Generator, height: float = 0.03) -> Airfoil:

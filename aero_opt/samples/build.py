@@ -38,6 +38,13 @@ class DatasetConfig(YamlConfig):
             meet them (:func:`aero_opt.airfoils.dataset.uiuc_where`), e.g. the thin, flat airfoils whose
             wave drag is low, where drag-minimised designs end.
         specs: Extra airfoil specs (``naca:XXXX``, ``uiuc:NAME``, a ``.dat`` path).
+        bumps: Thickened variants, as a study's bump design of experiments makes them
+            (:func:`aero_opt.airfoils.perturb.bump_variants`: one or two outward Hicks-Henne bumps each):
+            ``{count: N, height: H, centres: [lo, hi], of: [spec, ...]}``, ``count`` variants of each airfoil
+            in ``of`` (default: every airfoil the config names), bump heights up to ``height`` chords, centres in
+            ``centres`` (x/c, default [0.2, 0.95]). A variant's spec is ``PARENT@bump-<hash of its bumps>``, so
+            it falls in its parent's shape family (:func:`surrogates.gcnn.training.family`); it is encoded
+            from its own outline like any airfoil. The draw is seeded by ``seed`` and the parent's spec.
         latents_from: Shapes of another store run again here (e.g. on another template, or with another
             stop rule): ``{db: PATH, source: NAME, spec: GLOB, status: [..]}`` (all but ``db`` optional)
             selects its samples with a latent code; each is decoded from that code and keeps its spec and
@@ -56,6 +63,7 @@ class DatasetConfig(YamlConfig):
     uiuc: int = 0
     uiuc_where: dict = field(default_factory=dict)
     specs: tuple[str, ...] = ()
+    bumps: dict = field(default_factory=dict)
     latents_from: dict = field(default_factory=dict)
     model: str = ""
     template: str = "coarse"
@@ -69,7 +77,7 @@ class DatasetConfig(YamlConfig):
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "DatasetConfig":
-        for key in ("conditions", "controls", "uiuc_where"):
+        for key in ("conditions", "controls", "uiuc_where", "bumps"):
             if key in raw and not isinstance(raw[key], dict):
                 raise ConfigError(f"{source}: expected a mapping for {key} (got {raw[key]!r})")
         specs = raw.get("specs", [])
@@ -78,10 +86,11 @@ class DatasetConfig(YamlConfig):
         cfg = dataclass_from_mapping(cls, {**raw, "specs": tuple(specs)}, source, allow_zero=("naca_train", "uiuc", "seed"))
         _check_latents_from(cfg.latents_from, source)
         _check_uiuc_where(cfg.uiuc_where, source)
+        _check_bumps(cfg.bumps, source)
         if cfg.uiuc_where and not cfg.uiuc:
             raise ConfigError(f"{source}: uiuc_where limits the UIUC draw, but uiuc is 0; set uiuc (how many to draw)")
         if cfg.latents_from:
-            named = {spec for group in cfg._named_groups() for _, spec in group}
+            named = {spec for group in cfg._named_groups() for _, spec in group} | set(cfg.bump_variants())
             both = sorted(named & {spec for _, spec, _ in cfg.stored_latents()})
             if both:
                 raise ConfigError(f"{source}: latents_from selects {len(both)} spec(s) the config also names "
@@ -119,7 +128,8 @@ class DatasetConfig(YamlConfig):
 
     def airfoils(self) -> list[tuple[str, str]]:
         """``(source, spec)`` of every airfoil, in a fixed order."""
-        groups = [*self._named_groups(), [(src, spec) for src, spec, _ in self.stored_latents()]]
+        groups = [*self._named_groups(), [("bumps", spec) for spec in self.bump_variants()],
+                  [(src, spec) for src, spec, _ in self.stored_latents()]]  # fmt: skip
         # interleave the sources in proportion, so that a partly built dataset has some of each
         ranked = [((i + 0.5) / len(g), k, item) for k, g in enumerate(groups) for i, item in enumerate(g)]
         return [item for *_, item in sorted(ranked)]
@@ -138,6 +148,23 @@ class DatasetConfig(YamlConfig):
             groups.append([("uiuc", f"uiuc:{n}") for n in names])
         groups.append([("extra", s) for s in self.specs])
         return groups
+
+    def bump_variants(self) -> dict[str, np.ndarray]:
+        """The ``bumps`` variants: outline ``(n, 2)`` by spec (``PARENT@bump-<hash>``), parents in order."""
+        if not self.bumps:
+            return {}
+        from aero_opt.airfoils.perturb import bump_variants
+        from aero_opt.airfoils.spec import load_airfoil
+
+        parents = self.bumps.get("of") or [spec for group in self._named_groups() for _, spec in group]
+        out = {}
+        for parent in parents:
+            seed = int(hashlib.sha1(f"{self.seed}:{parent}".encode()).hexdigest()[:8], 16)
+            for bumps, foil in bump_variants(load_airfoil(parent), int(self.bumps["count"]), float(self.bumps["height"]),
+                                             seed=seed, centres=tuple(self.bumps.get("centres", (0.2, 0.95)))):  # fmt: skip
+                tag = hashlib.sha1(json.dumps([[round(c, 6), round(h, 6)] for c, h in bumps]).encode()).hexdigest()[:10]
+                out[f"{parent}@bump-{tag}"] = foil.coords
+        return out
 
     def stored_latents(self) -> list[tuple[str, str, np.ndarray]]:
         """``(source, spec, latent (d,))`` of the samples ``latents_from`` selects, lowest stored Cd first (a spec
@@ -190,6 +217,37 @@ def _check_uiuc_where(limits: dict, source: str) -> None:
             raise ConfigError(f"{source}: expected a number of chords in (0, 1) for uiuc_where.{key} (got {value!r})")
 
 
+_BUMPS_KEYS = ("count", "height", "centres", "of")
+
+
+def _check_bumps(sel: dict, source: str) -> None:
+    """One clear error for a malformed ``bumps`` option (its keys, a positive count, the bump range, parents
+    that load)."""
+    from aero_opt.airfoils.perturb import check_bumps
+    from aero_opt.airfoils.spec import load_airfoil
+
+    if not sel:
+        return
+    unknown = sorted(set(sel) - set(_BUMPS_KEYS))
+    if unknown:
+        raise ConfigError(f"{source}: unknown key(s) {unknown} in bumps; expected some of {list(_BUMPS_KEYS)}")
+    for key in ("count", "height"):
+        if key not in sel:
+            raise ConfigError(f"{source}: bumps needs {key} ({'variants per airfoil' if key == 'count' else 'the largest bump, chords'})")
+    count = sel["count"]
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise ConfigError(f"{source}: expected a positive integer for bumps.count (got {count!r})")
+    check_bumps(sel["height"], sel.get("centres", [0.2, 0.95]), f"{source}: bumps.height", f"{source}: bumps.centres")
+    of = sel.get("of", [])
+    if not isinstance(of, list) or not all(isinstance(s, str) for s in of):
+        raise ConfigError(f"{source}: expected a list of airfoil specs for bumps.of (got {of!r})")
+    for spec in of:
+        try:
+            load_airfoil(spec)
+        except AeroOptError as exc:
+            raise ConfigError(f"{source}: bumps.of names '{spec}', which does not load ({exc})") from None
+
+
 def sample_key(spec: str, conditions: dict) -> str:
     cond = ",".join(f"{k}={conditions[k]:g}" for k in sorted(conditions))
     return f"{spec}|{cond}"
@@ -212,6 +270,7 @@ def run_sample(payload: dict) -> str:
     for airfoil or CFD failures: they become ``failed`` samples with the reason."""
     import torch
 
+    from aero_opt.airfoils.airfoil import Airfoil
     from aero_opt.airfoils.sampling import random_points
     from aero_opt.airfoils.spec import load_airfoil
     from aero_opt.cfd.conditions import SolverControls, make_conditions
@@ -234,7 +293,9 @@ def run_sample(payload: dict) -> str:
                 v = model.decode(z, post="am")
             mesh = model.template.with_vertices(v.double().numpy(), name=f"{payload['template']}-decoded")
         else:
-            pts = random_points(load_airfoil(payload["spec"]), payload["points"], seed=payload["seed"])
+            outline = payload.get("outline")
+            foil = load_airfoil(payload["spec"]) if outline is None else Airfoil(payload["spec"], np.asarray(outline, dtype=float))
+            pts = random_points(foil, payload["points"], seed=payload["seed"])
             enc = model.encode(pts, EncodeSettings(init="nearest"))
             z, mesh = enc.z, enc.mesh
         sample.latent = np.asarray(z, dtype=float)
@@ -381,15 +442,17 @@ def build_dataset(cfg: DatasetConfig, db: str | Path | None = None, workers: int
     latents = {spec: z for _, spec, z in cfg.stored_latents()} or None
     with SampleStore(db) as store:
         warm = warm_start_fields(cfg, db.with_suffix(".warmstart.npz"), progress=progress)
-        return run_samples(store, payloads(cfg, items, warm, db, latents=latents), workers=workers or cfg.workers, scheduler=scheduler,
+        tasks = payloads(cfg, items, warm, db, latents=latents, outlines=cfg.bump_variants() or None)
+        return run_samples(store, tasks, workers=workers or cfg.workers, scheduler=scheduler,
                            progress=progress, retry_failed=retry_failed)  # fmt: skip
 
 
 def payloads(cfg: DatasetConfig, items: list[tuple[str, str]], warm: Path | None, db: Path | None = None,
-             latents: dict[str, np.ndarray] | None = None,
-             surfaces: dict[str, np.ndarray] | None = None) -> list[tuple[str, dict]]:  # fmt: skip
-    """One task per ``(source, spec)``: encoded from the airfoil, or decoded from ``latents[spec]``, or (with
-    ``surfaces[spec]``, ``(S, 2)``) the template moved to that design surface by the exact energy solve."""
+             latents: dict[str, np.ndarray] | None = None, surfaces: dict[str, np.ndarray] | None = None,
+             outlines: dict[str, np.ndarray] | None = None) -> list[tuple[str, dict]]:  # fmt: skip
+    """One task per ``(source, spec)``: encoded from the airfoil (from ``outlines[spec]``, ``(n, 2)`` in Selig order,
+    where given, else from the spec), or decoded from ``latents[spec]``, or (with ``surfaces[spec]``, ``(S, 2)``)
+    the template moved to that design surface by the exact energy solve."""
     controls = dataclasses.asdict(cfg.make_controls())
     conditions = cfg.sample_conditions()
     out = []
@@ -401,7 +464,8 @@ def payloads(cfg: DatasetConfig, items: list[tuple[str, str]], warm: Path | None
                           "warm_start": str(warm) if warm else None, "db": str(db) if db else None,
                           "fields_dir": str(db.with_suffix(".fields")) if (db and warm) else None,
                           "latent": None if latents is None or spec not in latents else np.asarray(latents[spec]).tolist(),
-                          "surface": None if surfaces is None else np.asarray(surfaces[spec]).tolist()}))  # fmt: skip
+                          "surface": None if surfaces is None else np.asarray(surfaces[spec]).tolist(),
+                          "outline": None if not outlines or spec not in outlines else np.asarray(outlines[spec]).tolist()}))  # fmt: skip
     return out
 
 

@@ -115,7 +115,8 @@ def load_sbo(path: str | Path) -> SBOConfig:
     radius = raw.get("doe_radius", 0.1)
     if not is_number(radius) or not radius > 0:
         raise ConfigError(f"{w}doe_radius: expected a positive number (got {radius!r})")
-    from aero_opt.study.doe import DOE_KINDS, check_bumps
+    from aero_opt.airfoils.perturb import check_bumps
+    from aero_opt.study.doe import DOE_KINDS
 
     doe = raw.get("doe", "latent")
     if doe not in DOE_KINDS:

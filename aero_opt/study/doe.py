@@ -21,40 +21,17 @@ import numpy as np
 import torch
 
 from aero_opt.airfoils.airfoil import Airfoil
-from aero_opt.airfoils.perturb import thickened
-from aero_opt.config_utils import is_number
+from aero_opt.airfoils.perturb import bump_variants
 from aero_opt.constraint.base import ConstraintContext
 
 DOE_KINDS = ("latent", "bumps")
 
 
-def check_bumps(height, centres, where_height: str, where_centres: str) -> tuple[float, tuple[float, float]]:
-    """The validated largest bump height (chords) and range of bump centres (x/c) of a bump design of
-    experiments; a ConfigError names the field (``where_height``, ``where_centres``)."""
-    from aero_opt.errors import ConfigError
-
-    if not is_number(height) or not 0 < height <= 0.1:
-        raise ConfigError(f"{where_height}: expected a bump height in (0, 0.1] chords (got {height!r})")
-    if (not isinstance(centres, list) or len(centres) != 2 or not all(is_number(c) for c in centres)
-            or not 0 < centres[0] < centres[1] < 1):  # fmt: skip
-        raise ConfigError(f"{where_centres}: expected [lo, hi] with 0 < lo < hi < 1 (x/c of the bump centres; got {centres!r})")
-    return float(height), (float(centres[0]), float(centres[1]))
-
-
 def bump_designs(airfoil: Airfoil, n: int, height: float, seed: int = 0,
                  centres: tuple[float, float] = (0.2, 0.95)) -> list[Airfoil]:  # fmt: skip
     """``n`` thickened variants of ``airfoil``: one or two bumps, centres uniform in ``centres`` (x/c),
-    heights uniform in [0.2, 1] x ``height`` (chords)."""
-    lo, hi = centres
-    if not 0.0 < lo < hi < 1.0:
-        raise ValueError(f"expected bump centres 0 < lo < hi < 1 (got {centres})")
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(n):
-        k = int(rng.integers(1, 3))
-        bumps = [(float(rng.uniform(lo, hi)), float(rng.uniform(0.2, 1.0) * height)) for _ in range(k)]
-        out.append(thickened(airfoil, bumps))
-    return out
+    heights uniform in [0.2, 1] x ``height`` (chords) (:func:`aero_opt.airfoils.perturb.bump_variants`)."""
+    return [variant for _, variant in bump_variants(airfoil, n, height, seed, centres)]
 
 
 def project_feasible(surface_fn: Callable[[torch.Tensor], torch.Tensor], z: torch.Tensor, initial: torch.Tensor,

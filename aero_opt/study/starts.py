@@ -67,7 +67,8 @@ class StartsSpec:
 
 def parse_starts(raw, where: str) -> StartsSpec | None:
     """``raw`` from the study's ``starts`` key (None or a mapping); errors name ``where``."""
-    from aero_opt.study.doe import DOE_KINDS, check_bumps
+    from aero_opt.airfoils.perturb import check_bumps
+    from aero_opt.study.doe import DOE_KINDS
 
     if raw is None:
         return None

@@ -47,7 +47,14 @@ def test_store_round_trip_and_counts(tmp_path):
                                          ({"uiuc": 3, "uiuc_where": {"max_thick": 0.1}}, "unknown key(s) ['max_thick'] in uiuc_where"),
                                          ({"uiuc": 3, "uiuc_where": {"max_camber": 2}}, "in (0, 1) for uiuc_where.max_camber (got 2)"),
                                          ({"uiuc": 3, "uiuc_where": [0.1]}, "expected a mapping for uiuc_where"),
-                                         ({"uiuc_where": {"max_camber": 0.01}}, "but uiuc is 0")])  # fmt: skip
+                                         ({"uiuc_where": {"max_camber": 0.01}}, "but uiuc is 0"),
+                                         ({"bumps": {"count": 2, "hieght": 0.02}}, "unknown key(s) ['hieght'] in bumps"),
+                                         ({"bumps": {"count": 2}}, "bumps needs height"),
+                                         ({"bumps": {"count": 0, "height": 0.02}}, "positive integer for bumps.count (got 0)"),
+                                         ({"bumps": {"count": 2, "height": 0.5}}, "bumps.height: expected a bump height in (0, 0.1]"),
+                                         ({"bumps": {"count": 2, "height": 0.02, "centres": [0.9, 0.2]}}, "bumps.centres: expected [lo, hi]"),
+                                         ({"bumps": {"count": 2, "height": 0.02, "of": ["naca:00x2"]}}, "bumps.of names 'naca:00x2'"),
+                                         ({"bumps": [2]}, "expected a mapping for bumps")])  # fmt: skip
 def test_config_errors(raw, message):
     with pytest.raises(ConfigError) as exc:
         DatasetConfig.from_dict(raw, "d.yaml")
@@ -202,6 +209,62 @@ def test_shipped_low_drag_config_draws_thin_flat_airfoils():
     from aero_opt.airfoils.dataset import UIUC_TEST_AIRFOILS
 
     assert not {spec[5:] for spec in drawn} & set(UIUC_TEST_AIRFOILS)
+
+
+def test_bump_variants_are_seeded_thickened_members_of_their_parents_family():
+    from aero_opt.airfoils import load_airfoil
+    from surrogates.gcnn.training import family
+
+    raw = {"specs": ["naca:0012", "naca:2412"], "bumps": {"count": 3, "height": 0.02, "centres": [0.5, 0.95], "of": ["naca:0012"]}}
+    cfg = DatasetConfig.from_dict(raw, "d.yaml")
+    variants = cfg.bump_variants()
+    assert len(variants) == 3 and all(spec.startswith("naca:0012@bump-") for spec in variants)
+    assert {family(f"{spec}|alpha=0,mach=0.85") for spec in variants} == {"naca:0012"}
+    assert sorted(spec for _, spec in cfg.airfoils()) == sorted(["naca:0012", "naca:2412", *variants])
+    assert list(DatasetConfig.from_dict(raw, "d.yaml").bump_variants()) == list(variants)  # seeded: the same specs again
+    assert not set(DatasetConfig.from_dict({**raw, "seed": 1}, "d.yaml").bump_variants()) & set(variants)
+    parent = load_airfoil("naca:0012").coords
+    for outline in variants.values():
+        dy = np.abs(outline[:, 1]) - np.abs(parent[:, 1])  # outward on both sides, up to the largest bump
+        assert dy.min() >= -1e-12 and 1e-3 < dy.max() <= 2 * 0.02 + 1e-12
+        assert np.all(dy[parent[:, 0] < 0.3] < 1e-3)  # centres at 0.5-0.95 c: the nose stays
+    every = DatasetConfig.from_dict({**raw, "bumps": {"count": 1, "height": 0.02}}, "d.yaml").bump_variants()
+    assert sorted(spec.split("@")[0] for spec in every) == ["naca:0012", "naca:2412"]  # default: every named airfoil
+
+
+def test_a_bump_variant_is_encoded_from_its_own_outline(monkeypatch):
+    import json
+
+    from aero_opt.airfoils import sampling
+    from aero_opt.errors import GeometryError
+    from aero_opt.samples.build import payloads, run_sample
+
+    cfg = DatasetConfig.from_dict({"specs": ["naca:0012"], "bumps": {"count": 1, "height": 0.02}}, "d.yaml")
+    outlines = cfg.bump_variants()
+    ((key, task),) = payloads(cfg, [("bumps", next(iter(outlines)))], None, outlines=outlines)
+    seen = []
+
+    def capture(foil, n, seed=0):
+        seen.append(foil.coords)
+        raise GeometryError("stop here")
+
+    monkeypatch.setattr(sampling, "random_points", capture)
+    out = json.loads(run_sample(task))
+    assert out["status"] == "failed" and out["reason"] == "stop here"
+    np.testing.assert_array_equal(seen[0], next(iter(outlines.values())))
+
+
+def test_shipped_thick_bumps_config_makes_thick_airfoils_and_their_bounded_variants():
+    from aero_opt.airfoils import load_airfoil
+
+    cfg = DatasetConfig.from_yaml("aero_opt/samples/configs/thick-bumps.yaml")
+    items = cfg.airfoils()
+    variants = cfg.bump_variants()
+    assert len(items) == len(cfg.specs) * (1 + cfg.bumps["count"]) and len(variants) == 2 * len(cfg.specs)
+    for spec, outline in variants.items():
+        parent = load_airfoil(spec.split("@")[0])
+        assert parent.max_thickness() >= 0.18 - 1e-3, spec
+        assert np.all(np.abs(outline[:, 1]) >= np.abs(parent.coords[:, 1]) - 1e-12), spec  # contains its parent
 
 
 @pytest.mark.usefixtures("openfoam")
