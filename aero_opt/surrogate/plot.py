@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +30,7 @@ def plot_cp_curves(curves: list[tuple[str, np.ndarray, np.ndarray]], path: str |
     if own:
         fig, ax = plt.subplots(figsize=(8, 5), dpi=110)
     styles = ["-", "--", ":", "-."]
-    colors = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd"]
+    colors = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"]  # 8 distinct curves
     for i, (label, surface, cp) in enumerate(curves):
         surface, cp = np.asarray(surface), np.asarray(cp)
         upper, lower = split_sides(surface)
@@ -40,7 +41,7 @@ def plot_cp_curves(curves: list[tuple[str, np.ndarray, np.ndarray]], path: str |
     ax.set_ylabel("-Cp")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(title, fontsize=10)
+    ax.set_title(textwrap.fill(title, 90), fontsize=9)  # a long spec and several models' errors stay on the figure
     if not own:
         return None
     fig.tight_layout()
