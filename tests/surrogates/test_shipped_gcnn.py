@@ -82,15 +82,16 @@ def test_shipped_surrogate_cd_gradient_matches_finite_differences():
         assert float(g[i, j]) == pytest.approx(float(fd), rel=1e-4, abs=1e-7)
 
 
-# The pair scored on a test split fixed by shape family: the 20 c pretraining, then its fine-tune on the 100 c
-# store (families are hashed by name, so both hold out the same ones).
+# Scored on a test split fixed by shape family: the 20 c pretraining, then its fine-tunes on the 100 c store
+# (families are hashed by name, so all hold out the same ones).
 FAMILY_SPLIT = [("surrogates/gcnn/configs/r20-family.yaml", DEFAULT_CHECKPOINT.parent / "r20-family.pt"),
-                ("surrogates/gcnn/configs/coarse-family.yaml", DEFAULT_CHECKPOINT.parent / "coarse-family.pt")]
+                ("surrogates/gcnn/configs/coarse-family.yaml", DEFAULT_CHECKPOINT.parent / "coarse-family.pt"),
+                ("surrogates/gcnn/configs/coarse-grown.yaml", DEFAULT_CHECKPOINT.parent / "coarse-grown.pt")]
 
 
 def test_family_split_checkpoints_match_their_configs_and_no_weight_trained_on_a_test_family():
-    """Each checkpoint of the family-split pair was trained by its config on the first ``max_samples`` settled
-    samples of its store; the fine-tune's test families are none that it, or the weights it started from,
+    """Each family-split checkpoint was trained by its config on the first ``max_samples`` settled samples of
+    its store; each fine-tune's test families are none that it, or the weights it started from,
     trained or chose settings on, and it moved no held-out sample to training."""
     from surrogates.gcnn.training import families_seen_by_init, family
 
@@ -99,10 +100,10 @@ def test_family_split_checkpoints_match_their_configs_and_no_weight_trained_on_a
         for have, cfg in zip(stored, members):
             assert config_differences(have, cfg, ignore=("device", "threads")) == []
         assert saw_first_n(ck, members[0].data, members[0].max_samples, members[0].oscillating)
-    ck, members, _ = loaded[-1]  # the fine-tune
-    fine = members[0]
-    d = ck["data"]
-    test = {family(k) for k in d["holdout_keys"]}
-    assert len(test) >= 5 and d.get("moved_seen_by_init", 0) == 0
-    assert not test & families_seen_by_init(fine, validation=True)
-    assert not test & {family(k) for k in [*d["train_keys"], *d.get("validation_keys", [])]}
+    for ck, members, _ in loaded[1:]:  # the fine-tunes
+        fine = members[0]
+        d = ck["data"]
+        test = {family(k) for k in d["holdout_keys"]}
+        assert len(test) >= 5 and d.get("moved_seen_by_init", 0) == 0
+        assert not test & families_seen_by_init(fine, validation=True)
+        assert not test & {family(k) for k in [*d["train_keys"], *d.get("validation_keys", [])]}
