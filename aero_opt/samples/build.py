@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import fnmatch
+import functools
 import hashlib
 import json
 import re
@@ -90,7 +91,7 @@ class DatasetConfig(YamlConfig):
         if cfg.uiuc_where and not cfg.uiuc:
             raise ConfigError(f"{source}: uiuc_where limits the UIUC draw, but uiuc is 0; set uiuc (how many to draw)")
         if cfg.latents_from:
-            named = {spec for group in cfg._named_groups() for _, spec in group} | set(cfg.bump_variants())
+            named = {spec for group in cfg._named_groups() for _, spec in group} | set(cfg.bump_variants)
             both = sorted(named & {spec for _, spec, _ in cfg.stored_latents()})
             if both:
                 raise ConfigError(f"{source}: latents_from selects {len(both)} spec(s) the config also names "
@@ -128,7 +129,7 @@ class DatasetConfig(YamlConfig):
 
     def airfoils(self) -> list[tuple[str, str]]:
         """``(source, spec)`` of every airfoil, in a fixed order."""
-        groups = [*self._named_groups(), [("bumps", spec) for spec in self.bump_variants()],
+        groups = [*self._named_groups(), [("bumps", spec) for spec in self.bump_variants],
                   [(src, spec) for src, spec, _ in self.stored_latents()]]  # fmt: skip
         # interleave the sources in proportion, so that a partly built dataset has some of each
         ranked = [((i + 0.5) / len(g), k, item) for k, g in enumerate(groups) for i, item in enumerate(g)]
@@ -149,8 +150,10 @@ class DatasetConfig(YamlConfig):
         groups.append([("extra", s) for s in self.specs])
         return groups
 
+    @functools.cached_property
     def bump_variants(self) -> dict[str, np.ndarray]:
-        """The ``bumps`` variants: outline ``(n, 2)`` by spec (``PARENT@bump-<hash>``), parents in order."""
+        """The ``bumps`` variants: outline ``(n, 2)`` by spec (``PARENT@bump-<hash>``), parents in order; drawn
+        once per config (each draw loads every parent airfoil)."""
         if not self.bumps:
             return {}
         from aero_opt.airfoils.perturb import bump_variants
@@ -442,7 +445,7 @@ def build_dataset(cfg: DatasetConfig, db: str | Path | None = None, workers: int
     latents = {spec: z for _, spec, z in cfg.stored_latents()} or None
     with SampleStore(db) as store:
         warm = warm_start_fields(cfg, db.with_suffix(".warmstart.npz"), progress=progress)
-        tasks = payloads(cfg, items, warm, db, latents=latents, outlines=cfg.bump_variants() or None)
+        tasks = payloads(cfg, items, warm, db, latents=latents, outlines=cfg.bump_variants or None)
         return run_samples(store, tasks, workers=workers or cfg.workers, scheduler=scheduler,
                            progress=progress, retry_failed=retry_failed)  # fmt: skip
 

@@ -217,18 +217,18 @@ def test_bump_variants_are_seeded_thickened_members_of_their_parents_family():
 
     raw = {"specs": ["naca:0012", "naca:2412"], "bumps": {"count": 3, "height": 0.02, "centres": [0.5, 0.95], "of": ["naca:0012"]}}
     cfg = DatasetConfig.from_dict(raw, "d.yaml")
-    variants = cfg.bump_variants()
+    variants = cfg.bump_variants
     assert len(variants) == 3 and all(spec.startswith("naca:0012@bump-") for spec in variants)
     assert {family(f"{spec}|alpha=0,mach=0.85") for spec in variants} == {"naca:0012"}
     assert sorted(spec for _, spec in cfg.airfoils()) == sorted(["naca:0012", "naca:2412", *variants])
-    assert list(DatasetConfig.from_dict(raw, "d.yaml").bump_variants()) == list(variants)  # seeded: the same specs again
-    assert not set(DatasetConfig.from_dict({**raw, "seed": 1}, "d.yaml").bump_variants()) & set(variants)
+    assert list(DatasetConfig.from_dict(raw, "d.yaml").bump_variants) == list(variants)  # seeded: the same specs again
+    assert not set(DatasetConfig.from_dict({**raw, "seed": 1}, "d.yaml").bump_variants) & set(variants)
     parent = load_airfoil("naca:0012").coords
     for outline in variants.values():
         dy = np.abs(outline[:, 1]) - np.abs(parent[:, 1])  # outward on both sides, up to the largest bump
         assert dy.min() >= -1e-12 and 1e-3 < dy.max() <= 2 * 0.02 + 1e-12
         assert np.all(dy[parent[:, 0] < 0.3] < 1e-3)  # centres at 0.5-0.95 c: the nose stays
-    every = DatasetConfig.from_dict({**raw, "bumps": {"count": 1, "height": 0.02}}, "d.yaml").bump_variants()
+    every = DatasetConfig.from_dict({**raw, "bumps": {"count": 1, "height": 0.02}}, "d.yaml").bump_variants
     assert sorted(spec.split("@")[0] for spec in every) == ["naca:0012", "naca:2412"]  # default: every named airfoil
 
 
@@ -240,7 +240,7 @@ def test_a_bump_variant_is_encoded_from_its_own_outline(monkeypatch):
     from aero_opt.samples.build import payloads, run_sample
 
     cfg = DatasetConfig.from_dict({"specs": ["naca:0012"], "bumps": {"count": 1, "height": 0.02}}, "d.yaml")
-    outlines = cfg.bump_variants()
+    outlines = cfg.bump_variants
     ((key, task),) = payloads(cfg, [("bumps", next(iter(outlines)))], None, outlines=outlines)
     seen = []
 
@@ -259,7 +259,7 @@ def test_shipped_thick_bumps_config_makes_thick_airfoils_and_their_bounded_varia
 
     cfg = DatasetConfig.from_yaml("aero_opt/samples/configs/thick-bumps.yaml")
     items = cfg.airfoils()
-    variants = cfg.bump_variants()
+    variants = cfg.bump_variants
     assert len(items) == len(cfg.specs) * (1 + cfg.bumps["count"]) and len(variants) == 2 * len(cfg.specs)
     for spec, outline in variants.items():
         parent = load_airfoil(spec.split("@")[0])
