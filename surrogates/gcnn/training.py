@@ -83,6 +83,9 @@ class SurrogateTrainConfig(YamlConfig):
         recent / recent_repeat: More weight near an SBO loop's incumbent: the last ``recent`` training
             samples to finish (the latest rounds', next to the incumbent) appear ``recent_repeat`` times in
             every epoch (their mirrored copies too). ``recent: 0`` weighs all samples alike.
+        low_drag / low_drag_repeat: More weight where drag-minimised designs end: the training samples with a
+            CFD Cd below ``low_drag`` appear ``low_drag_repeat`` times in every epoch (their mirrored copies
+            too). ``low_drag: 0`` weighs all samples alike.
     """
 
     data: str = "data/cfd-dataset.sqlite"
@@ -116,10 +119,13 @@ class SurrogateTrainConfig(YamlConfig):
     init_member: int = 0
     recent: int = 0
     recent_repeat: int = 1
+    low_drag: float = 0.0
+    low_drag_repeat: int = 1
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "SurrogateTrainConfig":
-        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "max_samples", "init_member", "recent"))
+        cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "max_samples", "init_member", "recent",
+                                                                      "low_drag"))
         if cfg.network not in NETWORKS:
             raise ConfigError(f"{source}: unknown network '{cfg.network}'; choose one of: {', '.join(sorted(NETWORKS))}")
         if cfg.split not in SPLITS:
@@ -227,16 +233,18 @@ def recent_indices(path: str | Path, train: list[Sample], n: int) -> list[int]:
     return [i for i, s in enumerate(train) if s.key in latest]
 
 
-def epoch_pool(n: int, recent: list[int], repeat: int, copies: int = 1) -> torch.Tensor:
+def epoch_pool(n: int, recent: list[int], repeat: int, copies: int = 1,
+               low: list[int] = (), low_repeat: int = 1) -> torch.Tensor:  # fmt: skip
     """The sample indices one epoch draws from ``(n * copies + extra,)``: every sample of the ``n``
     (and of each of its ``copies - 1`` mirrored blocks, sample i's copy at ``i + n``) once, the
-    ``recent`` ones ``repeat`` times."""
-    base = torch.arange(n * copies)
-    if not recent or repeat <= 1:
-        return base
-    r = torch.as_tensor(recent, dtype=torch.long)
-    extra = torch.cat([r + c * n for c in range(copies)]).repeat(repeat - 1)
-    return torch.cat([base, extra])
+    ``recent`` ones ``repeat`` times and the ``low`` ones ``low_repeat`` times (a sample in both gets
+    the extra draws of each)."""
+    parts = [torch.arange(n * copies)]
+    for group, times in ((recent, repeat), (low, low_repeat)):
+        if len(group) and times > 1:
+            g = torch.as_tensor(list(group), dtype=torch.long)
+            parts.append(torch.cat([g + c * n for c in range(copies)]).repeat(times - 1))
+    return torch.cat(parts)
 
 
 def tensors(samples: list[Sample], device: torch.device) -> dict[str, torch.Tensor]:
@@ -398,8 +406,9 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
         opt.load_state_dict(ck["optim"])
         start = ck["epoch"]
         torch.set_rng_state(ck["torch_rng"])
+    low = [i for i, s in enumerate(train) if s.cd < cfg.low_drag]
     pool = epoch_pool(len(train), recent_indices(cfg.data, train, cfg.recent), cfg.recent_repeat,
-                      copies=len(data["cd"]) // len(train))  # fmt: skip
+                      copies=len(data["cd"]) // len(train), low=low, low_repeat=cfg.low_drag_repeat)  # fmt: skip
     n = len(pool)
     gen = torch.Generator().manual_seed(cfg.seed)
     for _ in range(start):

@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import json
 
+import numpy as np
 import pytest
 import torch
 
@@ -221,6 +222,24 @@ def test_epoch_pool_repeats_the_recent_samples_and_their_mirrored_copies():
     pool = epoch_pool(4, [1, 3], 3, copies=2)
     counts = torch.bincount(pool, minlength=8).tolist()
     assert counts == [1, 3, 1, 3, 1, 3, 1, 3]
+    both = torch.bincount(epoch_pool(4, [1, 3], 3, copies=2, low=[0, 1], low_repeat=2), minlength=8).tolist()
+    assert both == [2, 4, 1, 3, 2, 4, 1, 3]
+
+
+def test_low_drag_samples_weigh_more_and_the_option_is_checked(tmp_path):
+    from surrogates.gcnn.training import load_training_samples
+
+    with pytest.raises(ConfigError, match="non-negative number for low_drag"):
+        SurrogateTrainConfig.from_dict({"low_drag": -0.01}, "c.yaml")
+    db = synthetic_store(tmp_path / "d.sqlite", n=12)
+    cut = float(np.median([s.cd for s in load_training_samples(db)]))
+    a = load_checkpoint(train_surrogate(_cfg(db, holdout=0.0), tmp_path / "a", progress=False))["net"]
+    b = load_checkpoint(train_surrogate(_cfg(db, holdout=0.0, low_drag=cut, low_drag_repeat=3), tmp_path / "b",
+                                        progress=False))["net"]  # fmt: skip
+    c = load_checkpoint(train_surrogate(_cfg(db, holdout=0.0, low_drag=cut, low_drag_repeat=1), tmp_path / "c",
+                                        progress=False))["net"]  # fmt: skip
+    assert any(not torch.equal(a[k], b[k]) for k in a)
+    assert all(torch.equal(a[k], c[k]) for k in a)  # repeat 1: the very same epochs as without
 
 
 def test_recent_samples_are_the_last_to_finish_and_change_the_training(tmp_path):
