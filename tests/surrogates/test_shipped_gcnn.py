@@ -86,7 +86,8 @@ def test_shipped_surrogate_cd_gradient_matches_finite_differences():
 # (families are hashed by name, so all hold out the same ones).
 FAMILY_SPLIT = [("surrogates/gcnn/configs/r20-family.yaml", DEFAULT_CHECKPOINT.parent / "r20-family.pt"),
                 ("surrogates/gcnn/configs/coarse-family.yaml", DEFAULT_CHECKPOINT.parent / "coarse-family.pt"),
-                ("surrogates/gcnn/configs/coarse-grown.yaml", DEFAULT_CHECKPOINT.parent / "coarse-grown.pt")]
+                ("surrogates/gcnn/configs/coarse-grown.yaml", DEFAULT_CHECKPOINT.parent / "coarse-grown.pt"),
+                ("surrogates/gcnn/configs/coarse-226.yaml", DEFAULT_CHECKPOINT.parent / "coarse-226.pt")]
 
 
 def test_family_split_checkpoints_match_their_configs_and_no_weight_trained_on_a_test_family():
