@@ -86,6 +86,9 @@ class SurrogateTrainConfig(YamlConfig):
         low_drag / low_drag_repeat: More weight where drag-minimised designs end: the training samples with a
             CFD Cd below ``low_drag`` appear ``low_drag_repeat`` times in every epoch (their mirrored copies
             too). ``low_drag: 0`` weighs all samples alike.
+        bn_recalibrate: When positive, the batch-norm running statistics are recomputed after the last epoch
+            as the plain average over the training samples (and mirror images) in batches of this size
+            (:func:`recalibrate_batch_norm`); 0 keeps the running averages of the last batches.
     """
 
     data: str = "data/cfd-dataset.sqlite"
@@ -121,11 +124,12 @@ class SurrogateTrainConfig(YamlConfig):
     recent_repeat: int = 1
     low_drag: float = 0.0
     low_drag_repeat: int = 1
+    bn_recalibrate: int = 0
 
     @classmethod
     def from_dict(cls, raw: dict, source: str = "config") -> "SurrogateTrainConfig":
         cfg = dataclass_from_mapping(cls, raw, source, allow_zero=("seed", "threads", "max_samples", "init_member", "recent",
-                                                                      "low_drag"))
+                                                                      "low_drag", "bn_recalibrate"))
         if cfg.network not in NETWORKS:
             raise ConfigError(f"{source}: unknown network '{cfg.network}'; choose one of: {', '.join(sorted(NETWORKS))}")
         if cfg.split not in SPLITS:
@@ -245,6 +249,26 @@ def epoch_pool(n: int, recent: list[int], repeat: int, copies: int = 1,
             g = torch.as_tensor(list(group), dtype=torch.long)
             parts.append(torch.cat([g + c * n for c in range(copies)]).repeat(times - 1))
     return torch.cat(parts)
+
+
+def recalibrate_batch_norm(net: torch.nn.Module, surface: torch.Tensor, batch_size: int, seed: int = 0,
+                           panel_cp: torch.Tensor | None = None) -> torch.nn.Module:  # fmt: skip
+    """Recompute every batch norm's running mean and variance of ``net`` as the plain average over the
+    loops ``surface`` ``(N, S, 2)`` (``panel_cp`` ``(N, S)`` when the net takes it), fed in shuffled batches
+    of ``batch_size`` in train mode; the weights are untouched and ``net`` is left in eval mode."""
+    bns = [m for m in net.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
+    for m in bns:
+        m.reset_running_stats()
+        m.momentum = None  # a cumulative average over the batches
+    net.train()
+    perm = torch.randperm(len(surface), generator=torch.Generator().manual_seed(seed)).to(surface.device)
+    with torch.no_grad():
+        for i in range(0, len(surface), batch_size):
+            idx = perm[i : i + batch_size]
+            net(surface[idx]) if panel_cp is None else net(surface[idx], panel_cp=panel_cp[idx])
+    for m in bns:
+        m.momentum = 0.1
+    return net.eval()
 
 
 def tensors(samples: list[Sample], device: torch.device) -> dict[str, torch.Tensor]:
@@ -445,6 +469,8 @@ def train_surrogate(cfg: SurrogateTrainConfig, out: str | Path, progress: bool =
             ck = {"config": dataclasses.asdict(cfg), "net": net.state_dict(), "optim": opt.state_dict(),
                   "epoch": epoch + 1, "torch_rng": torch.get_rng_state(), "train_keys": keys}  # fmt: skip
             atomic_write(latest, lambda tmp: torch.save(ck, tmp))
+    if cfg.bn_recalibrate > 0:
+        recalibrate_batch_norm(net, data["surface"], cfg.bn_recalibrate, cfg.seed, data.get("panel_cp"))
     net.eval()
     model = out / "model.pt"
     ck = {"format": CHECKPOINT_FORMAT, "network": cfg.network, "arch": net.arch, "net": net.state_dict(),

@@ -242,6 +242,30 @@ def test_low_drag_samples_weigh_more_and_the_option_is_checked(tmp_path):
     assert all(torch.equal(a[k], c[k]) for k in a)  # repeat 1: the very same epochs as without
 
 
+def test_batch_norm_recalibration_averages_the_statistics_over_all_samples(tmp_path):
+    from surrogates.gcnn.model import PressureGCNN
+    from surrogates.gcnn.training import recalibrate_batch_norm
+
+    torch.manual_seed(0)
+    net = PressureGCNN(hidden=8, blocks=2, layers_per_block=2)
+    surface = torch.randn(12, 20, 2) * 0.1 + torch.tensor([0.5, 0.0])
+    weights = {k: v.clone() for k, v in net.state_dict().items() if "running" not in k and "num_batches" not in k}
+    recalibrate_batch_norm(net, surface, batch_size=64)  # one batch: the statistics of all 12 loops
+    from surrogates.gcnn.model import surface_features
+
+    first = net.blocks[0].layers[0]
+    h = first.conv(surface_features(surface)).reshape(-1, 8)  # (12 * 20, C): batch norm's samples
+    assert torch.allclose(first.bn.running_mean, h.mean(0), atol=1e-6)
+    assert torch.allclose(first.bn.running_var, h.var(0, unbiased=True), rtol=1e-4)
+    assert all(torch.equal(v, net.state_dict()[k]) for k, v in weights.items()) and not net.training
+
+    db = synthetic_store(tmp_path / "d.sqlite", n=12)
+    a = load_checkpoint(train_surrogate(_cfg(db, holdout=0.0), tmp_path / "a", progress=False))["net"]
+    b = load_checkpoint(train_surrogate(_cfg(db, holdout=0.0, bn_recalibrate=8), tmp_path / "b", progress=False))["net"]
+    assert all(torch.equal(a[k], b[k]) for k in a if "running" not in k and "num_batches" not in k)
+    assert any(not torch.equal(a[k], b[k]) for k in a if "running_mean" in k)
+
+
 def test_recent_samples_are_the_last_to_finish_and_change_the_training(tmp_path):
     from aero_opt.cfd.store import SampleStore
     from surrogates.gcnn.training import load_training_samples, recent_indices
