@@ -257,6 +257,7 @@ def recalibrate_batch_norm(net: torch.nn.Module, surface: torch.Tensor, batch_si
     loops ``surface`` ``(N, S, 2)`` (``panel_cp`` ``(N, S)`` when the net takes it), fed in shuffled batches
     of ``batch_size`` in train mode; the weights are untouched and ``net`` is left in eval mode."""
     bns = [m for m in net.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
+    momenta = [m.momentum for m in bns]
     for m in bns:
         m.reset_running_stats()
         m.momentum = None  # a cumulative average over the batches
@@ -266,8 +267,8 @@ def recalibrate_batch_norm(net: torch.nn.Module, surface: torch.Tensor, batch_si
         for i in range(0, len(surface), batch_size):
             idx = perm[i : i + batch_size]
             net(surface[idx]) if panel_cp is None else net(surface[idx], panel_cp=panel_cp[idx])
-    for m in bns:
-        m.momentum = 0.1
+    for m, momentum in zip(bns, momenta):
+        m.momentum = momentum
     return net.eval()
 
 

@@ -243,7 +243,7 @@ def test_low_drag_samples_weigh_more_and_the_option_is_checked(tmp_path):
 
 
 def test_batch_norm_recalibration_averages_the_statistics_over_all_samples(tmp_path):
-    from surrogates.gcnn.model import PressureGCNN
+    from surrogates.gcnn.model import PressureGCNN, surface_features
     from surrogates.gcnn.training import recalibrate_batch_norm
 
     torch.manual_seed(0)
@@ -251,13 +251,12 @@ def test_batch_norm_recalibration_averages_the_statistics_over_all_samples(tmp_p
     surface = torch.randn(12, 20, 2) * 0.1 + torch.tensor([0.5, 0.0])
     weights = {k: v.clone() for k, v in net.state_dict().items() if "running" not in k and "num_batches" not in k}
     recalibrate_batch_norm(net, surface, batch_size=64)  # one batch: the statistics of all 12 loops
-    from surrogates.gcnn.model import surface_features
-
     first = net.blocks[0].layers[0]
     h = first.conv(surface_features(surface)).reshape(-1, 8)  # (12 * 20, C): batch norm's samples
     assert torch.allclose(first.bn.running_mean, h.mean(0), atol=1e-6)
     assert torch.allclose(first.bn.running_var, h.var(0, unbiased=True), rtol=1e-4)
     assert all(torch.equal(v, net.state_dict()[k]) for k, v in weights.items()) and not net.training
+    assert first.bn.momentum == 0.1  # the module's own momentum again
 
     db = synthetic_store(tmp_path / "d.sqlite", n=12)
     a = load_checkpoint(train_surrogate(_cfg(db, holdout=0.0), tmp_path / "a", progress=False))["net"]
